@@ -1,0 +1,41 @@
+"""rlcourse: the small package behind a course on tabular Q-learning.
+
+The course notebooks call these names; each lives in a module named for its
+concept, short enough to read in one sitting:
+
+* :mod:`rlcourse.discretization` -- :class:`Discretizer`
+* :mod:`rlcourse.update` -- :func:`q_update`
+* :mod:`rlcourse.exploration` -- :func:`epsilon_greedy`, the epsilon schedule
+* :mod:`rlcourse.config` -- :class:`QLearningConfig`, :func:`config_for`
+* :mod:`rlcourse.training` -- :func:`train`, :class:`TrainingResult`
+* :mod:`rlcourse.evaluation` -- :func:`evaluate`, :class:`Evaluation`
+* :mod:`rlcourse.storage` -- :func:`save`, :func:`load`
+
+Plots, animations, exercise checks and widgets live in their own modules
+(:mod:`rlcourse.plots`, :mod:`rlcourse.animation`, :mod:`rlcourse.checks`,
+:mod:`rlcourse.widgets`) and are imported only when used.
+"""
+
+from rlcourse.config import QLearningConfig, config_for
+from rlcourse.discretization import Discretizer
+from rlcourse.evaluation import Evaluation, evaluate
+from rlcourse.exploration import epsilon_greedy, epsilon_schedule
+from rlcourse.storage import load, save
+from rlcourse.training import TrainingResult, train
+from rlcourse.update import q_update
+
+__all__ = [
+    "Discretizer",
+    "Evaluation",
+    "QLearningConfig",
+    "TrainingResult",
+    "config_for",
+    "epsilon_greedy",
+    "epsilon_schedule",
+    "evaluate",
+    "load",
+    "q_update",
+    "save",
+    "train",
+]
+__version__ = "0.1.0"

@@ -1,0 +1,238 @@
+"""Hyperparameters, as one frozen dataclass, and presets that really work.
+
+Every hyperparameter of a run lives in a :class:`QLearningConfig`, which
+checks itself when it is made. Because it is frozen, variants are made with
+:func:`dataclasses.replace`, which checks them again::
+
+    >>> import dataclasses
+    >>> base = config_for("CartPole-v1")
+    >>> faster = dataclasses.replace(base, alpha=0.2)
+    >>> faster.alpha, base.alpha
+    (0.2, 0.1)
+    >>> dataclasses.replace(base, gamma=1.5)
+    Traceback (most recent call last):
+    ...
+    ValueError: `gamma` must be in [0, 1], got 1.5
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from collections.abc import Sequence
+
+from rlcourse.validation import check_bins, check_int, check_range
+
+
+@dataclasses.dataclass(frozen=True)
+class QLearningConfig:
+    """The hyperparameters of one tabular Q-learning run.
+
+    Epsilon in episode ``k`` (counting from 0) is
+    ``max(epsilon_end, epsilon_start * epsilon_decay**k)``, so
+    ``epsilon_decay=1`` keeps epsilon constant at ``epsilon_start``.
+
+    Attributes:
+        episodes: Number of training episodes, an int >= 1.
+        alpha: Learning rate, in (0, 1].
+        gamma: Discount factor, in [0, 1].
+        epsilon_start: Exploration probability in episode 0, in [0, 1].
+        epsilon_end: The floor epsilon never decays below, in [0, 1].
+        epsilon_decay: Factor applied to epsilon after each episode, in (0, 1].
+        bins: Bins per observation dimension (one int for all, or one each);
+            None for a discrete observation space.
+        low: Lower bound of each dimension's bins, or None to use the
+            observation space's own (finite) bounds.
+        high: Upper bound of each dimension's bins, or None likewise.
+
+    Example:
+        >>> QLearningConfig(episodes=500, alpha=0.5, gamma=1.0).epsilon_decay
+        0.995
+        >>> QLearningConfig(alpha=2)
+        Traceback (most recent call last):
+        ...
+        ValueError: `alpha` must be in (0, 1], got 2
+    """
+
+    episodes: int = 1000
+    alpha: float = 0.1
+    gamma: float = 0.99
+    epsilon_start: float = 1.0
+    epsilon_end: float = 0.01
+    epsilon_decay: float = 0.995
+    bins: int | tuple[int, ...] | None = None
+    low: tuple[float | None, ...] | None = None
+    high: tuple[float | None, ...] | None = None
+
+    def __post_init__(self) -> None:
+        check_int("episodes", self.episodes, minimum=1)
+        check_range("alpha", self.alpha, 0, 1, low_open=True)
+        check_range("gamma", self.gamma, 0, 1)
+        check_range("epsilon_start", self.epsilon_start, 0, 1)
+        check_range("epsilon_end", self.epsilon_end, 0, 1)
+        check_range("epsilon_decay", self.epsilon_decay, 0, 1, low_open=True)
+        if self.bins is not None:
+            bins = check_bins(self.bins)
+            # Keep a single int as an int: it means "this many in every dimension".
+            if not isinstance(self.bins, int):
+                object.__setattr__(self, "bins", bins)
+        for name in ("low", "high"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if self.bins is None:
+                raise ValueError(
+                    f"`{name}` was given ({value!r}) but `bins` is None; bounds "
+                    f"only make sense with bins"
+                )
+            object.__setattr__(self, name, _as_bounds(name, value))
+        if self.low is not None and self.high is not None:
+            if len(self.low) != len(self.high):
+                raise ValueError(
+                    f"`low` and `high` must have the same length, got "
+                    f"{len(self.low)} and {len(self.high)}"
+                )
+            for i, (lo, hi) in enumerate(zip(self.low, self.high, strict=True)):
+                if lo is not None and hi is not None and not hi > lo:
+                    raise ValueError(
+                        f"`high[{i}]` must be greater than `low[{i}]`, got "
+                        f"low={lo!r}, high={hi!r}"
+                    )
+        if isinstance(self.bins, tuple):
+            for name in ("low", "high"):
+                value = getattr(self, name)
+                if value is not None and len(value) != len(self.bins):
+                    raise ValueError(
+                        f"`{name}` must have one entry per dimension of `bins` "
+                        f"({len(self.bins)}), got {len(value)}: {value!r}"
+                    )
+
+
+def _as_bounds(name: str, value) -> tuple[float | None, ...]:
+    if isinstance(value, str) or not isinstance(value, Sequence):
+        try:
+            value = list(value)
+        except TypeError:
+            raise TypeError(
+                f"`{name}` must be a sequence of numbers (or None entries), got "
+                f"{value!r}"
+            ) from None
+    bounds = []
+    for i, v in enumerate(value):
+        if v is None:
+            bounds.append(None)
+            continue
+        try:
+            bounds.append(float(v))
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"`{name}[{i}]` must be a number or None, got {v!r}"
+            ) from None
+        if bounds[-1] != bounds[-1] or abs(bounds[-1]) == float("inf"):
+            raise ValueError(f"`{name}[{i}]` must be finite, got {v!r}")
+    return tuple(bounds)
+
+
+#: Tuned presets, each checked by the test suite or the benchmark (see README).
+PRESETS: dict[str, QLearningConfig] = {
+    # Few bins on cart position/velocity, more on the pole; bounds at the
+    # termination limits (x 2.4, theta 0.2095 rad) and at velocities that
+    # cover what an episode visits. Epsilon decays towards 0 with no floor.
+    "CartPole-v1": QLearningConfig(
+        episodes=2000,
+        alpha=0.1,
+        gamma=0.99,
+        epsilon_start=1.0,
+        epsilon_end=0.0,
+        epsilon_decay=0.995,
+        bins=(3, 3, 8, 12),
+        low=(-2.4, -3.0, -0.21, -3.5),
+        high=(2.4, 3.0, 0.21, 3.5),
+    ),
+    # Every reward is -1, so a zero table is optimistic: epsilon = 0 explores
+    # by itself. A fine 80 x 80 grid and many (cheap, compiled) episodes.
+    "MountainCar-v0": QLearningConfig(
+        episodes=100_000,
+        alpha=0.2,
+        gamma=0.999,
+        epsilon_start=0.0,
+        epsilon_end=0.0,
+        epsilon_decay=1.0,
+        bins=(80, 80),
+    ),
+    # Slippery 4x4 lake: a long, slowly decaying schedule.
+    "FrozenLake-v1": QLearningConfig(
+        episodes=10_000,
+        alpha=0.05,
+        gamma=0.99,
+        epsilon_start=1.0,
+        epsilon_end=0.01,
+        epsilon_decay=0.9995,
+    ),
+    # Sutton & Barto, Example 6.6: constant epsilon 0.1, alpha 0.5, no discount.
+    "CliffWalking-v1": QLearningConfig(
+        episodes=500,
+        alpha=0.5,
+        gamma=1.0,
+        epsilon_start=0.1,
+        epsilon_end=0.1,
+        epsilon_decay=1.0,
+    ),
+    "Taxi-v4": QLearningConfig(
+        episodes=3000,
+        alpha=0.5,
+        gamma=0.99,
+        epsilon_start=1.0,
+        epsilon_end=0.01,
+        epsilon_decay=0.995,
+    ),
+}
+
+#: Ids that Gymnasium has retired, and the id that replaces each.
+RENAMED = {"Taxi-v3": "Taxi-v4", "CliffWalking-v0": "CliffWalking-v1"}
+
+
+def resolve_env_id(env_id: str) -> str:
+    """Return the current Gymnasium id for ``env_id``, warning on an old one.
+
+    Example:
+        >>> resolve_env_id("CartPole-v1")
+        'CartPole-v1'
+    """
+    if not isinstance(env_id, str):
+        raise TypeError(f"`env_id` must be a string, got {env_id!r}")
+    if env_id in RENAMED:
+        new = RENAMED[env_id]
+        warnings.warn(
+            f"{env_id} is retired in Gymnasium 1.x; using {new} instead",
+            stacklevel=3,
+        )
+        return new
+    return env_id
+
+
+def config_for(env_id: str) -> QLearningConfig:
+    """Return the tuned configuration for a Gymnasium environment id.
+
+    Args:
+        env_id: One of ``CartPole-v1``, ``MountainCar-v0``, ``FrozenLake-v1``,
+            ``CliffWalking-v1`` or ``Taxi-v4`` (``Taxi-v3`` is accepted and
+            mapped to ``Taxi-v4``, with a warning).
+
+    Returns:
+        The preset's :class:`QLearningConfig`.
+
+    Raises:
+        ValueError: For an id that has no preset, listing the ones that do.
+
+    Example:
+        >>> config_for("CartPole-v1").bins
+        (3, 3, 8, 12)
+    """
+    env_id = resolve_env_id(env_id)
+    if env_id not in PRESETS:
+        raise ValueError(
+            f"No preset for `env_id`={env_id!r}; presets exist for "
+            f"{sorted(PRESETS)}. Pass your own QLearningConfig instead."
+        )
+    return PRESETS[env_id]

@@ -1,0 +1,110 @@
+"""Making Gymnasium environments and reading the facts training needs.
+
+Tabular Q-learning needs a finite set of actions (a ``Discrete`` action
+space) and a way to number states: a ``Discrete`` observation space numbers
+them already, and a ``Box`` is cut into bins by a
+:class:`~rlcourse.discretization.Discretizer`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import gymnasium as gym
+from gymnasium import spaces
+
+from rlcourse.config import QLearningConfig
+from rlcourse.discretization import Discretizer
+
+#: Episodes of environments that have no time limit of their own (such as
+#: CliffWalking-v1) are cut off after this many steps, in training and in
+#: evaluation, so that a policy walking in circles cannot hang a notebook.
+DEFAULT_MAX_STEPS = 1000
+
+
+def make_env(env_id: str, env_kwargs: dict | None = None, **extra) -> gym.Env:
+    """Create ``env_id`` with :func:`gymnasium.make`, capped at a time limit.
+
+    An environment whose spec has no ``max_episode_steps`` gets
+    :data:`DEFAULT_MAX_STEPS`, unless ``env_kwargs`` sets one.
+
+    Example:
+        >>> env = make_env("CliffWalking-v1")
+        >>> env.spec.max_episode_steps
+        1000
+    """
+    kwargs = dict(env_kwargs or {})
+    kwargs.update(extra)
+    spec = gym.spec(env_id)
+    if spec.max_episode_steps is None and "max_episode_steps" not in kwargs:
+        kwargs["max_episode_steps"] = DEFAULT_MAX_STEPS
+    return gym.make(env_id, **kwargs)
+
+
+def time_limit(env: gym.Env) -> int | None:
+    """The number of steps after which ``env`` truncates an episode."""
+    return env.spec.max_episode_steps if env.spec is not None else None
+
+
+def reward_threshold(env_id: str) -> float | None:
+    """The ``reward_threshold`` of the registered spec: the "solved" level.
+
+    Example:
+        >>> reward_threshold("CartPole-v1"), reward_threshold("CartPole-v0")
+        (475.0, 195.0)
+    """
+    return gym.spec(env_id).reward_threshold
+
+
+def n_actions(env: gym.Env) -> int:
+    """The number of actions, refusing anything but a ``Discrete`` space."""
+    space = env.action_space
+    if not isinstance(space, spaces.Discrete):
+        raise TypeError(
+            f"Tabular Q-learning needs a Discrete action space, but "
+            f"{env.spec.id if env.spec else env} has {space!r}"
+        )
+    if int(space.start) != 0:
+        raise TypeError(
+            f"The action space {space!r} starts at {space.start}; only spaces "
+            f"starting at 0 are supported"
+        )
+    return int(space.n)
+
+
+def state_encoder(
+    env: gym.Env, config: QLearningConfig
+) -> tuple[Callable[[object], int], int, Discretizer | None]:
+    """Return ``(encode, n_states, discretizer)`` for ``env``'s observations.
+
+    ``encode(obs)`` maps one observation to a row of the Q-table. For a
+    ``Discrete`` space it is the observation itself; for a ``Box`` it is the
+    discretizer built from ``config.bins``, ``config.low`` and ``config.high``
+    (``discretizer`` is None for discrete spaces).
+
+    Raises:
+        TypeError: For any other observation space, naming it.
+        ValueError: If a ``Box`` is given no bins, or needs bounds.
+    """
+    space = env.observation_space
+    if isinstance(space, spaces.Discrete):
+        if config.bins is not None:
+            raise ValueError(
+                f"`bins`={config.bins!r} was given, but the observation space "
+                f"{space!r} is already discrete; use bins=None"
+            )
+        start = int(space.start)
+        return (lambda obs: int(obs) - start), int(space.n), None
+    if isinstance(space, spaces.Box):
+        if config.bins is None:
+            raise ValueError(
+                f"The observation space {space!r} is continuous, so the config "
+                f"needs `bins` (and finite `low`/`high` where the space has none)"
+            )
+        disc = Discretizer.from_space(space, config.bins, config.low, config.high)
+        return disc, disc.n_states, disc
+    raise TypeError(
+        f"Tabular Q-learning needs a Discrete or Box observation space, but "
+        f"{env.spec.id if env.spec else env} has {space!r}"
+    )
+

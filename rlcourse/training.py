@@ -1,0 +1,363 @@
+"""Training tabular Q-learning agents, over one seed or many.
+
+:func:`train` runs the same algorithm on two engines:
+
+* ``"gymnasium"``, the reference: the readable loop in :func:`train_one_episode`,
+  stepping the real environment made by :func:`gymnasium.make`;
+* ``"fast"``, the same loop compiled with numba, with CartPole's and
+  MountainCar's physics re-implemented bit for bit (see :mod:`rlcourse.fast`).
+
+``engine="auto"`` takes the fast one where it exists. For the same seed both
+engines give *identical* Q-tables and returns; the test suite checks it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+import warnings
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from rlcourse.config import QLearningConfig, config_for, resolve_env_id
+from rlcourse.discretization import Discretizer
+from rlcourse.environments import make_env, n_actions, state_encoder
+from rlcourse.exploration import agent_rng, epsilon_greedy, epsilon_schedule
+from rlcourse.update import q_update
+from rlcourse.validation import check_int
+
+ENGINES = ("auto", "gymnasium", "fast")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class TrainingResult:
+    """What :func:`train` learned, for every seed.
+
+    Attributes:
+        returns: Return of each training episode, shape ``(n_seeds, episodes)``.
+        lengths: Steps in each training episode, same shape.
+        q: The learned Q-tables, shape ``(n_seeds, n_states, n_actions)``.
+        config: The :class:`~rlcourse.config.QLearningConfig` used.
+        seeds: The training seeds, one per row.
+        env_id: The Gymnasium environment id.
+        env_kwargs: Extra keyword arguments given to ``gymnasium.make``.
+        discretizer: The observation discretizer, or None for a discrete space.
+        steps: The number of transitions learned from, over all seeds.
+        seconds: Wall-clock time of the training.
+        engine: The engine that ran: ``"gymnasium"`` or ``"fast"``.
+        interrupted: True if training was stopped early (then ``returns`` has
+            fewer than ``config.episodes`` columns).
+    """
+
+    returns: np.ndarray
+    lengths: np.ndarray
+    q: np.ndarray
+    config: QLearningConfig
+    seeds: tuple[int, ...]
+    env_id: str
+    env_kwargs: dict
+    discretizer: Discretizer | None
+    steps: int
+    seconds: float
+    engine: str = "gymnasium"
+    interrupted: bool = False
+
+    @property
+    def episodes(self) -> int:
+        """The number of finished episodes per seed."""
+        return self.returns.shape[1]
+
+    def __repr__(self) -> str:
+        return (
+            f"TrainingResult(env_id={self.env_id!r}, seeds={self.seeds}, "
+            f"episodes={self.episodes}, steps={self.steps}, "
+            f"seconds={self.seconds:.2f}, engine={self.engine!r})"
+        )
+
+
+def train_one_episode(
+    env,
+    encode: Callable[[object], int],
+    q: np.ndarray,
+    epsilon: float,
+    alpha: float,
+    gamma: float,
+    rng: np.random.Generator,
+    seed: int | None = None,
+) -> tuple[float, int]:
+    """Play one epsilon-greedy episode, updating ``q`` after every step.
+
+    This is the whole algorithm; everything else in this module is
+    bookkeeping around it.
+
+    Args:
+        env: A Gymnasium environment.
+        encode: Maps an observation to a row of ``q``.
+        q: The Q-table, updated in place.
+        epsilon: The exploration probability for this episode.
+        alpha: The learning rate.
+        gamma: The discount factor.
+        rng: The agent's random generator.
+        seed: Passed to ``env.reset`` (give it for the first episode only).
+
+    Returns:
+        The episode's return and its number of steps.
+    """
+    obs, _ = env.reset(seed=seed)
+    state = encode(obs)
+    total_reward, steps = 0.0, 0
+    while True:
+        action = epsilon_greedy(q[state], epsilon, rng)
+        obs, reward, terminated, truncated, _ = env.step(action)
+        next_state = encode(obs)
+        # Bootstrap unless the episode really ended: a time limit is not an end.
+        q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
+        total_reward += reward
+        steps += 1
+        state = next_state
+        if terminated or truncated:
+            return total_reward, steps
+
+
+def train(
+    env_id: str,
+    config: QLearningConfig | None = None,
+    seeds: int | Sequence[int] = (0,),
+    *,
+    env_kwargs: dict | None = None,
+    engine: str = "auto",
+    progress: bool = False,
+) -> TrainingResult:
+    """Train one Q-learning agent per seed on a Gymnasium environment.
+
+    Seed ``s`` seeds the environment (``reset(seed=s)`` and
+    ``action_space.seed(s)``) and the agent's generator
+    (:func:`~rlcourse.exploration.agent_rng`). A seed's result depends on
+    nothing else: not on the other seeds trained with it, nor on the engine.
+
+    Interrupting the kernel (or Ctrl-C) stops training early with a warning
+    and returns the episodes finished so far.
+
+    Args:
+        env_id: A Gymnasium id with a Discrete action space and a Discrete
+            or Box observation space.
+        config: The hyperparameters; None uses :func:`config_for(env_id)`.
+        seeds: One seed, or a sequence of distinct seeds (ints >= 0).
+        env_kwargs: Extra keyword arguments for ``gymnasium.make``.
+        engine: ``"auto"``, ``"gymnasium"`` (reference) or ``"fast"``.
+        progress: Show a progress bar (a widget in Jupyter).
+
+    Returns:
+        A :class:`TrainingResult`.
+
+    Example:
+        >>> from rlcourse.config import QLearningConfig
+        >>> cfg = QLearningConfig(episodes=20, alpha=0.5, gamma=1.0,
+        ...                       epsilon_start=0.1, epsilon_decay=1.0)
+        >>> result = train("CliffWalking-v1", cfg, seeds=(0, 1))
+        >>> result.returns.shape, result.q.shape
+        ((2, 20), (2, 48, 4))
+    """
+    env_id = resolve_env_id(env_id)
+    if config is None:
+        config = config_for(env_id)
+    if not isinstance(config, QLearningConfig):
+        raise TypeError(
+            f"`config` must be a QLearningConfig or None, got "
+            f"{type(config).__name__}: {config!r}"
+        )
+    seeds = check_seeds(seeds)
+    env_kwargs = check_env_kwargs(env_kwargs)
+    engine = choose_engine(engine, env_id, env_kwargs)
+    if engine == "fast":
+        return _train_fast(env_id, config, seeds, env_kwargs, progress)
+    return _train_reference(env_id, config, seeds, env_kwargs, progress)
+
+
+def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingResult:
+    start = time.perf_counter()
+    envs = [make_env(env_id, env_kwargs) for _ in seeds]
+    encode, n_states, discretizer = state_encoder(envs[0], config)
+    actions = n_actions(envs[0])
+    q = np.zeros((len(seeds), n_states, actions))
+    returns = np.zeros((len(seeds), config.episodes))
+    lengths = np.zeros((len(seeds), config.episodes), dtype=np.int64)
+    rngs = [agent_rng(seed) for seed in seeds]
+    for env, seed in zip(envs, seeds, strict=True):
+        env.action_space.seed(seed)
+    epsilons = epsilon_schedule(config)
+    bar = _progress_bar(progress, len(seeds) * config.episodes, env_id)
+    done = 0  # episodes finished by every seed
+    try:
+        # Seeds take turns, one episode each, so an interruption leaves all
+        # of them with the same number of finished episodes.
+        for k in range(config.episodes):
+            for i, (env, seed) in enumerate(zip(envs, seeds, strict=True)):
+                returns[i, k], lengths[i, k] = train_one_episode(
+                    env,
+                    encode,
+                    q[i],
+                    epsilons[k],
+                    config.alpha,
+                    config.gamma,
+                    rngs[i],
+                    seed=seed if k == 0 else None,
+                )
+            done = k + 1
+            if bar is not None:
+                bar.update(len(seeds))
+    except KeyboardInterrupt:
+        _warn_interrupted(done, config.episodes)
+    finally:
+        if bar is not None:
+            bar.close()
+        for env in envs:
+            env.close()
+    return TrainingResult(
+        returns=returns[:, :done],
+        lengths=lengths[:, :done],
+        q=q,
+        config=config,
+        seeds=seeds,
+        env_id=env_id,
+        env_kwargs=env_kwargs,
+        discretizer=discretizer,
+        steps=int(lengths[:, :done].sum()),
+        seconds=time.perf_counter() - start,
+        engine="gymnasium",
+        interrupted=done < config.episodes,
+    )
+
+
+def _train_fast(env_id, config, seeds, env_kwargs, progress) -> TrainingResult:
+    from rlcourse import fast
+
+    start = time.perf_counter()
+    env = make_env(env_id, env_kwargs)
+    try:
+        _, _, discretizer = state_encoder(env, config)
+    finally:
+        env.close()
+    bar = _progress_bar(progress, len(seeds) * config.episodes, env_id)
+    try:
+        run = fast.train_seeds(
+            env_id,
+            env_kwargs,
+            config,
+            seeds,
+            discretizer,
+            epsilon_schedule(config),
+            on_chunk=None if bar is None else bar.update,
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    if run.episodes_done < config.episodes:
+        _warn_interrupted(run.episodes_done, config.episodes)
+    return TrainingResult(
+        returns=run.returns,
+        lengths=run.lengths,
+        q=run.q,
+        config=config,
+        seeds=seeds,
+        env_id=env_id,
+        env_kwargs=env_kwargs,
+        discretizer=discretizer,
+        steps=int(run.steps),
+        seconds=time.perf_counter() - start,
+        engine="fast",
+        interrupted=run.episodes_done < config.episodes,
+    )
+
+
+def choose_engine(engine: str, env_id: str, env_kwargs: dict) -> str:
+    """Resolve ``engine`` to ``"gymnasium"`` or ``"fast"``.
+
+    ``"auto"`` picks the fast engine when it supports the environment and
+    numba imports, and otherwise falls back to the reference engine (with a
+    one-line warning if only numba is missing). ``"fast"`` raises instead.
+    """
+    if engine not in ENGINES:
+        raise ValueError(f"`engine` must be one of {ENGINES}, got {engine!r}")
+    if engine == "gymnasium":
+        return engine
+    from rlcourse import fast
+
+    supported = fast.supports(env_id, env_kwargs)
+    if engine == "fast":
+        if not supported:
+            raise ValueError(
+                f"engine='fast' does not support {env_id!r} with env_kwargs="
+                f"{env_kwargs!r}; it supports {fast.SUPPORTED} with no "
+                f"env_kwargs. Use engine='gymnasium' or 'auto'."
+            )
+        if not fast.available():
+            raise RuntimeError(
+                f"engine='fast' needs numba, which failed to import "
+                f"({fast.import_error()}). Install it with `pip install numba`, "
+                f"or use engine='gymnasium'."
+            )
+        return "fast"
+    if not supported:
+        return "gymnasium"
+    if not fast.available():
+        warnings.warn(
+            f"numba is not available ({fast.import_error()}); training "
+            f"{env_id} on the slower reference engine",
+            stacklevel=3,
+        )
+        return "gymnasium"
+    return "fast"
+
+
+def check_seeds(seeds) -> tuple[int, ...]:
+    """Return ``seeds`` as a tuple of distinct ints >= 0 (one int is allowed).
+
+    Example:
+        >>> check_seeds(3), check_seeds(range(2))
+        ((3,), (0, 1))
+    """
+    if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
+        seeds = (seeds,)
+    try:
+        seeds = tuple(seeds)
+    except TypeError:
+        raise TypeError(
+            f"`seeds` must be an int or a sequence of ints >= 0, got {seeds!r}"
+        ) from None
+    if not seeds:
+        raise ValueError("`seeds` must hold at least one seed, got ()")
+    seeds = tuple(check_int("seeds", s, minimum=0) for s in seeds)
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"`seeds` must be distinct, got {seeds!r}")
+    return seeds
+
+
+def check_env_kwargs(env_kwargs) -> dict:
+    """Return a copy of ``env_kwargs`` as a dict (None gives ``{}``)."""
+    if env_kwargs is None:
+        return {}
+    if not isinstance(env_kwargs, dict):
+        raise TypeError(
+            f"`env_kwargs` must be a dict or None, got {type(env_kwargs).__name__}: "
+            f"{env_kwargs!r}"
+        )
+    return dict(env_kwargs)
+
+
+def _progress_bar(progress: bool, total: int, env_id: str):
+    if not progress:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=f"Training {env_id}", unit="episode")
+
+
+def _warn_interrupted(done: int, episodes: int) -> None:
+    warnings.warn(
+        f"Training interrupted: returning the {done} of {episodes} episodes that "
+        f"every seed finished (a Q-table also keeps the updates of an episode "
+        f"that was cut short)",
+        stacklevel=4,
+    )

@@ -1,0 +1,64 @@
+"""The Q-learning update rule, one transition at a time.
+
+.. math::
+
+    Q(s, a) \\leftarrow Q(s, a) + \\alpha \\bigl[r + \\gamma \\max_{a'} Q(s', a')
+    \\cdot (1 - \\text{terminated}) - Q(s, a)\\bigr]
+
+The bracket is the *temporal-difference (TD) error*: how far the new estimate
+``r + gamma * max Q[s']`` (the TD target) lies from the old one.
+
+Only a *terminal* transition (the pole fell, the car reached the flag) has no
+future to bootstrap from. An episode cut short by a time limit is *truncated*:
+the state it stopped in still has a future, so its value is bootstrapped. The
+seed tutorial multiplies by ``not (terminated or truncated)`` and so teaches
+the agent that step 500 of CartPole is a cliff.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def q_update(
+    q: np.ndarray,
+    state: int,
+    action: int,
+    reward: float,
+    next_state: int,
+    terminated: bool,
+    alpha: float,
+    gamma: float,
+) -> float:
+    """Apply one Q-learning update to ``q[state, action]``, in place.
+
+    Args:
+        q: The Q-table, a float array of shape ``(n_states, n_actions)``.
+        state: The state ``s`` the action was taken in.
+        action: The action ``a``.
+        reward: The reward ``r`` received.
+        next_state: The state ``s'`` the environment moved to.
+        terminated: True if ``s'`` is terminal (no bootstrapping). Pass
+            ``terminated``, never ``terminated or truncated``.
+        alpha: The learning rate, in (0, 1].
+        gamma: The discount factor, in [0, 1].
+
+    Returns:
+        The TD error ``target - Q(s, a)`` before the update.
+
+    Example:
+        >>> q = np.zeros((2, 2))
+        >>> q[1] = [1.0, 3.0]
+        >>> q_update(q, state=0, action=1, reward=1.0, next_state=1,
+        ...          terminated=False, alpha=0.5, gamma=0.9)  # 1 + 0.9 * 3 - 0
+        3.7
+        >>> float(q[0, 1])  # 0 + 0.5 * 3.7
+        1.85
+    """
+    if terminated:
+        target = reward
+    else:
+        target = reward + gamma * q[next_state].max()
+    td_error = target - q[state, action]
+    q[state, action] += alpha * td_error
+    return float(td_error)
