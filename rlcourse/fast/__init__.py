@@ -1,0 +1,54 @@
+"""The fast engine: the same Q-learning, compiled with numba, many seeds at once.
+
+:mod:`rlcourse.training` runs the readable reference loop on ``gym.make``
+environments. For CartPole and MountainCar this subpackage runs *the same
+loop* as compiled code, a few hundred times faster, and gives **identical**
+results: the same Q-tables, returns and episode lengths for the same seed,
+to the last bit. It can, because every piece is reproduced exactly:
+
+* :mod:`rlcourse.fast.cartpole` and :mod:`rlcourse.fast.mountaincar` are
+  Gymnasium's physics, operation for operation, with the float32
+  observations Gymnasium returns;
+* :mod:`rlcourse.fast.agent` holds the state index, epsilon-greedy choice and
+  update, drawing from the same Generators in the same order;
+* :mod:`rlcourse.fast.engine` holds the episode loops and runs seeds in
+  parallel on threads.
+
+Use it through ``train(..., engine="fast")``; the functions here are what
+that calls.
+
+Example:
+    >>> from rlcourse import fast
+    >>> fast.supports("MountainCar-v0", {}), fast.supports("Taxi-v4", {})
+    (True, False)
+"""
+
+from __future__ import annotations
+
+from rlcourse.fast._jit import IMPORT_ERROR
+from rlcourse.fast.engine import (
+    SPECS,
+    FastRun,
+    evaluate_greedy,
+    supports,
+    train_seeds,
+)
+
+__all__ = [
+    "SPECS",
+    "FastRun",
+    "available",
+    "evaluate_greedy",
+    "supports",
+    "train_seeds",
+]
+
+
+def available() -> bool:
+    """Whether numba imported, so that the fast engine really is fast.
+
+    Example:
+        >>> isinstance(available(), bool)
+        True
+    """
+    return IMPORT_ERROR is None

@@ -1,0 +1,35 @@
+"""The one place that imports numba, so the rest of ``rlcourse.fast`` always imports.
+
+If numba is missing or broken, :func:`jit` leaves functions as plain Python:
+the kernels still import (and still give the same numbers, only about a
+thousand times slower), and :func:`rlcourse.fast.available` says ``False`` so
+that training uses the Gymnasium engine instead.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TypeVar
+
+F = TypeVar("F", bound=Callable)
+
+try:
+    import numba
+
+    IMPORT_ERROR: Exception | None = None
+except Exception as error:  # ImportError, or a numba/numpy version clash
+    numba = None
+    IMPORT_ERROR = error
+
+
+def jit(function: F) -> F:
+    """Compile ``function`` with numba in nopython mode, cached, GIL released.
+
+    ``cache=True`` stores the machine code next to the source, so a new
+    process loads it in a fraction of a second instead of recompiling;
+    ``nogil=True`` lets several seeds train at once on a thread pool.
+    Without numba the function is returned unchanged.
+    """
+    if numba is None:
+        return function
+    return numba.njit(cache=True, nogil=True)(function)

@@ -1,0 +1,147 @@
+"""The agent's half of the loop, compiled: state index, action choice, update.
+
+Each function here is the numba twin of a function in the core package, with
+the same arithmetic and the same random draws, so the two engines agree bit
+for bit:
+
+* :func:`state_index` is :class:`rlcourse.discretization.Discretizer`'s
+  ``__call__`` (bin ``i`` = number of interior edges ``<= x``, row-major);
+* :func:`epsilon_greedy` is :func:`rlcourse.exploration.epsilon_greedy`;
+* :func:`greedy_action` is ``int(np.argmax(q[state]))`` (first best action);
+* :func:`q_update` is :func:`rlcourse.update.q_update`.
+
+numba wants arrays of one shape, so the per-dimension edges are packed into
+one table by :func:`pack_edges` (rows padded with ``+inf``, which no value
+passes).
+
+Example:
+    >>> import numpy as np
+    >>> edges, n_edges, strides = pack_edges(
+    ...     [np.array([0.0]), np.array([2.0, 4.0, 6.0, 8.0])], bins=(2, 5)
+    ... )
+    >>> state_index(np.array([0.5, 3.0], dtype=np.float32), edges, n_edges, strides)
+    6
+    >>> q = np.zeros((10, 2))
+    >>> q_update(q, 6, 1, 1.0, 7, False, 0.5, 0.9)
+    1.0
+    >>> float(q[6, 1]), greedy_action(q[6])
+    (0.5, 1)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from rlcourse.fast._jit import jit
+
+
+def pack_edges(
+    edges: Sequence[np.ndarray], bins: Sequence[int]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pack a discretizer's interior edges into arrays a compiled loop can read.
+
+    Args:
+        edges: One float64 array of interior edges per dimension
+            (``Discretizer.edges``; ``bins[i] - 1`` edges, none for one bin).
+        bins: The number of bins per dimension (``Discretizer.bins``).
+
+    Returns:
+        ``(table, counts, strides)``: a float64 ``(n_dims, max_edges)`` table
+        whose row ``i`` starts with dimension ``i``'s edges, the number of
+        edges per row, and the row-major stride of each dimension.
+    """
+    n_dims = len(bins)
+    width = max(1, max(len(e) for e in edges))
+    table = np.full((n_dims, width), np.inf)
+    counts = np.zeros(n_dims, dtype=np.int64)
+    for i, row in enumerate(edges):
+        table[i, : len(row)] = np.asarray(row, dtype=np.float64)
+        counts[i] = len(row)
+    strides = np.ones(n_dims, dtype=np.int64)
+    for i in range(n_dims - 2, -1, -1):
+        strides[i] = strides[i + 1] * bins[i + 1]
+    return table, counts, strides
+
+
+@jit
+def state_index(
+    obs: np.ndarray, edges: np.ndarray, n_edges: np.ndarray, strides: np.ndarray
+) -> int:
+    """Flat state number of one observation (see :func:`pack_edges`).
+
+    In dimension ``i`` the bin is the number of interior edges ``<= obs[i]``
+    (``np.searchsorted(..., side="right")``), so values outside the box fall
+    into the first or last bin; the bins combine in row-major order.
+    """
+    state = 0
+    for i in range(obs.size):
+        x = np.float64(obs[i])  # float32 -> float64 is exact
+        bin_i = np.searchsorted(edges[i, : n_edges[i]], x, side="right")
+        state += bin_i * strides[i]
+    return state
+
+
+@jit
+def epsilon_greedy(
+    q_values: np.ndarray, epsilon: float, rng: np.random.Generator
+) -> int:
+    """Explore with probability ``epsilon``, else take a best action.
+
+    The draws are those of the reference: always one ``rng.random()``; then
+    ``rng.integers(0, n_actions)`` to explore, or, only when several actions
+    tie for the best value, ``rng.integers(0, n_tied)`` to pick among them.
+    """
+    n_actions = q_values.size
+    if rng.random() < epsilon:
+        return rng.integers(0, n_actions)
+    best = q_values.max()
+    n_best = 0
+    for a in range(n_actions):
+        if q_values[a] == best:
+            n_best += 1
+    if n_best == 1:
+        return np.argmax(q_values)
+    pick = rng.integers(0, n_best)  # the pick-th of the tied actions
+    for a in range(n_actions):
+        if q_values[a] == best:
+            if pick == 0:
+                return a
+            pick -= 1
+    return -1  # unreachable
+
+
+@jit
+def greedy_action(q_values: np.ndarray) -> int:
+    """The first action with the largest value, like ``np.argmax``."""
+    return np.argmax(q_values)
+
+
+@jit
+def q_update(
+    q: np.ndarray,
+    state: int,
+    action: int,
+    reward: float,
+    next_state: int,
+    terminated: bool,
+    alpha: float,
+    gamma: float,
+) -> float:
+    """One Q-learning update of ``q[state, action]``, in place.
+
+    ``Q(s, a) += alpha * (target - Q(s, a))`` with ``target = r`` when the
+    episode terminated and ``r + gamma * max_a' Q(s', a')`` otherwise (a time
+    limit is a truncation, so it still bootstraps).
+
+    Returns:
+        The TD error ``target - Q(s, a)`` before the update.
+    """
+    if terminated:
+        target = reward
+    else:
+        target = reward + gamma * q[next_state].max()
+    td_error = target - q[state, action]
+    q[state, action] += alpha * td_error
+    return td_error

@@ -1,0 +1,92 @@
+"""MountainCar-v0, step for step as Gymnasium computes it, compiled with numba.
+
+This is Gymnasium's ``MountainCarEnv`` (``gymnasium/envs/classic_control/
+mountain_car.py``) rewritten on a float64 state array ``(position,
+velocity)``, with the same constants and the same order of operations:
+
+* :func:`reset` puts the car at rest at a position uniform in
+  ``[-0.6, -0.4)``, drawn on the environment's own Generator;
+* :func:`step` pushes left (0), not at all (1) or right (2), clips the
+  velocity to ``±0.07`` and the position to ``[-1.2, 0.6]``, stops the car
+  dead at the left wall, and pays -1; the episode terminates at the flag,
+  position >= 0.5 with velocity >= 0;
+* :func:`observe` writes the float32 observation that ``env.step`` returns.
+
+The 200-step time limit is counted by the loop in :mod:`rlcourse.fast.engine`.
+
+Example:
+    >>> import numpy as np
+    >>> state, obs = np.empty(2), np.empty(2, dtype=np.float32)
+    >>> reset(state, np.random.default_rng(0))
+    >>> float(state[1])
+    0.0
+    >>> step(state, 2)
+    (-1.0, False)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rlcourse.fast._jit import jit
+
+N_OBS = 2
+"""Observation: position, velocity."""
+N_ACTIONS = 3
+"""Actions: 0 accelerates left, 1 does nothing, 2 accelerates right."""
+TIME_LIMIT = 200
+"""``max_episode_steps`` of MountainCar-v0."""
+
+MIN_POSITION = -1.2
+MAX_POSITION = 0.6
+MAX_SPEED = 0.07
+GOAL_POSITION = 0.5
+GOAL_VELOCITY = 0.0
+FORCE = 0.001
+GRAVITY = 0.0025
+
+
+@jit
+def reset(state: np.ndarray, rng: np.random.Generator) -> None:
+    """Start an episode: at rest, somewhere in the valley ``[-0.6, -0.4)``.
+
+    Args:
+        state: The float64 state ``(position, velocity)``, overwritten.
+        rng: The environment's Generator (``env.np_random``).
+    """
+    state[0] = rng.uniform(-0.6, -0.4)
+    state[1] = 0.0
+
+
+@jit
+def step(state: np.ndarray, action: int) -> tuple[float, bool]:
+    """Advance the car by one step, in place.
+
+    Args:
+        state: The float64 state ``(position, velocity)``, updated.
+        action: 0 (push left), 1 (no push) or 2 (push right).
+
+    Returns:
+        ``(reward, terminated)``: reward -1.0, and whether the car reached
+        the flag.
+    """
+    position, velocity = state[0], state[1]
+    velocity += (action - 1) * FORCE + math.cos(3 * position) * (-GRAVITY)
+    velocity = min(max(velocity, -MAX_SPEED), MAX_SPEED)  # np.clip
+    position += velocity
+    position = min(max(position, MIN_POSITION), MAX_POSITION)
+    if position == MIN_POSITION and velocity < 0:
+        velocity = 0.0  # an inelastic bump against the left wall
+    state[0], state[1] = position, velocity
+
+    terminated = position >= GOAL_POSITION and velocity >= GOAL_VELOCITY
+    return -1.0, terminated
+
+
+@jit
+def observe(state: np.ndarray, obs: np.ndarray) -> None:
+    """Write the observation Gymnasium returns: the state rounded to float32."""
+    obs[0] = np.float32(state[0])
+    obs[1] = np.float32(state[1])
