@@ -28,6 +28,8 @@ from __future__ import annotations
 from rlcourse.fast._jit import IMPORT_ERROR
 from rlcourse.fast.engine import (
     SPECS,
+    SUPPORTED,
+    FastEvaluation,
     FastRun,
     evaluate_greedy,
     supports,
@@ -36,9 +38,12 @@ from rlcourse.fast.engine import (
 
 __all__ = [
     "SPECS",
+    "SUPPORTED",
+    "FastEvaluation",
     "FastRun",
     "available",
     "evaluate_greedy",
+    "import_error",
     "supports",
     "train_seeds",
 ]
@@ -52,3 +57,15 @@ def available() -> bool:
         True
     """
     return IMPORT_ERROR is None
+
+
+def import_error() -> str | None:
+    """Why numba did not import (``"ModuleNotFoundError: ..."``), or None.
+
+    Example:
+        >>> import_error() is None or isinstance(import_error(), str)
+        True
+    """
+    if IMPORT_ERROR is None:
+        return None
+    return f"{type(IMPORT_ERROR).__name__}: {IMPORT_ERROR}"

@@ -61,6 +61,9 @@ SPECS = {
 }
 """The environments the fast engine reproduces exactly (default kwargs only)."""
 
+SUPPORTED = tuple(SPECS)
+"""The ids in :data:`SPECS`, for messages."""
+
 
 class FastRun(NamedTuple):
     """Everything :func:`train_seeds` learned, one row per seed."""
@@ -75,6 +78,17 @@ class FastRun(NamedTuple):
     """Total transitions over all seeds."""
     episodes_done: int
     """Episodes finished per seed (fewer than asked after a Ctrl-C)."""
+
+
+class FastEvaluation(NamedTuple):
+    """Greedy play of every table, one row per table."""
+
+    returns: np.ndarray
+    """float64 ``(n_tables, episodes)``: each episode's summed reward."""
+    lengths: np.ndarray
+    """int64 ``(n_tables, episodes)``: each episode's number of steps."""
+    terminated: np.ndarray
+    """bool ``(n_tables, episodes)``: ended by termination, not the time limit."""
 
 
 # --------------------------------------------------------------------------
@@ -167,8 +181,14 @@ def evaluate_episodes(
     n_edges: np.ndarray,
     strides: np.ndarray,
     returns: np.ndarray,
+    lengths: np.ndarray,
+    terminations: np.ndarray,
 ) -> None:
-    """Play ``returns.size`` greedy episodes with table ``q``; no learning."""
+    """Play ``returns.size`` greedy episodes with table ``q``; no learning.
+
+    Episode ``e`` writes its return, its number of steps and whether it
+    terminated (rather than reaching the time limit).
+    """
     n_obs = edges.shape[0]
     state = np.empty(n_obs)
     obs = np.empty(n_obs, dtype=np.float32)
@@ -187,6 +207,8 @@ def evaluate_episodes(
             if terminated or length >= time_limit:
                 break
         returns[e] = total
+        lengths[e] = length
+        terminations[e] = terminated
 
 
 # --------------------------------------------------------------------------
@@ -209,7 +231,7 @@ def supports(env_id: str, env_kwargs: dict[str, Any] | None = None) -> bool:
 def _spec(env_id: str, env_kwargs: dict[str, Any] | None) -> EnvSpec:
     if not supports(env_id, env_kwargs):
         raise ValueError(
-            f"The fast engine supports {sorted(SPECS)} with no env_kwargs, got "
+            f"The fast engine supports {list(SUPPORTED)} with no env_kwargs, got "
             f"env_id={env_id!r}, env_kwargs={env_kwargs!r}; use "
             f"engine='gymnasium'"
         )
@@ -364,12 +386,12 @@ def evaluate_greedy(
     seed: int,
     *,
     n_threads: int | None = None,
-) -> np.ndarray:
-    """Greedy returns of each Q-table, as ``rlcourse.evaluation`` computes them.
+) -> FastEvaluation:
+    """Greedy play of each Q-table, as ``rlcourse.evaluation`` does it.
 
     Every table plays on a fresh environment reset with ``reset(seed=seed)``
     for its first episode and ``reset()`` after, so all tables meet the same
-    initial states; the action is always ``argmax q[state]``.
+    initial states; the action is always ``argmax q[state]`` (the first best).
 
     Args:
         env_id: A Gymnasium id for which :func:`supports` is True.
@@ -381,7 +403,8 @@ def evaluate_greedy(
         n_threads: Worker threads; None means ``os.cpu_count()``.
 
     Returns:
-        float64 ``(n_tables, episodes)`` returns.
+        A :class:`FastEvaluation` ``(returns, lengths, terminated)``, each of
+        shape ``(n_tables, episodes)``.
     """
     spec = _spec(env_id, env_kwargs)
     q = np.asarray(q, dtype=np.float64)
@@ -394,13 +417,16 @@ def evaluate_greedy(
         )
     q = np.ascontiguousarray(q)
     edges, n_edges, strides = pack_edges(discretizer.edges, discretizer.bins)
-    returns = np.zeros((q.shape[0], int(episodes)))
+    shape = (q.shape[0], int(episodes))
+    returns = np.zeros(shape)
+    lengths = np.zeros(shape, dtype=np.int64)
+    terminated = np.zeros(shape, dtype=np.bool_)
 
     def job(i: int) -> Callable[[], None]:
         def run() -> None:
             evaluate_episodes(
                 spec.code, spec.time_limit, q[i], np.random.default_rng(int(seed)),
-                edges, n_edges, strides, returns[i],
+                edges, n_edges, strides, returns[i], lengths[i], terminated[i],
             )  # fmt: skip
 
         return run
@@ -409,4 +435,4 @@ def evaluate_greedy(
     with ThreadPoolExecutor(max_workers=workers) as pool:
         if _run_all(pool, [job(i) for i in range(q.shape[0])]):
             raise KeyboardInterrupt
-    return returns
+    return FastEvaluation(returns, lengths, terminated)
