@@ -1,0 +1,121 @@
+"""The compiled agent pieces equal the core's reference functions exactly.
+
+Same observation -> same state index as :class:`Discretizer`; same Generator
+-> same epsilon-greedy actions *and* the same draws left in the stream; same
+transitions -> bit-identical Q-tables and TD errors.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rlcourse.discretization import Discretizer
+from rlcourse.exploration import epsilon_greedy
+from rlcourse.fast import agent
+from rlcourse.update import q_update
+
+DISCRETIZERS = [
+    Discretizer([-2.4, -3.0, -0.21, -3.5], [2.4, 3.0, 0.21, 3.5], (3, 3, 8, 12)),
+    Discretizer([-4.8, -4.0, -0.42, -4.0], [4.8, 4.0, 0.42, 4.0], 20),
+    Discretizer(
+        np.array([-1.2, -0.07], dtype=np.float32),  # MountainCar's float32 box
+        np.array([0.6, 0.07], dtype=np.float32),
+        (80, 80),
+    ),
+    Discretizer([0.0, -1.0, 5.0], [1.0, 1.0, 6.0], (1, 2, 7)),  # a 1-bin dimension
+]
+
+
+def packed(disc):
+    return agent.pack_edges(disc.edges, disc.bins)
+
+
+@pytest.mark.parametrize("disc", DISCRETIZERS, ids=repr)
+def test_state_index_matches_discretizer(disc):
+    rng = np.random.default_rng(0)
+    span = disc.high - disc.low
+    obs = rng.uniform(
+        disc.low - 0.2 * span, disc.high + 0.2 * span, (5000, disc.low.size)
+    )
+    # Values exactly on (float32-rounded) edges and on the bounds, too.
+    for i, edges in enumerate(disc.edges):
+        if edges.size:
+            obs[: edges.size, i] = edges
+            obs[edges.size : 2 * edges.size, i] = np.nextafter(edges, -np.inf)
+    obs[-1], obs[-2] = disc.low, disc.high
+    obs = obs.astype(np.float32)  # what environments return
+    edges, n_edges, strides = packed(disc)
+    got = [agent.state_index(o, edges, n_edges, strides) for o in obs]
+    assert got == [disc(o) for o in obs]
+    assert min(got) >= 0 and max(got) < disc.n_states
+
+
+def test_pack_edges_pads_and_strides():
+    disc = DISCRETIZERS[3]
+    table, counts, strides = packed(disc)
+    assert counts.tolist() == [0, 1, 6]
+    assert strides.tolist() == [14, 7, 1]
+    assert np.isinf(table[0]).all()
+
+
+@pytest.mark.parametrize("epsilon", [0.0, 0.1, 0.5, 1.0])
+def test_epsilon_greedy_draws_equal_the_reference(epsilon):
+    """Same actions from the same Generator, including random tie-breaks."""
+    values = np.random.default_rng(1).integers(0, 3, (400, 4)).astype(np.float64)
+    values[:50] = 0.0  # all four tied
+    ours, theirs = np.random.default_rng(42), np.random.default_rng(42)
+    got = [agent.epsilon_greedy(v, epsilon, ours) for v in values]
+    expected = [epsilon_greedy(v, epsilon, theirs) for v in values]
+    assert got == expected
+    assert ours.random() == theirs.random()  # and the streams are still in step
+
+
+def test_epsilon_greedy_with_two_and_three_actions():
+    for n_actions in (2, 3):
+        values = np.zeros((300, n_actions))
+        values[100:200, 0] = 1.0  # a clear best
+        values[200:, -1] = -1.0  # a tie among the others
+        ours, theirs = np.random.default_rng(3), np.random.default_rng(3)
+        got = [agent.epsilon_greedy(v, 0.2, ours) for v in values]
+        assert got == [epsilon_greedy(v, 0.2, theirs) for v in values]
+
+
+def test_greedy_action_is_first_argmax():
+    values = np.array([[1.0, 3.0, 3.0], [0.0, 0.0, 0.0], [-1.0, -2.0, -1.0]])
+    assert [agent.greedy_action(v) for v in values] == [1, 0, 0]
+
+
+def test_q_update_gives_identical_tables():
+    """Fed the same 20,000 transitions, both updates give the same bits."""
+    rng = np.random.default_rng(7)
+    n_states, n_actions = 50, 3
+    states = rng.integers(0, n_states, 20_000)
+    actions = rng.integers(0, n_actions, 20_000)
+    rewards = rng.choice([-1.0, 1.0, 0.5], 20_000)
+    next_states = rng.integers(0, n_states, 20_000)
+    terminated = rng.random(20_000) < 0.1
+    q_fast = np.zeros((n_states, n_actions))
+    q_ref = np.zeros((n_states, n_actions))
+    for t in range(20_000):
+        args = (
+            int(states[t]),
+            int(actions[t]),
+            float(rewards[t]),
+            int(next_states[t]),
+            bool(terminated[t]),
+            0.2,
+            0.99,
+        )
+        td_fast = agent.q_update(q_fast, *args)
+        td_ref = q_update(q_ref, *args)
+        assert td_fast == td_ref
+    np.testing.assert_array_equal(q_fast, q_ref)
+    assert np.count_nonzero(q_ref) > 100
+
+
+def test_q_update_does_not_bootstrap_a_terminal_step():
+    q = np.zeros((2, 2))
+    q[1] = 10.0
+    assert agent.q_update(q, 0, 0, 1.0, 1, True, 0.5, 0.9) == 1.0
+    assert agent.q_update(q, 0, 1, 1.0, 1, False, 0.5, 0.9) == 10.0
