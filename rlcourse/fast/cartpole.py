@@ -93,7 +93,7 @@ def step(state: np.ndarray, action: int) -> tuple[float, bool]:
     theta_dot = theta_dot + TAU * thetaacc
     state[0], state[1], state[2], state[3] = x, x_dot, theta, theta_dot
 
-    terminated = (
+    terminated = bool(
         x < -X_THRESHOLD
         or x > X_THRESHOLD
         or theta < -THETA_THRESHOLD

@@ -81,7 +81,7 @@ def step(state: np.ndarray, action: int) -> tuple[float, bool]:
         velocity = 0.0  # an inelastic bump against the left wall
     state[0], state[1] = position, velocity
 
-    terminated = position >= GOAL_POSITION and velocity >= GOAL_VELOCITY
+    terminated = bool(position >= GOAL_POSITION and velocity >= GOAL_VELOCITY)
     return -1.0, terminated
 
 

@@ -1,0 +1,220 @@
+"""The fast engine trains and evaluates exactly like the Gymnasium engine.
+
+"Exactly" means ``np.array_equal`` on Q-tables, returns and lengths: the
+compiled loop makes the same random draws and the same floating-point
+operations as the reference loop on ``gym.make``. Also checked: a seed's
+result does not depend on the seeds, threads or chunk sizes beside it, a
+Ctrl-C keeps the finished episodes, and training falls back gracefully when
+numba is missing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from rlcourse import fast
+from rlcourse.config import QLearningConfig, config_for
+from rlcourse.discretization import Discretizer
+from rlcourse.evaluation import evaluate
+from rlcourse.exploration import epsilon_schedule
+from rlcourse.training import train
+
+CARTPOLE = dataclasses.replace(config_for("CartPole-v1"), episodes=120)
+# Coarse bins, so that some episodes reach the flag within a short test.
+MOUNTAINCAR = QLearningConfig(
+    episodes=150,
+    alpha=0.5,
+    gamma=0.99,
+    epsilon_start=0.0,
+    epsilon_end=0.0,
+    epsilon_decay=1.0,
+    bins=(10, 10),
+)
+TUTORIAL = QLearningConfig(
+    episodes=60,
+    alpha=0.1,
+    gamma=0.99,
+    epsilon_start=1.0,
+    epsilon_end=0.01,
+    epsilon_decay=0.995,
+    bins=20,
+    low=(-4.8, -4.0, -0.42, -4.0),
+    high=(4.8, 4.0, 0.42, 4.0),
+)
+
+pytestmark = pytest.mark.skipif(not fast.available(), reason="numba is missing")
+
+
+def assert_same_training(a, b):
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.returns, b.returns)
+    np.testing.assert_array_equal(a.lengths, b.lengths)
+    assert a.steps == b.steps
+
+
+@pytest.fixture(scope="module")
+def cartpole_runs():
+    seeds = (0, 1, 5)
+    return (
+        train("CartPole-v1", CARTPOLE, seeds, engine="fast"),
+        train("CartPole-v1", CARTPOLE, seeds, engine="gymnasium"),
+    )
+
+
+@pytest.fixture(scope="module")
+def mountaincar_runs():
+    seeds = (0, 3)
+    return (
+        train("MountainCar-v0", MOUNTAINCAR, seeds, engine="fast"),
+        train("MountainCar-v0", MOUNTAINCAR, seeds, engine="gymnasium"),
+    )
+
+
+def test_cartpole_fast_equals_gymnasium(cartpole_runs):
+    fast_run, reference = cartpole_runs
+    assert fast_run.engine == "fast" and reference.engine == "gymnasium"
+    assert_same_training(fast_run, reference)
+    assert fast_run.returns.max() > 100  # it learned something along the way
+
+
+def test_mountaincar_fast_equals_gymnasium(mountaincar_runs):
+    fast_run, reference = mountaincar_runs
+    assert_same_training(fast_run, reference)
+    assert (reference.lengths < 200).any()  # some episodes reached the flag
+
+
+def test_tutorial_settings_fast_equal_gymnasium():
+    """20 bins a dimension on the tutorial's bounds, epsilon with a floor."""
+    a = train("CartPole-v1", TUTORIAL, (2,), engine="fast")
+    b = train("CartPole-v1", TUTORIAL, (2,), engine="gymnasium")
+    assert_same_training(a, b)
+
+
+@pytest.mark.filterwarnings("ignore:.*CartPole-v0 is out of date")
+def test_cartpole_v0_fast_equals_gymnasium():
+    cfg = dataclasses.replace(CARTPOLE, episodes=40)
+    a = train("CartPole-v0", cfg, (4,), engine="fast")
+    b = train("CartPole-v0", cfg, (4,), engine="gymnasium")
+    assert_same_training(a, b)
+
+
+def test_evaluation_fast_equals_gymnasium(cartpole_runs, mountaincar_runs):
+    for trained, _ in (cartpole_runs, mountaincar_runs):
+        on_gym = evaluate(trained, episodes=4, engine="gymnasium")
+        on_fast = evaluate(trained, episodes=4, engine="fast")
+        np.testing.assert_array_equal(on_fast.returns, on_gym.returns)
+        np.testing.assert_array_equal(on_fast.lengths, on_gym.lengths)
+        np.testing.assert_array_equal(on_fast.terminated, on_gym.terminated)
+
+
+def test_evaluate_greedy_accepts_one_table(cartpole_runs):
+    trained, _ = cartpole_runs
+    one = fast.evaluate_greedy(
+        "CartPole-v1", {}, trained.q[1], trained.discretizer, 3, 9
+    )
+    many = fast.evaluate_greedy("CartPole-v1", {}, trained.q, trained.discretizer, 3, 9)
+    np.testing.assert_array_equal(one.returns[0], many.returns[1])
+
+
+def run_seeds(seeds, episodes=80, **kwargs):
+    disc = Discretizer(CARTPOLE.low, CARTPOLE.high, CARTPOLE.bins)
+    cfg = dataclasses.replace(CARTPOLE, episodes=episodes)
+    return fast.train_seeds(
+        "CartPole-v1", {}, cfg, seeds, disc, epsilon_schedule(cfg), **kwargs
+    )
+
+
+def test_a_seed_does_not_depend_on_its_neighbours_threads_or_chunks():
+    alone = run_seeds([3], n_threads=1)
+    crowd = run_seeds([8, 3, 0, 1], n_threads=2)
+    tiny_chunks = run_seeds([3, 8], n_threads=2, chunk_seconds=1e-6)
+    for other, row in ((crowd, 1), (tiny_chunks, 0)):
+        np.testing.assert_array_equal(other.q[row], alone.q[0])
+        np.testing.assert_array_equal(other.returns[row], alone.returns[0])
+        np.testing.assert_array_equal(other.lengths[row], alone.lengths[0])
+    assert crowd.steps == crowd.lengths.sum()
+    assert not np.array_equal(crowd.q[0], crowd.q[1])  # seeds do differ
+
+
+def test_on_chunk_counts_every_episode_of_every_seed():
+    counted = []
+    run = run_seeds([0, 1, 2], episodes=50, on_chunk=counted.append, chunk_seconds=1e-6)
+    assert sum(counted) == 3 * 50 and len(counted) > 1
+    assert run.episodes_done == 50 and run.returns.shape == (3, 50)
+
+
+def test_keyboard_interrupt_keeps_the_finished_episodes():
+    calls = []
+
+    def interrupt_on_third_chunk(n):
+        calls.append(n)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+
+    run = run_seeds(
+        [0, 1], episodes=200, on_chunk=interrupt_on_third_chunk, chunk_seconds=1e-6
+    )
+    done = run.episodes_done
+    assert 0 < done < 200 and sum(calls) == 2 * done
+    assert run.returns.shape == run.lengths.shape == (2, done)
+    # What was kept is exactly the start of an uninterrupted run of `done` episodes.
+    full = run_seeds([0, 1], episodes=done)
+    np.testing.assert_array_equal(run.q, full.q)
+    np.testing.assert_array_equal(run.returns, full.returns)
+
+
+def test_unsupported_environments_are_refused():
+    assert fast.supports("CartPole-v1", {}) and fast.supports("MountainCar-v0", None)
+    assert not fast.supports("CartPole-v1", {"sutton_barto_reward": True})
+    assert not fast.supports("FrozenLake-v1", {})
+    with pytest.raises(ValueError, match="engine='gymnasium'"):
+        fast.train_seeds(
+            "Acrobot-v1", {}, CARTPOLE, [0], None, epsilon_schedule(CARTPOLE)
+        )
+
+
+def test_bad_arguments_name_themselves():
+    with pytest.raises(ValueError, match="epsilons"):
+        disc = Discretizer(CARTPOLE.low, CARTPOLE.high, CARTPOLE.bins)
+        fast.train_seeds("CartPole-v1", {}, CARTPOLE, [0], disc, np.ones(3))
+    with pytest.raises(ValueError, match="n_threads"):
+        run_seeds([0], episodes=2, n_threads=0)
+
+
+def test_unavailable_numba_falls_back_to_gymnasium(monkeypatch):
+    monkeypatch.setattr(fast, "available", lambda: False)
+    cfg = dataclasses.replace(CARTPOLE, episodes=3)
+    with pytest.warns(UserWarning, match="numba"):
+        result = train("CartPole-v1", cfg, engine="auto")
+    assert result.engine == "gymnasium"
+    with pytest.raises(RuntimeError, match="numba"):
+        train("CartPole-v1", cfg, engine="fast")
+
+
+def test_package_imports_without_numba():
+    """With numba unimportable, ``rlcourse.fast`` imports and says so."""
+    script = textwrap.dedent(
+        """
+        import sys
+        sys.modules["numba"] = None  # makes `import numba` raise ImportError
+        import numpy as np
+        from rlcourse import fast
+        from rlcourse.fast import cartpole
+        assert fast.available() is False
+        assert "numba" in fast.import_error()
+        state = np.empty(4)
+        cartpole.reset(state, np.random.default_rng(0))  # plain Python now
+        print(cartpole.step(state, 1))
+        """
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "(1.0, False)"
