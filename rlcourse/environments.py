@@ -107,4 +107,3 @@ def state_encoder(
         f"Tabular Q-learning needs a Discrete or Box observation space, but "
         f"{env.spec.id if env.spec else env} has {space!r}"
     )
-

@@ -120,8 +120,8 @@ def evaluate(
         >>> from rlcourse.config import QLearningConfig
         >>> cfg = QLearningConfig(episodes=300, alpha=0.5, gamma=1.0,
         ...                       epsilon_start=0.1, epsilon_decay=1.0)
-        >>> evaluate(train("CliffWalking-v1", cfg), episodes=1).mean  # the safe path
-        -17.0
+        >>> evaluate(train("CliffWalking-v1", cfg), episodes=1).mean  # along the cliff
+        -13.0
     """
     if not isinstance(result, TrainingResult):
         raise TypeError(

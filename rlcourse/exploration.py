@@ -29,7 +29,9 @@ def agent_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng([seed, 1])
 
 
-def epsilon_greedy(q_values: np.ndarray, epsilon: float, rng: np.random.Generator) -> int:
+def epsilon_greedy(
+    q_values: np.ndarray, epsilon: float, rng: np.random.Generator
+) -> int:
     """Pick an action: random with probability ``epsilon``, else greedy.
 
     The generator is always advanced by one draw first, even when
@@ -58,7 +60,9 @@ def epsilon_greedy(q_values: np.ndarray, epsilon: float, rng: np.random.Generato
     return int(best[rng.integers(0, best.size)])
 
 
-def epsilon_at(episode: int, epsilon_start: float, epsilon_end: float, epsilon_decay: float) -> float:
+def epsilon_at(
+    episode: int, epsilon_start: float, epsilon_end: float, epsilon_decay: float
+) -> float:
     """Epsilon in episode ``k``: ``max(epsilon_end, epsilon_start * epsilon_decay**k)``.
 
     Example:
@@ -67,7 +71,11 @@ def epsilon_at(episode: int, epsilon_start: float, epsilon_end: float, epsilon_d
         >>> round(epsilon_at(1000, 1.0, 0.01, 0.995), 4)  # 0.995**1000 = 0.0067
         0.01
     """
-    return float(epsilon_schedule_values(episode + 1, epsilon_start, epsilon_end, epsilon_decay)[-1])
+    return float(
+        epsilon_schedule_values(episode + 1, epsilon_start, epsilon_end, epsilon_decay)[
+            -1
+        ]
+    )
 
 
 def epsilon_schedule_values(

@@ -21,8 +21,12 @@ from rlcourse.training import TrainingResult
 
 FORMAT = "rlcourse-q-table"
 VERSION = 1
-_ARRAYS = {"q": np.floating, "returns": np.floating, "lengths": np.integer,
-           "seeds": np.integer}
+_ARRAYS = {
+    "q": np.floating,
+    "returns": np.floating,
+    "lengths": np.integer,
+    "seeds": np.integer,
+}
 
 
 def save(result: TrainingResult, path: str | os.PathLike) -> None:
@@ -39,7 +43,9 @@ def save(result: TrainingResult, path: str | os.PathLike) -> None:
         True
     """
     if not isinstance(result, TrainingResult):
-        raise TypeError(f"`result` must be a TrainingResult, got {type(result).__name__}")
+        raise TypeError(
+            f"`result` must be a TrainingResult, got {type(result).__name__}"
+        )
     meta = {
         "format": FORMAT,
         "version": VERSION,
@@ -84,9 +90,10 @@ def load(path: str | os.PathLike) -> TrainingResult:
             pickled objects, or its fields disagree with each other.
     """
     try:
-        with np.load(path, allow_pickle=False) as data:
-            if not hasattr(data, "files"):
-                raise ValueError("it holds a single array, not an .npz archive")
+        data = np.load(path, allow_pickle=False)
+        if not isinstance(data, np.lib.npyio.NpzFile):
+            raise ValueError("it holds a single array, not an .npz archive")
+        with data:
             missing = {"meta", *_ARRAYS} - set(data.files)
             if missing:
                 raise ValueError(f"it lacks the fields {sorted(missing)}")
@@ -95,11 +102,15 @@ def load(path: str | os.PathLike) -> TrainingResult:
     except FileNotFoundError:
         raise
     except (ValueError, OSError, zipfile.BadZipFile, EOFError, KeyError) as err:
-        raise ValueError(f"{os.fspath(path)!r} is not a valid rlcourse file: {err}") from None
+        raise ValueError(
+            f"{os.fspath(path)!r} is not a valid rlcourse file: {err}"
+        ) from None
     try:
         return _rebuild(arrays, meta_array)
     except (ValueError, TypeError, KeyError) as err:
-        raise ValueError(f"{os.fspath(path)!r} is not a valid rlcourse file: {err}") from None
+        raise ValueError(
+            f"{os.fspath(path)!r} is not a valid rlcourse file: {err}"
+        ) from None
 
 
 def _rebuild(arrays: dict, meta_array: np.ndarray) -> TrainingResult:

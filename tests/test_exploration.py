@@ -1,0 +1,90 @@
+import numpy as np
+import pytest
+
+from rlcourse.config import QLearningConfig
+from rlcourse.exploration import (
+    agent_rng,
+    epsilon_at,
+    epsilon_greedy,
+    epsilon_schedule,
+    epsilon_schedule_values,
+)
+
+
+def test_epsilon_zero_is_greedy():
+    rng = np.random.default_rng(0)
+    q = np.array([0.1, 0.7, 0.3])
+    assert all(epsilon_greedy(q, 0.0, rng) == 1 for _ in range(100))
+
+
+def test_greedy_ties_are_broken_uniformly_at_random():
+    rng = np.random.default_rng(0)
+    picks = np.array([epsilon_greedy(np.zeros(4), 0.0, rng) for _ in range(4000)])
+    counts = np.bincount(picks, minlength=4)
+    assert counts.min() > 850  # about 1000 each; argmax would give 4000, 0, 0, 0
+
+
+def test_ties_only_among_the_best_actions():
+    rng = np.random.default_rng(0)
+    q = np.array([1.0, 0.0, 1.0])
+    assert {epsilon_greedy(q, 0.0, rng) for _ in range(200)} == {0, 2}
+
+
+def test_epsilon_one_is_uniform_over_all_actions():
+    rng = np.random.default_rng(1)
+    q = np.array([5.0, 0.0, 0.0])
+    picks = np.array([epsilon_greedy(q, 1.0, rng) for _ in range(3000)])
+    assert np.bincount(picks).min() > 850
+
+
+def test_exploration_rate_matches_epsilon():
+    rng = np.random.default_rng(2)
+    q = np.array([1.0, 0.0])
+    non_greedy = np.mean([epsilon_greedy(q, 0.3, rng) == 1 for _ in range(20000)])
+    assert non_greedy == pytest.approx(0.15, abs=0.015)  # half of explorations pick 1
+
+
+def test_returns_a_python_int():
+    assert type(epsilon_greedy(np.zeros(2), 0.5, np.random.default_rng(0))) is int
+
+
+def test_same_generator_state_gives_the_same_choices():
+    def picks(rng):
+        return [epsilon_greedy(np.zeros(3), 0.5, rng) for _ in range(200)]
+
+    assert picks(agent_rng(7)) == picks(agent_rng(7))
+    assert picks(agent_rng(7)) != picks(agent_rng(8))
+
+
+def test_the_agent_stream_differs_from_the_environment_stream():
+    assert agent_rng(0).random() != np.random.default_rng(0).random()
+
+
+def test_schedule_follows_the_formula_and_the_floor():
+    eps = epsilon_schedule_values(2000, 1.0, 0.01, 0.995)
+    k = np.arange(2000)
+    np.testing.assert_allclose(eps, np.maximum(0.01, 0.995**k))
+    assert eps[0] == 1.0
+    assert eps[-1] == 0.01
+
+
+def test_the_tutorials_printed_epsilon_is_below_its_own_floor():
+    # The seed prints eps = 0.0067 after 1000 episodes; the floor is 0.01.
+    assert 0.995**1000 == pytest.approx(0.0067, abs=5e-5)
+    assert epsilon_at(999, 1.0, 0.01, 0.995) == 0.01
+
+
+def test_decay_one_keeps_epsilon_constant():
+    assert set(epsilon_schedule_values(50, 0.1, 0.0, 1.0).tolist()) == {0.1}
+
+
+def test_schedule_of_a_config_has_one_value_per_episode():
+    cfg = QLearningConfig(
+        episodes=7, epsilon_start=0.5, epsilon_end=0.0, epsilon_decay=0.5
+    )
+    assert epsilon_schedule(cfg).tolist() == [0.5 * 0.5**k for k in range(7)]
+
+
+def test_schedule_arguments_are_checked():
+    with pytest.raises(ValueError, match="`epsilon_decay` must be in \\(0, 1\\]"):
+        epsilon_schedule_values(5, 1.0, 0.0, 1.5)

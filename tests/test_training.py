@@ -1,0 +1,193 @@
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+import rlcourse.training as training
+from rlcourse.config import QLearningConfig, config_for
+from rlcourse.evaluation import evaluate
+from rlcourse.training import TrainingResult, train
+from tests import fake_env  # noqa: F401  (registers Corridor-v0)
+
+CLIFF = QLearningConfig(
+    episodes=60,
+    alpha=0.5,
+    gamma=1.0,
+    epsilon_start=0.1,
+    epsilon_end=0.1,
+    epsilon_decay=1.0,
+)
+
+
+class Stay(gym.Env):
+    """One state, +1 every step, never terminates: only the time limit ends it."""
+
+    observation_space = spaces.Discrete(1)
+    action_space = spaces.Discrete(1)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return 0, {}
+
+    def step(self, action):
+        return 0, 1.0, False, False, {}
+
+
+gym.register("Stay-v0", entry_point=Stay, max_episode_steps=3)
+
+
+def test_result_has_every_field_with_the_right_shape():
+    result = train("CliffWalking-v1", CLIFF, seeds=(0, 1, 2))
+    assert isinstance(result, TrainingResult)
+    assert result.returns.shape == result.lengths.shape == (3, 60)
+    assert result.q.shape == (3, 48, 4)
+    assert result.seeds == (0, 1, 2)
+    assert result.env_id == "CliffWalking-v1"
+    assert result.env_kwargs == {}
+    assert result.discretizer is None
+    assert result.config is CLIFF
+    assert result.steps == result.lengths.sum()
+    assert result.seconds > 0
+    assert result.engine == "gymnasium"
+    assert not result.interrupted
+    assert (result.returns <= -13).all()  # the shortest path costs 13
+
+
+def test_same_seeds_give_identical_results():
+    a = train("CliffWalking-v1", CLIFF, seeds=(3, 4), engine="gymnasium")
+    b = train("CliffWalking-v1", CLIFF, seeds=(3, 4), engine="gymnasium")
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.returns, b.returns)
+    np.testing.assert_array_equal(a.lengths, b.lengths)
+
+
+def test_different_seeds_differ():
+    result = train("CliffWalking-v1", CLIFF, seeds=(0, 1))
+    assert not np.array_equal(result.returns[0], result.returns[1])
+
+
+def test_a_seeds_result_does_not_depend_on_the_other_seeds():
+    together = train("FrozenLake-v1", QLearningConfig(episodes=200), seeds=(5, 6, 7))
+    alone = train("FrozenLake-v1", QLearningConfig(episodes=200), seeds=(6,))
+    np.testing.assert_array_equal(together.q[1], alone.q[0])
+    np.testing.assert_array_equal(together.returns[1], alone.returns[0])
+
+
+def test_a_continuous_observation_is_discretized():
+    cfg = QLearningConfig(episodes=30, bins=5, alpha=0.5, gamma=0.9)
+    result = train("Corridor-v0", cfg, env_kwargs={"continuous": True})
+    assert result.discretizer is not None and result.discretizer.n_states == 5
+    assert result.q.shape == (1, 5, 2)
+    assert result.env_kwargs == {"continuous": True}
+
+
+def test_truncation_is_bootstrapped_but_termination_is_not():
+    # Stay-v0: Q = 1 + 0.5 Q has the fixed point 2. Treating the time limit as
+    # an end would pull Q back to 1 at the last step of every episode.
+    cfg = QLearningConfig(
+        episodes=40, alpha=1.0, gamma=0.5, epsilon_start=0.0, epsilon_end=0.0
+    )
+    assert train("Stay-v0", cfg).q[0, 0, 0] == pytest.approx(2.0, abs=1e-6)
+    # Corridor: the last move into the goal terminates, so its value is the reward.
+    cfg = QLearningConfig(episodes=300, alpha=0.5, gamma=0.9)
+    q = train("Corridor-v0", cfg).q[0]
+    assert q[4, 1] == pytest.approx(1.0, abs=1e-3)
+    assert q[3, 1] == pytest.approx(0.9, abs=1e-2)
+
+
+def test_env_kwargs_reach_gymnasium():
+    cfg = QLearningConfig(episodes=300, alpha=0.5, gamma=0.95, epsilon_decay=0.98)
+    result = train("FrozenLake-v1", cfg, env_kwargs={"is_slippery": False})
+    assert evaluate(result, episodes=1).mean == 1.0  # a deterministic lake is solved
+
+
+def test_box_observations_need_bins():
+    with pytest.raises(ValueError, match="needs `bins`"):
+        train("MountainCar-v0", QLearningConfig(episodes=1), engine="gymnasium")
+
+
+def test_infinite_bounds_are_named():
+    with pytest.raises(ValueError, match=r"dimensions \[1, 3\]"):
+        train("CartPole-v1", QLearningConfig(episodes=1, bins=3), engine="gymnasium")
+
+
+def test_discrete_observations_refuse_bins():
+    with pytest.raises(ValueError, match="already discrete"):
+        train("FrozenLake-v1", QLearningConfig(episodes=1, bins=3))
+
+
+def test_other_action_spaces_are_refused_by_name():
+    cfg = QLearningConfig(episodes=1, bins=4)
+    with pytest.raises(TypeError, match="Discrete action space.*Box"):
+        train("MountainCarContinuous-v0", cfg)
+
+
+def test_other_observation_spaces_are_refused_by_name():
+    with pytest.raises(TypeError, match="Discrete or Box observation space.*Tuple"):
+        train("Blackjack-v1", QLearningConfig(episodes=1))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"seeds": ()}, ValueError, "at least one seed"),
+        ({"seeds": (1, 1)}, ValueError, "distinct"),
+        ({"seeds": (-1,)}, ValueError, "`seeds` must be an int >= 0, got -1"),
+        ({"seeds": 1.5}, TypeError, "`seeds`"),
+        ({"engine": "turbo"}, ValueError, "`engine` must be one of"),
+        ({"env_kwargs": [1]}, TypeError, "`env_kwargs` must be a dict"),
+        ({"config": {"alpha": 0.1}}, TypeError, "`config` must be a QLearningConfig"),
+    ],
+)
+def test_bad_arguments_are_named(kwargs, error, message):
+    with pytest.raises(error, match=message):
+        train("FrozenLake-v1", **{"config": QLearningConfig(episodes=1), **kwargs})
+
+
+def test_one_int_seed_is_accepted():
+    assert train("FrozenLake-v1", QLearningConfig(episodes=2), seeds=4).seeds == (4,)
+
+
+def test_an_interruption_returns_the_finished_episodes(monkeypatch):
+    full = train("CliffWalking-v1", CLIFF, seeds=(0, 1), engine="gymnasium")
+    real = training.train_one_episode
+    calls = {"n": 0}
+
+    def interrupted_after_25(*args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] > 25:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(training, "train_one_episode", interrupted_after_25)
+    with pytest.warns(UserWarning, match="interrupted: returning the 12 of 60"):
+        result = train("CliffWalking-v1", CLIFF, seeds=(0, 1))
+    assert result.interrupted
+    assert result.returns.shape == (2, 12)  # 25 episodes = 12 full rounds of 2 seeds
+    assert result.steps == result.lengths.sum()
+    # The finished episodes are exactly those of an uninterrupted run.
+    np.testing.assert_array_equal(result.returns, full.returns[:, :12])
+
+
+def test_progress_bar_does_not_change_the_result():
+    quiet = train("FrozenLake-v1", QLearningConfig(episodes=50), seeds=(0, 1))
+    shown = train(
+        "FrozenLake-v1", QLearningConfig(episodes=50), seeds=(0, 1), progress=True
+    )
+    np.testing.assert_array_equal(quiet.q, shown.q)
+
+
+def test_taxi_v3_trains_as_taxi_v4():
+    with pytest.warns(UserWarning, match="Taxi-v4"):
+        result = train("Taxi-v3", QLearningConfig(episodes=2))
+    assert result.env_id == "Taxi-v4"
+
+
+def test_the_cartpole_preset_solves_on_the_reference_engine():
+    result = train(
+        "CartPole-v1", config_for("CartPole-v1"), seeds=(0,), engine="gymnasium"
+    )
+    evaluation = evaluate(result, episodes=100)
+    assert evaluation.threshold == 475.0
+    assert evaluation.seed_means[0] >= 475
+    assert evaluation.solved.all()

@@ -1,0 +1,70 @@
+import numpy as np
+import pytest
+
+from rlcourse.update import q_update
+
+
+def table():
+    q = np.zeros((3, 2))
+    q[1] = [2.0, 4.0]
+    q[0, 1] = 1.0
+    return q
+
+
+def test_a_hand_computed_update():
+    q = table()
+    # target = 1 + 0.9 * max(2, 4) = 4.6; TD error = 4.6 - 1.0 = 3.6
+    td = q_update(
+        q, 0, 1, reward=1.0, next_state=1, terminated=False, alpha=0.5, gamma=0.9
+    )
+    assert td == pytest.approx(3.6)
+    assert q[0, 1] == pytest.approx(1.0 + 0.5 * 3.6)
+
+
+def test_a_terminal_transition_does_not_bootstrap():
+    q = table()
+    td = q_update(
+        q, 0, 1, reward=1.0, next_state=1, terminated=True, alpha=0.5, gamma=0.9
+    )
+    assert td == pytest.approx(0.0)  # target is the reward alone: 1 - 1
+    assert q[0, 1] == pytest.approx(1.0)
+
+
+def test_truncation_is_not_termination_so_the_caller_bootstraps():
+    # At CartPole's time limit, terminated is False: the future still counts.
+    q = table()
+    q_update(q, 0, 0, reward=1.0, next_state=1, terminated=False, alpha=1.0, gamma=0.5)
+    assert q[0, 0] == pytest.approx(1.0 + 0.5 * 4.0)
+
+
+def test_only_the_one_entry_changes_in_place():
+    q = table()
+    before = q.copy()
+    q_update(q, 2, 0, reward=-1.0, next_state=1, terminated=False, alpha=0.1, gamma=1.0)
+    changed = np.argwhere(q != before)
+    assert changed.tolist() == [[2, 0]]
+    assert q[2, 0] == pytest.approx(0.1 * (-1.0 + 4.0))
+
+
+def test_alpha_one_replaces_the_estimate_by_the_target():
+    q = table()
+    q_update(q, 0, 1, reward=0.0, next_state=1, terminated=False, alpha=1.0, gamma=0.9)
+    assert q[0, 1] == pytest.approx(3.6)
+
+
+def test_gamma_zero_learns_only_the_immediate_reward():
+    q = table()
+    q_update(q, 0, 1, reward=2.0, next_state=1, terminated=False, alpha=1.0, gamma=0.0)
+    assert q[0, 1] == pytest.approx(2.0)
+
+
+def test_returns_a_python_float():
+    assert type(q_update(table(), 0, 0, 1.0, 1, False, 0.1, 0.9)) is float
+
+
+def test_repeated_updates_converge_to_the_fixed_point():
+    # A one-state loop with reward 1: Q = 1 / (1 - gamma).
+    q = np.zeros((1, 1))
+    for _ in range(2000):
+        q_update(q, 0, 0, 1.0, 0, False, alpha=0.1, gamma=0.9)
+    assert q[0, 0] == pytest.approx(10.0, rel=1e-6)
