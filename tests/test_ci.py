@@ -1,0 +1,59 @@
+"""CI runs what the README tells a new user to run, and the set-ups use the pins."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def readme_commands() -> list[str]:
+    """The README's one-line set-up commands (those that create .venv)."""
+    readme = ROOT / "README.md"
+    if not readme.exists():
+        pytest.skip("README.md is not written yet")
+    return [
+        line.strip()
+        for line in readme.read_text(encoding="utf-8").splitlines()
+        if line.strip().startswith("python3 -m venv .venv")
+    ]
+
+
+def test_readme_has_the_two_quick_start_commands():
+    commands = readme_commands()
+    assert any(command.endswith("jupyter lab notebooks/") for command in commands)
+    assert any(command.endswith("-m pytest") for command in commands)
+
+
+def test_readme_commands_install_the_pinned_versions():
+    for command in readme_commands():
+        assert "-c constraints.txt" in command, command
+
+
+def test_ci_runs_the_readme_test_command_verbatim():
+    test_commands = [c for c in readme_commands() if c.endswith("-m pytest")]
+    assert len(test_commands) == 1, test_commands
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    run_lines = [line.strip() for line in ci.splitlines()]
+    assert any(line.startswith(test_commands[0]) for line in run_lines), (
+        f".ci/run does not run the README's test command {test_commands[0]!r}"
+    )
+
+
+def test_ci_enables_the_browser_test_and_uses_system_chromium():
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert "set -euo pipefail" in ci
+    assert "export RLCOURSE_BROWSER_TEST=1" in ci
+    assert "apt-get install -y --no-install-recommends chromium" in ci
+    assert "playwright install" not in ci.replace("`playwright install`", "")
+
+
+def test_binder_installs_the_package_with_the_pins():
+    requirements = (ROOT / "binder" / "requirements.txt").read_text(encoding="utf-8")
+    lines = [line.strip() for line in requirements.splitlines()]
+    assert "-c ../constraints.txt" in lines
+    assert "-e ." in lines
+    runtime = (ROOT / "binder" / "runtime.txt").read_text(encoding="utf-8").strip()
+    assert runtime.startswith("python-3.")
