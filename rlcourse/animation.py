@@ -1,0 +1,247 @@
+"""Watching an agent: episodes recorded as frames, shown inline as a GIF.
+
+``render_mode="human"`` opens a window, which needs a display: it fails on
+servers, in CI and on Colab. Here environments render with
+``render_mode="rgb_array"``, which returns each frame as a NumPy image, and
+:func:`animate` turns the frames into a small animated GIF embedded in the
+notebook's HTML. No display, no ffmpeg.
+
+Example:
+    >>> frames = record_episode("CartPole-v1", seed=0, max_steps=3)
+    >>> len(frames), frames[0].shape  # the reset frame plus 3 steps
+    (4, (400, 600, 3))
+    >>> animate(frames, fps=10).data.startswith("<img")
+    True
+"""
+
+from __future__ import annotations
+
+import base64
+import dataclasses
+import io
+import os
+from collections.abc import Callable
+
+import numpy as np
+
+from rlcourse.environments import make_env
+
+
+def greedy_policy(result, seed_index: int = 0) -> Callable[[object], int]:
+    """The greedy policy of one trained table, as a function ``obs -> action``.
+
+    It maps the observation to its row with the result's discretizer (or
+    uses the observation itself for a discrete space) and takes ``argmax``,
+    with ties going to the lowest action, exactly as
+    :func:`~rlcourse.evaluation.evaluate` plays.
+
+    Args:
+        result: A :class:`~rlcourse.training.TrainingResult`.
+        seed_index: Which seed's table (a row of ``result.q``).
+
+    Example:
+        >>> from rlcourse import QLearningConfig, train
+        >>> result = train("FrozenLake-v1", QLearningConfig(episodes=5))
+        >>> greedy_policy(result)(0) in range(4)
+        True
+    """
+    q = result.q[seed_index]
+    encode = result.discretizer
+    if encode is None:
+        return lambda obs: int(np.argmax(q[int(obs)]))
+    return lambda obs: int(np.argmax(q[encode(obs)]))
+
+
+@dataclasses.dataclass(frozen=True)
+class Episode:
+    """One played episode.
+
+    Attributes:
+        observations: Every observation, from the reset to the last step:
+            ``steps + 1`` rows.
+        actions: The action of every step.
+        rewards: The reward of every step.
+        terminated: True if the episode ended by termination, False if it
+            was cut off (by the time limit or ``max_steps``).
+    """
+
+    observations: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminated: bool
+
+    @property
+    def total_reward(self) -> float:
+        """The episode's return (undiscounted)."""
+        return float(self.rewards.sum())
+
+
+def play_episode(
+    env_id: str,
+    policy: Callable[[object], int] | None = None,
+    *,
+    seed: int = 0,
+    env_kwargs: dict | None = None,
+    max_steps: int | None = None,
+    frame_every: int | None = None,
+) -> tuple[Episode, list[np.ndarray]]:
+    """Play one episode and return it, with its frames if ``frame_every`` is set.
+
+    Args:
+        env_id: A Gymnasium id.
+        policy: A function ``obs -> action``; None takes random actions from
+            the action space, seeded with ``seed``.
+        seed: Seeds the reset (and the random actions).
+        env_kwargs: Extra keyword arguments for ``gymnasium.make``.
+        max_steps: Stop after this many steps (None: the env's time limit).
+        frame_every: Also render an ``rgb_array`` frame every this many
+            steps, starting with the reset and always ending with the last
+            step (rendering costs a few ms a frame); None renders nothing.
+
+    Returns:
+        ``(episode, frames)``; ``frames`` is empty when ``frame_every`` is None.
+
+    Example:
+        >>> episode, _ = play_episode("MountainCar-v0", policy=lambda obs: 2)
+        >>> episode.observations.shape, episode.total_reward
+        ((201, 2), -200.0)
+    """
+    render = frame_every is not None
+    if render:
+        if isinstance(frame_every, bool) or not isinstance(frame_every, int):
+            raise TypeError(f"`frame_every` must be an int >= 1, got {frame_every!r}")
+        if frame_every < 1:
+            raise ValueError(f"`frame_every` must be an int >= 1, got {frame_every!r}")
+        # pygame draws off-screen; without a display SDL would print a warning.
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    extra = {"render_mode": "rgb_array"} if render else {}
+    env = make_env(env_id, env_kwargs, **extra)
+    try:
+        obs, _ = env.reset(seed=seed)
+        env.action_space.seed(seed)
+        observations, actions, rewards = [obs], [], []
+        frames = [env.render()] if render else []
+        terminated = False
+        while max_steps is None or len(actions) < max_steps:
+            action = env.action_space.sample() if policy is None else policy(obs)
+            obs, reward, terminated, truncated, _ = env.step(action)
+            observations.append(obs)
+            actions.append(action)
+            rewards.append(reward)
+            if render and len(actions) % frame_every == 0:
+                frames.append(env.render())
+            if terminated or truncated:
+                break
+        if render and len(actions) % frame_every != 0:
+            frames.append(env.render())  # always show how the episode ended
+    finally:
+        env.close()
+    episode = Episode(
+        observations=np.asarray(observations),
+        actions=np.asarray(actions, dtype=np.int64),
+        rewards=np.asarray(rewards, dtype=np.float64),
+        terminated=bool(terminated),
+    )
+    return episode, frames
+
+
+def record_episode(
+    env_id: str,
+    policy: Callable[[object], int] | None = None,
+    *,
+    seed: int = 0,
+    env_kwargs: dict | None = None,
+    max_steps: int | None = None,
+    every: int = 1,
+) -> list[np.ndarray]:
+    """The ``rgb_array`` frames of one episode, from the reset to the end.
+
+    Args:
+        env_id: A Gymnasium id that renders (classic control, toy text).
+        policy: A function ``obs -> action``; None takes seeded random actions.
+        seed: Seeds the reset (and the random actions).
+        env_kwargs: Extra keyword arguments for ``gymnasium.make``.
+        max_steps: Stop after this many steps (None: the env's time limit).
+        every: Keep every ``every``-th frame (the last frame is always kept).
+
+    Returns:
+        A list of ``(height, width, 3)`` uint8 images.
+    """
+    _, frames = play_episode(
+        env_id,
+        policy,
+        seed=seed,
+        env_kwargs=env_kwargs,
+        max_steps=max_steps,
+        frame_every=every,
+    )
+    return frames
+
+
+def frames_to_gif(
+    frames, *, fps: float = 30, scale: float = 0.5, max_frames: int = 200
+) -> bytes:
+    """Encode frames as an animated GIF (bytes), small enough for a notebook.
+
+    Frames are downscaled by ``scale``; if there are more than ``max_frames``
+    an evenly spaced subset is kept (first and last included), so a long
+    episode plays faster rather than making a huge file.
+
+    Example:
+        >>> frames = [np.full((40, 60, 3), v, dtype=np.uint8) for v in (0, 255)]
+        >>> frames_to_gif(frames, scale=0.5)[:6]
+        b'GIF89a'
+    """
+    from PIL import Image
+
+    if len(frames) == 0:
+        raise ValueError("`frames` is empty: there is nothing to animate")
+    if not 0 < scale <= 1:
+        raise ValueError(f"`scale` must be in (0, 1], got {scale!r}")
+    if isinstance(max_frames, bool) or not isinstance(max_frames, int):
+        raise TypeError(f"`max_frames` must be an int >= 2, got {max_frames!r}")
+    if max_frames < 2:
+        raise ValueError(f"`max_frames` must be an int >= 2, got {max_frames!r}")
+    if fps <= 0:
+        raise ValueError(f"`fps` must be > 0, got {fps!r}")
+    if len(frames) > max_frames:
+        keep = np.unique(np.linspace(0, len(frames) - 1, max_frames).round())
+        frames = [frames[int(i)] for i in keep]
+    images = []
+    for frame in frames:
+        image = Image.fromarray(np.asarray(frame, dtype=np.uint8))
+        width, height = image.size
+        size = (max(1, round(width * scale)), max(1, round(height * scale)))
+        images.append(image.resize(size, Image.Resampling.BILINEAR))
+    buffer = io.BytesIO()
+    images[0].save(
+        buffer,
+        format="GIF",
+        save_all=True,
+        append_images=images[1:],
+        duration=round(1000 / fps),
+        loop=0,
+        optimize=True,
+    )
+    return buffer.getvalue()
+
+
+def animate(frames, *, fps: float = 30, scale: float = 0.5, max_frames: int = 200):
+    """Show frames inline in a notebook, as an animated GIF.
+
+    Args:
+        frames: A list of ``(height, width, 3)`` uint8 images, e.g. from
+            :func:`record_episode`.
+        fps: Frames shown per second.
+        scale: Downscaling factor, in (0, 1].
+        max_frames: At most this many frames are kept (evenly spaced).
+
+    Returns:
+        An ``IPython.display.HTML`` object; as a cell's last expression it
+        displays the animation.
+    """
+    from IPython.display import HTML
+
+    gif = frames_to_gif(frames, fps=fps, scale=scale, max_frames=max_frames)
+    data = base64.b64encode(gif).decode("ascii")
+    return HTML(f'<img src="data:image/gif;base64,{data}" alt="episode animation">')
