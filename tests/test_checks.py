@@ -1,0 +1,615 @@
+"""The exercise checks accept correct answers and name the case of wrong ones."""
+
+import numpy as np
+import pytest
+
+from rlcourse import checks, epsilon_greedy, q_update
+from rlcourse.discretization import Discretizer
+from rlcourse.exploration import epsilon_at
+
+# ---------------------------------------------------------------------------
+# Helpers
+# ---------------------------------------------------------------------------
+
+
+def not_written(*args, **kwargs):
+    raise NotImplementedError("Exercise: write the body of this function")
+
+
+def assert_rejected(check, fn, *fragments):
+    """``check(fn)`` raises ExerciseError whose message holds every fragment."""
+    with pytest.raises(checks.ExerciseError) as info:
+        check(fn)
+    message = str(info.value)
+    for fragment in fragments:
+        assert fragment in message, f"{fragment!r} not in:\n{message}"
+    assert "expected" in message or "raised" in message
+    return message
+
+
+ALL_CHECKS = [
+    checks.check_episode_return,
+    checks.check_q_update,
+    checks.check_epsilon_greedy,
+    checks.check_epsilon_schedule,
+    checks.check_evaluate_agent,
+    checks.check_mountaincar_discretize,
+]
+
+
+def test_exercise_error_is_an_assertion_error():
+    assert issubclass(checks.ExerciseError, AssertionError)
+
+
+@pytest.mark.parametrize("check", ALL_CHECKS, ids=lambda c: c.__name__)
+def test_not_implemented_prints_one_line_and_returns_false(check, capsys):
+    assert check(not_written) is False
+    out = capsys.readouterr()
+    lines = out.out.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith("✗ ") and "not written yet" in lines[0]
+    assert "NotImplementedError" in lines[0]
+    assert "Traceback" not in out.out + out.err
+
+
+@pytest.mark.parametrize("check", ALL_CHECKS, ids=lambda c: c.__name__)
+def test_a_non_function_is_refused(check):
+    with pytest.raises(TypeError, match="needs your function"):
+        check(42)
+
+
+# ---------------------------------------------------------------------------
+# check_episode_return
+# ---------------------------------------------------------------------------
+
+
+def run_episode(env, policy, seed):
+    obs, _ = env.reset(seed=seed)
+    episode_return, steps = 0.0, 0
+    while True:
+        obs, reward, terminated, truncated, _ = env.step(policy(obs))
+        episode_return += reward
+        steps += 1
+        if terminated or truncated:
+            return episode_return, steps, terminated
+
+
+def test_episode_return_accepts_a_correct_loop(capsys):
+    assert checks.check_episode_return(run_episode) is True
+    assert capsys.readouterr().out == "✓ run_episode passes all 7 checks\n"
+
+
+def test_episode_return_rejects_counting_steps():
+    def counts_steps(env, policy, seed):
+        ret, steps, term = run_episode(env, policy, seed)
+        return float(steps), steps, term
+
+    assert_rejected(
+        checks.check_episode_return, counts_steps, "rewards that are not all 1"
+    )
+
+
+def test_episode_return_rejects_done_as_terminated():
+    def returns_done(env, policy, seed):
+        obs, _ = env.reset(seed=seed)
+        total, steps = 0.0, 0
+        while True:
+            obs, reward, terminated, truncated, _ = env.step(policy(obs))
+            total += reward
+            steps += 1
+            done = terminated or truncated
+            if done:
+                return total, steps, done
+
+    message = assert_rejected(
+        checks.check_episode_return, returns_done, "time limit", "terminated=False"
+    )
+    assert "a time limit is not a termination" in message
+
+
+def test_episode_return_rejects_stopping_only_on_terminated():
+    def ignores_truncated(env, policy, seed):
+        obs, _ = env.reset(seed=seed)
+        total, steps, terminated = 0.0, 0, False
+        while not terminated:
+            obs, reward, terminated, truncated, _ = env.step(policy(obs))
+            total += reward
+            steps += 1
+        return total, steps, terminated
+
+    assert_rejected(
+        checks.check_episode_return, ignores_truncated, "time limit", "called again"
+    )
+
+
+def test_episode_return_rejects_a_fixed_200_step_loop():
+    def tutorial_loop(env, policy, seed):
+        obs, _ = env.reset(seed=seed)
+        total, terminated = 0.0, False
+        for step in range(200):
+            obs, reward, terminated, truncated, _ = env.step(policy(obs))
+            total += reward
+            if terminated or truncated:
+                return total, step + 1, terminated
+        return total, 200, terminated
+
+    assert_rejected(checks.check_episode_return, tutorial_loop, "600 steps")
+
+
+def test_episode_return_rejects_a_missing_seed():
+    def no_seed(env, policy, seed):
+        return run_episode(env, policy, None)
+
+    assert_rejected(checks.check_episode_return, no_seed, "env.reset(seed=0)")
+
+
+def test_episode_return_rejects_a_stale_observation():
+    def stale(env, policy, seed):
+        first, _ = env.reset(seed=seed)
+        total, steps = 0.0, 0
+        while True:
+            _, reward, terminated, truncated, _ = env.step(policy(first))
+            total += reward
+            steps += 1
+            if terminated or truncated:
+                return total, steps, terminated
+
+    assert_rejected(checks.check_episode_return, stale, "newest obs")
+
+
+def test_episode_return_rejects_returning_only_the_return():
+    def only_return(env, policy, seed):
+        return run_episode(env, policy, seed)[0]
+
+    assert_rejected(
+        checks.check_episode_return,
+        only_return,
+        "three steps",
+        "(episode_return, steps, terminated)",
+    )
+
+
+def test_episode_return_reports_a_crash_with_its_case():
+    def crashes(env, policy, seed):
+        obs, _ = env.reset(seed=seed)
+        obs, reward, terminated, truncated = env.step(policy(obs))  # old gym API
+
+    message = assert_rejected(checks.check_episode_return, crashes, "ValueError")
+    assert "three steps" in message
+
+
+# ---------------------------------------------------------------------------
+# check_q_update
+# ---------------------------------------------------------------------------
+
+
+def test_q_update_accepts_the_package_function(capsys):
+    assert checks.check_q_update(q_update) is True
+    assert capsys.readouterr().out == "✓ q_update passes all 8 checks\n"
+
+
+def test_q_update_accepts_the_multiply_by_not_terminated_form():
+    def blackjack_style(q, state, action, reward, next_state, terminated, alpha, gamma):
+        future = (not terminated) * np.max(q[next_state])
+        td = reward + gamma * future - q[state, action]
+        q[state, action] = q[state, action] + alpha * td
+        return td
+
+    assert checks.check_q_update(blackjack_style) is True
+
+
+def bootstraps_on_terminal(
+    q, state, action, reward, next_state, terminated, alpha, gamma
+):
+    td = reward + gamma * q[next_state].max() - q[state, action]
+    q[state, action] += alpha * td
+    return td
+
+
+def test_q_update_rejects_bootstrapping_on_terminal():
+    message = assert_rejected(
+        checks.check_q_update, bootstraps_on_terminal, "terminal transition"
+    )
+    assert "no future" in message
+
+
+def test_q_update_rejects_never_bootstrapping():
+    # Treats every transition as the end, like `terminated or truncated` would on
+    # a time-limit cut.
+    def never_bootstraps(
+        q, state, action, reward, next_state, terminated, alpha, gamma
+    ):
+        td = reward - q[state, action]
+        q[state, action] += alpha * td
+        return td
+
+    assert_rejected(checks.check_q_update, never_bootstraps, "bootstrap from the max")
+
+
+def test_q_update_rejects_the_next_action_instead_of_the_max():
+    def sarsa_like(q, state, action, reward, next_state, terminated, alpha, gamma):
+        future = 0.0 if terminated else q[next_state, action]
+        td = reward + gamma * future - q[state, action]
+        q[state, action] += alpha * td
+        return td
+
+    assert_rejected(checks.check_q_update, sarsa_like, "max of the next state")
+
+
+def test_q_update_rejects_a_copy():
+    def not_in_place(q, state, action, reward, next_state, terminated, alpha, gamma):
+        q = q.copy()
+        return q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
+
+    assert_rejected(checks.check_q_update, not_in_place, "in place", "zero table")
+
+
+def test_q_update_rejects_returning_the_table():
+    def returns_table(q, state, action, reward, next_state, terminated, alpha, gamma):
+        q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
+        return q
+
+    assert_rejected(checks.check_q_update, returns_table, "TD error")
+
+
+def test_q_update_rejects_returning_nothing():
+    def returns_none(q, state, action, reward, next_state, terminated, alpha, gamma):
+        q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
+
+    assert_rejected(checks.check_q_update, returns_none, "return td_error")
+
+
+def test_q_update_rejects_the_td_error_after_the_update():
+    def late_td(q, state, action, reward, next_state, terminated, alpha, gamma):
+        q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
+        target = reward + (0 if terminated else gamma * q[next_state].max())
+        return target - q[state, action]
+
+    assert_rejected(checks.check_q_update, late_td, "BEFORE the update")
+
+
+def test_q_update_rejects_abs_max():
+    def abs_max(q, state, action, reward, next_state, terminated, alpha, gamma):
+        future = 0.0 if terminated else np.abs(q[next_state]).max()
+        td = reward + gamma * future - q[state, action]
+        q[state, action] += alpha * td
+        return td
+
+    assert_rejected(checks.check_q_update, abs_max, "negative values")
+
+
+# ---------------------------------------------------------------------------
+# check_epsilon_greedy
+# ---------------------------------------------------------------------------
+
+
+def test_epsilon_greedy_accepts_the_package_function(capsys):
+    assert checks.check_epsilon_greedy(epsilon_greedy) is True
+    assert capsys.readouterr().out == "✓ epsilon_greedy passes all 8 checks\n"
+
+
+def test_epsilon_greedy_accepts_another_correct_draw_order():
+    def with_choice(q_values, epsilon, rng):
+        best = np.flatnonzero(q_values == np.max(q_values))
+        greedy = rng.choice(best)
+        if rng.uniform() < epsilon:
+            return int(rng.integers(len(q_values)))
+        return int(greedy)
+
+    assert checks.check_epsilon_greedy(with_choice) is True
+
+
+def test_epsilon_greedy_rejects_argmax_ties():
+    def argmax_ties(q_values, epsilon, rng):
+        if rng.random() < epsilon:
+            return int(rng.integers(len(q_values)))
+        return int(np.argmax(q_values))
+
+    message = assert_rejected(checks.check_epsilon_greedy, argmax_ties, "a tie")
+    assert "np.argmax always returns action 0" in message
+
+
+def test_epsilon_greedy_rejects_exploring_only_non_greedy_actions():
+    def others_only(q_values, epsilon, rng):
+        best = int(np.argmax(q_values))
+        if rng.random() < epsilon:
+            others = [a for a in range(len(q_values)) if a != best]
+            return int(rng.choice(others))
+        ties = np.flatnonzero(q_values == q_values.max())
+        return int(rng.choice(ties))
+
+    assert_rejected(checks.check_epsilon_greedy, others_only, "epsilon 1")
+
+
+def test_epsilon_greedy_rejects_a_flipped_comparison():
+    def flipped(q_values, epsilon, rng):
+        if rng.random() > epsilon:
+            return int(rng.integers(len(q_values)))
+        ties = np.flatnonzero(q_values == q_values.max())
+        return int(rng.choice(ties))
+
+    assert_rejected(checks.check_epsilon_greedy, flipped, "epsilon 0, one best")
+
+
+def test_epsilon_greedy_rejects_global_randomness():
+    global_rng = np.random.default_rng(0)
+
+    def ignores_rng(q_values, epsilon, rng):
+        return epsilon_greedy(q_values, epsilon, global_rng)
+
+    assert_rejected(
+        checks.check_epsilon_greedy, ignores_rng, "randomness comes from rng"
+    )
+
+
+def test_epsilon_greedy_rejects_a_new_generator_inside():
+    def own_generator(q_values, epsilon, rng):
+        return epsilon_greedy(q_values, epsilon, np.random.default_rng(0))
+
+    assert_rejected(checks.check_epsilon_greedy, own_generator)
+
+
+def test_epsilon_greedy_rejects_an_array_result():
+    def array_result(q_values, epsilon, rng):
+        return np.array([epsilon_greedy(q_values, epsilon, rng)])
+
+    assert_rejected(checks.check_epsilon_greedy, array_result, "an int action")
+
+
+def test_epsilon_greedy_rejects_modifying_q_values():
+    def sorts_in_place(q_values, epsilon, rng):
+        action = epsilon_greedy(q_values, epsilon, rng)
+        q_values.sort()
+        return action
+
+    assert_rejected(checks.check_epsilon_greedy, sorts_in_place, "not changed")
+
+
+# ---------------------------------------------------------------------------
+# check_epsilon_schedule
+# ---------------------------------------------------------------------------
+
+
+def test_epsilon_schedule_accepts_the_package_function(capsys):
+    assert checks.check_epsilon_schedule(epsilon_at) is True
+    assert capsys.readouterr().out == "✓ epsilon_at passes all 8 checks\n"
+
+
+def test_epsilon_schedule_accepts_the_tutorial_loop_form():
+    def iterative(episode, epsilon_start, epsilon_end, epsilon_decay):
+        epsilon = max(epsilon_end, epsilon_start)
+        for _ in range(episode):
+            epsilon = max(epsilon_end, epsilon * epsilon_decay)
+        return epsilon
+
+    assert checks.check_epsilon_schedule(iterative) is True
+
+
+def test_epsilon_schedule_rejects_a_missing_floor():
+    def no_floor(episode, epsilon_start, epsilon_end, epsilon_decay):
+        return epsilon_start * epsilon_decay**episode
+
+    message = assert_rejected(checks.check_epsilon_schedule, no_floor, "floor 0.01")
+    assert "max(epsilon_end" in message
+
+
+def test_epsilon_schedule_rejects_counting_from_one():
+    def off_by_one(episode, epsilon_start, epsilon_end, epsilon_decay):
+        return max(epsilon_end, epsilon_start * epsilon_decay ** (episode + 1))
+
+    assert_rejected(
+        checks.check_epsilon_schedule, off_by_one, "episode 0", "count episodes from 0"
+    )
+
+
+def test_epsilon_schedule_rejects_min_for_the_floor():
+    def uses_min(episode, epsilon_start, epsilon_end, epsilon_decay):
+        return min(epsilon_end, epsilon_start * epsilon_decay**episode)
+
+    assert_rejected(checks.check_epsilon_schedule, uses_min, "not min")
+
+
+def test_epsilon_schedule_rejects_a_linear_decay():
+    def linear(episode, epsilon_start, epsilon_end, epsilon_decay):
+        return max(epsilon_end, epsilon_start - (1 - epsilon_decay) * episode)
+
+    assert_rejected(checks.check_epsilon_schedule, linear, "episode 100")
+
+
+# ---------------------------------------------------------------------------
+# check_evaluate_agent
+# ---------------------------------------------------------------------------
+
+
+def evaluate_agent(q_table, env, encode, n_episodes=100, seed=10_000):
+    returns = []
+    for episode in range(n_episodes):
+        obs, _ = env.reset(seed=seed if episode == 0 else None)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(
+                int(np.argmax(q_table[encode(obs)]))
+            )
+            total += reward
+            done = terminated or truncated
+        returns.append(total)
+    return np.mean(returns), np.std(returns)
+
+
+def test_evaluate_agent_accepts_a_correct_evaluation(capsys):
+    assert checks.check_evaluate_agent(evaluate_agent) is True
+    assert capsys.readouterr().out == "✓ evaluate_agent passes all 4 checks\n"
+
+
+def test_evaluate_agent_expected_values_are_rlcourse_evaluate():
+    # The check's expected figures come from rlcourse.evaluate on the same table.
+    (case, env_id, q, config, disc, n, seed) = checks._evaluation_cases()[1]
+    evaluation = checks.evaluate(checks._result_for(env_id, q, config, disc), n, seed)
+    env = checks.make_env(env_id)
+    assert evaluate_agent(q, env, disc, n_episodes=n, seed=seed) == (
+        evaluation.mean,
+        evaluation.std,
+    )
+
+
+def test_evaluate_agent_rejects_reseeding_every_episode():
+    def reseeds(q_table, env, encode, n_episodes=100, seed=10_000):
+        returns = []
+        for _ in range(n_episodes):
+            obs, _ = env.reset(seed=seed)
+            total, done = 0.0, False
+            while not done:
+                action = int(np.argmax(q_table[encode(obs)]))
+                obs, reward, terminated, truncated, _ = env.step(action)
+                total += reward
+                done = terminated or truncated
+            returns.append(total)
+        return np.mean(returns), np.std(returns)
+
+    assert_rejected(
+        checks.check_evaluate_agent, reseeds, "zero table", "plain env.reset()"
+    )
+
+
+def test_evaluate_agent_rejects_no_seed():
+    def no_seed(q_table, env, encode, n_episodes=100, seed=10_000):
+        return evaluate_agent(q_table, env, encode, n_episodes, seed=None)
+
+    assert_rejected(checks.check_evaluate_agent, no_seed, "env.reset(seed=10000)")
+
+
+def test_evaluate_agent_rejects_random_tie_breaking():
+    rng = np.random.default_rng(0)
+
+    def random_ties(q_table, env, encode, n_episodes=100, seed=10_000):
+        returns = []
+        for episode in range(n_episodes):
+            obs, _ = env.reset(seed=seed if episode == 0 else None)
+            total, done = 0.0, False
+            while not done:
+                action = epsilon_greedy(q_table[encode(obs)], 0.0, rng)
+                obs, reward, terminated, truncated, _ = env.step(action)
+                total += reward
+                done = terminated or truncated
+            returns.append(total)
+        return np.mean(returns), np.std(returns)
+
+    assert_rejected(checks.check_evaluate_agent, random_ties, "zero table", "ties go")
+
+
+def test_evaluate_agent_rejects_sample_std():
+    def sample_std(q_table, env, encode, n_episodes=100, seed=10_000):
+        returns = []
+        for episode in range(n_episodes):
+            obs, _ = env.reset(seed=seed if episode == 0 else None)
+            total, done = 0.0, False
+            while not done:
+                action = int(np.argmax(q_table[encode(obs)]))
+                obs, reward, terminated, truncated, _ = env.step(action)
+                total += reward
+                done = terminated or truncated
+            returns.append(total)
+        return np.mean(returns), np.std(returns, ddof=1)
+
+    assert_rejected(checks.check_evaluate_agent, sample_std, "ddof=0")
+
+
+def test_evaluate_agent_rejects_ignoring_truncation():
+    def until_terminated(q_table, env, encode, n_episodes=100, seed=10_000):
+        returns = []
+        for episode in range(n_episodes):
+            obs, _ = env.reset(seed=seed if episode == 0 else None)
+            total, terminated = 0.0, False
+            while not terminated:
+                action = int(np.argmax(q_table[encode(obs)]))
+                obs, reward, terminated, truncated, _ = env.step(action)
+                total += reward
+            returns.append(total)
+        return np.mean(returns), np.std(returns)
+
+    assert_rejected(checks.check_evaluate_agent, until_terminated, "already ended")
+
+
+def test_evaluate_agent_rejects_returning_only_the_mean():
+    def mean_only(q_table, env, encode, n_episodes=100, seed=10_000):
+        return evaluate_agent(q_table, env, encode, n_episodes, seed)[0]
+
+    assert_rejected(checks.check_evaluate_agent, mean_only, "(mean, std)")
+
+
+# ---------------------------------------------------------------------------
+# check_mountaincar_discretize
+# ---------------------------------------------------------------------------
+
+MC = Discretizer((-1.2, -0.07), (0.6, 0.07), bins=40)
+
+
+def test_mountaincar_accepts_the_discretizer(capsys):
+    assert checks.check_mountaincar_discretize(MC) is True
+    assert capsys.readouterr().out == "✓ discretize_mc passes all 6 checks\n"
+
+
+def test_mountaincar_accepts_arithmetic_with_clipping():
+    def arithmetic(obs):
+        p = min(max(int((obs[0] + 1.2) / 1.8 * 40), 0), 39)
+        v = min(max(int((obs[1] + 0.07) / 0.14 * 40), 0), 39)
+        return p * 40 + v
+
+    # int() truncates towards 0, which floors every value inside the range, and
+    # the clip handles what lies outside it.
+    assert checks.check_mountaincar_discretize(arithmetic) is True
+
+
+def test_mountaincar_rejects_the_tutorials_linspace_40_edges():
+    edges = [np.linspace(-1.2, 0.6, 40), np.linspace(-0.07, 0.07, 40)]
+
+    def tutorial(obs):
+        p, v = (
+            int(np.clip(np.digitize(obs[i], edges[i]) - 1, 0, 39)) for i in range(2)
+        )
+        return p * 40 + v
+
+    assert_rejected(checks.check_mountaincar_discretize, tutorial, "np.linspace")
+
+
+def test_mountaincar_rejects_no_clipping():
+    def no_clip(obs):
+        p = int(np.floor((obs[0] + 1.2) / 1.8 * 40))
+        v = int(np.floor((obs[1] + 0.07) / 0.14 * 40))
+        return p * 40 + v
+
+    assert_rejected(
+        checks.check_mountaincar_discretize, no_clip, "the range's own bounds"
+    )
+
+
+def test_mountaincar_rejects_a_wrap_below_the_range():
+    def wraps(obs):
+        p, v = MC.indices(obs)
+        if obs[0] < -1.2:
+            p = -1  # the digitize - 1 bug without a clip
+        return int(p * 40 + v)
+
+    message = assert_rejected(checks.check_mountaincar_discretize, wraps, "outside")
+    assert "-1 silently indexes the LAST bin" in message
+
+
+def test_mountaincar_rejects_a_tuple():
+    def as_tuple(obs):
+        return tuple(int(i) for i in MC.indices(obs))
+
+    assert_rejected(checks.check_mountaincar_discretize, as_tuple, "not a tuple")
+
+
+def test_mountaincar_rejects_velocity_major_order():
+    def swapped(obs):
+        p, v = MC.indices(obs)
+        return int(v * 40 + p)
+
+    assert_rejected(checks.check_mountaincar_discretize, swapped, "position bin")
+
+
+def test_mountaincar_rejects_20_bins():
+    coarse = Discretizer((-1.2, -0.07), (0.6, 0.07), bins=20)
+
+    assert_rejected(checks.check_mountaincar_discretize, coarse, "bin centres")
