@@ -459,8 +459,8 @@ def plot_grid_values(
         >>> q = np.zeros((4, 4))
         >>> q[0, 2] = 1.0  # in the top-left cell, "right" is best
         >>> ax = plot_grid_values(q, (2, 2), env_id="FrozenLake-v1")
-        >>> len(ax.patches)  # one arrow: the other cells were never updated
-        1
+        >>> ax.collections[-1].U.tolist()  # one arrow, pointing right (+1 column)
+        [1.0]
     """
     q = np.asarray(q, dtype=np.float64)
     rows, cols = grid_shape
@@ -488,18 +488,21 @@ def plot_grid_values(
                 f"`action_deltas` must have one move per action ({q.shape[1]}), "
                 f"got {len(action_deltas)}"
             )
-        for state in np.flatnonzero((q != 0).any(axis=1)):
-            row, col = divmod(int(state), cols)
-            d_row, d_col = action_deltas[int(q[state].argmax())]
-            ax.arrow(
-                col - 0.3 * d_col,
-                row - 0.3 * d_row,
-                0.45 * d_col,
-                0.45 * d_row,
-                head_width=0.2,
-                length_includes_head=True,
-                color="white",
-            )
+        visited = np.flatnonzero((q != 0).any(axis=1))
+        rows_, cols_ = np.divmod(visited, cols)
+        moves = np.asarray(action_deltas, dtype=np.float64)[q[visited].argmax(axis=1)]
+        # angles="xy": arrows follow the data axes, whose rows grow downwards.
+        ax.quiver(
+            cols_,
+            rows_,
+            moves[:, 1],
+            moves[:, 0],
+            angles="xy",
+            scale_units="xy",
+            scale=1 / 0.6,
+            pivot="middle",
+            color="white",
+        )
     return ax
 
 

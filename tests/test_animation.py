@@ -1,0 +1,112 @@
+"""Tests for rlcourse.animation: headless frames, greedy policies, small GIFs."""
+
+from __future__ import annotations
+
+import base64
+import io
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from rlcourse import animation
+from rlcourse.config import QLearningConfig
+from rlcourse.evaluation import evaluate
+from rlcourse.training import train
+
+
+def gif_frames(data: bytes) -> list[Image.Image]:
+    image = Image.open(io.BytesIO(data))
+    frames = []
+    for i in range(image.n_frames):
+        image.seek(i)
+        frames.append(image.convert("RGB"))
+    return frames
+
+
+def test_record_episode_renders_rgb_frames_headless():
+    frames = animation.record_episode("CartPole-v1", seed=0, max_steps=5)
+    assert len(frames) == 6  # reset + 5 steps
+    assert all(f.shape == (400, 600, 3) and f.dtype == np.uint8 for f in frames)
+
+
+def test_random_policy_is_seeded():
+    one, _ = animation.play_episode("CartPole-v1", seed=3)
+    two, _ = animation.play_episode("CartPole-v1", seed=3)
+    other, _ = animation.play_episode("CartPole-v1", seed=4)
+    np.testing.assert_array_equal(one.actions, two.actions)
+    np.testing.assert_array_equal(one.observations, two.observations)
+    assert not np.array_equal(one.observations[0], other.observations[0])
+
+
+def test_play_episode_records_the_whole_episode():
+    episode, frames = animation.play_episode("MountainCar-v0", lambda obs: 1, seed=0)
+    assert frames == []
+    assert episode.observations.shape == (201, 2)  # the time limit of 200 steps
+    assert episode.total_reward == -200.0 and not episode.terminated
+    assert set(episode.actions.tolist()) == {1}
+
+
+def test_every_keeps_the_first_and_last_frames():
+    all_frames = animation.record_episode("CartPole-v1", seed=1, max_steps=7)
+    some = animation.record_episode("CartPole-v1", seed=1, max_steps=7, every=3)
+    assert len(some) == 4  # steps 0, 3, 6 and the last one, 7
+    for kept, index in zip(some, [0, 3, 6, 7], strict=True):
+        np.testing.assert_array_equal(kept, all_frames[index])
+    with pytest.raises(ValueError, match="frame_every"):
+        animation.record_episode("CartPole-v1", every=0)
+
+
+def test_greedy_policy_plays_like_evaluate():
+    config = QLearningConfig(
+        episodes=30,
+        bins=(1, 1, 4, 4),
+        low=(-2.4, -3, -0.21, -3.5),
+        high=(2.4, 3, 0.21, 3.5),
+        epsilon_end=0.0,
+    )
+    result = train("CartPole-v1", config, seeds=(0, 1), engine="gymnasium")
+    expected = evaluate(result, episodes=1, seed=123).returns
+    for i in range(2):
+        policy = animation.greedy_policy(result, seed_index=i)
+        episode, _ = animation.play_episode("CartPole-v1", policy, seed=123)
+        assert episode.total_reward == expected[i, 0]
+
+
+def test_greedy_policy_on_a_discrete_space():
+    config = QLearningConfig(episodes=2)
+    result = train("FrozenLake-v1", config)
+    q = result.q[0]
+    policy = animation.greedy_policy(result)
+    assert [policy(s) for s in range(16)] == q.argmax(axis=1).tolist()
+
+
+def test_gif_is_downscaled_and_subsampled():
+    frames = [np.full((40, 60, 3), i, dtype=np.uint8) for i in range(0, 250, 10)]
+    data = animation.frames_to_gif(frames, scale=0.5, max_frames=5)
+    decoded = gif_frames(data)
+    assert decoded[0].size == (30, 20)
+    assert len(decoded) == 5
+    firsts = [np.asarray(f)[0, 0, 0] for f in decoded]
+    assert firsts[0] == 0 and firsts[-1] == 240  # first and last frames kept
+
+
+def test_gif_arguments_are_checked():
+    frame = np.zeros((4, 4, 3), dtype=np.uint8)
+    with pytest.raises(ValueError, match="empty"):
+        animation.frames_to_gif([])
+    with pytest.raises(ValueError, match="scale"):
+        animation.frames_to_gif([frame], scale=2)
+    with pytest.raises(ValueError, match="max_frames"):
+        animation.frames_to_gif([frame], max_frames=1)
+    with pytest.raises(ValueError, match="fps"):
+        animation.frames_to_gif([frame], fps=0)
+
+
+def test_animate_embeds_a_gif_in_html():
+    frames = animation.record_episode("CartPole-v1", seed=0, max_steps=3)
+    html = animation.animate(frames, fps=10, scale=0.25).data
+    prefix = '<img src="data:image/gif;base64,'
+    assert html.startswith(prefix)
+    data = base64.b64decode(html[len(prefix) :].split('"')[0])
+    assert gif_frames(data)[0].size == (150, 100)
