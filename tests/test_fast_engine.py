@@ -172,7 +172,9 @@ def test_keyboard_interrupt_keeps_the_finished_episodes():
 def test_unsupported_environments_are_refused():
     assert fast.supports("CartPole-v1", {}) and fast.supports("MountainCar-v0", None)
     assert not fast.supports("CartPole-v1", {"sutton_barto_reward": True})
-    assert not fast.supports("FrozenLake-v1", {})
+    assert not fast.supports("MountainCar-v0", {"goal_velocity": 0.1})
+    assert not fast.supports("Taxi-v4", {"fickle_passenger": True})
+    assert not fast.supports("FrozenLake-v1", {"render_mode": "ansi"})
     with pytest.raises(ValueError, match="engine='gymnasium'"):
         fast.train_seeds(
             "Acrobot-v1", {}, CARTPOLE, [0], None, epsilon_schedule(CARTPOLE)

@@ -9,6 +9,8 @@ to the last bit. It can, because every piece is reproduced exactly:
 * :mod:`rlcourse.fast.cartpole` and :mod:`rlcourse.fast.mountaincar` are
   Gymnasium's physics, operation for operation, with the float32
   observations Gymnasium returns;
+* :mod:`rlcourse.fast.toytext` runs FrozenLake, CliffWalking and Taxi from
+  their own transition tables, sampling outcomes as Gymnasium does;
 * :mod:`rlcourse.fast.agent` holds the state index, epsilon-greedy choice and
   update, drawing from the same Generators in the same order;
 * :mod:`rlcourse.fast.engine` holds the episode loops and runs seeds in
@@ -19,7 +21,7 @@ that calls.
 
 Example:
     >>> from rlcourse import fast
-    >>> fast.supports("MountainCar-v0", {}), fast.supports("Taxi-v4", {})
+    >>> fast.supports("MountainCar-v0", {}), fast.supports("Acrobot-v1", {})
     (True, False)
 """
 

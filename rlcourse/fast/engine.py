@@ -3,7 +3,9 @@
 The compiled part, :func:`train_episodes` and :func:`evaluate_episodes`, is
 the reference training loop of :mod:`rlcourse.training` written once more for
 numba: reset, then ``epsilon_greedy`` / ``step`` / ``state_index`` /
-``q_update`` until the episode terminates or reaches the time limit. Because
+``q_update`` until the episode terminates or reaches the time limit. (The
+toy-text environments have their own copy of the loop, without the binning,
+in :mod:`rlcourse.fast.toytext`.) Because
 every piece reproduces its reference bit for bit and draws from the same two
 Generators (the environment's and the agent's), the Q-tables, returns and
 lengths are *identical* to the Gymnasium engine's for the same seed.
@@ -17,6 +19,7 @@ many seeds or threads run beside it, nor on the chunk sizes.
 
 from __future__ import annotations
 
+import functools
 import os
 import time
 from collections.abc import Callable, Sequence
@@ -25,7 +28,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from rlcourse.fast import cartpole, mountaincar
+from rlcourse.fast import cartpole, mountaincar, toytext
 from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import (
     epsilon_greedy,
@@ -61,8 +64,22 @@ SPECS = {
 }
 """The environments the fast engine reproduces exactly (default kwargs only)."""
 
-SUPPORTED = tuple(SPECS)
-"""The ids in :data:`SPECS`, for messages."""
+TOY_TEXT = {
+    "FrozenLake-v1": {"desc", "map_name", "is_slippery", "success_rate",
+                      "reward_schedule", "max_episode_steps"},
+    "FrozenLake8x8-v1": {"desc", "map_name", "is_slippery", "success_rate",
+                         "reward_schedule", "max_episode_steps"},
+    "CliffWalking-v1": {"is_slippery", "max_episode_steps"},
+    "CliffWalkingSlippery-v1": {"is_slippery", "max_episode_steps"},
+    "Taxi-v4": {"is_rainy", "rainy_probability", "max_episode_steps"},
+}  # fmt: skip
+"""Toy-text ids run from their own transition tables, and the ``gym.make``
+keyword arguments that only change those tables (see
+:mod:`rlcourse.fast.toytext`). Taxi's ``fickle_passenger`` draws extra random
+numbers outside the tables, so it is not supported."""
+
+SUPPORTED = (*SPECS, *TOY_TEXT)
+"""Every id the fast engine can run, for messages."""
 
 
 class FastRun(NamedTuple):
@@ -219,30 +236,107 @@ def evaluate_episodes(
 def supports(env_id: str, env_kwargs: dict[str, Any] | None = None) -> bool:
     """Whether the fast engine reproduces ``gym.make(env_id, **env_kwargs)``.
 
+    CartPole and MountainCar only with their default arguments; the toy-text
+    environments also with the arguments listed in :data:`TOY_TEXT`.
+
     Example:
         >>> supports("CartPole-v1", {})
         True
         >>> supports("CartPole-v1", {"render_mode": "human"})
         False
+        >>> supports("FrozenLake-v1", {"is_slippery": False})
+        True
     """
-    return env_id in SPECS and not env_kwargs
+    env_kwargs = env_kwargs or {}
+    if env_id in SPECS:
+        return not env_kwargs
+    return env_id in TOY_TEXT and set(env_kwargs) <= TOY_TEXT[env_id]
 
 
-def _spec(env_id: str, env_kwargs: dict[str, Any] | None) -> EnvSpec:
+def _check_supported(env_id: str, env_kwargs: dict[str, Any] | None) -> None:
     if not supports(env_id, env_kwargs):
         raise ValueError(
-            f"The fast engine supports {list(SUPPORTED)} with no env_kwargs, got "
-            f"env_id={env_id!r}, env_kwargs={env_kwargs!r}; use "
-            f"engine='gymnasium'"
+            f"The fast engine does not support env_id={env_id!r} with "
+            f"env_kwargs={env_kwargs!r}; it supports {list(SPECS)} with no "
+            f"env_kwargs and {list(TOY_TEXT)} with the kwargs in "
+            f"rlcourse.fast.engine.TOY_TEXT. Use engine='gymnasium'."
         )
-    return SPECS[env_id]
+
+
+def _make_env(env_id: str, env_kwargs: dict[str, Any] | None):
+    """The environment the reference engine would train on."""
+    try:
+        from rlcourse.environments import make_env
+    except ImportError:  # pragma: no cover - the core module is missing
+        import gymnasium as gym
+
+        return gym.make(env_id, **(env_kwargs or {}))
+    return make_env(env_id, env_kwargs)
+
+
+class _Problem(NamedTuple):
+    """One environment prepared for the kernels."""
+
+    n_states: int
+    n_actions: int
+    train: Callable[..., None]
+    """``train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma,
+    returns, lengths)`` for one seed."""
+    evaluate: Callable[..., None]
+    """``evaluate(q, env_rng, returns, lengths, terminated)`` for one table."""
+
+
+def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Problem:
+    """Bind the environment's fixed arguments to the matching kernels."""
+    _check_supported(env_id, env_kwargs)
+    if env_id in TOY_TEXT:
+        if discretizer is not None:
+            raise ValueError(
+                f"{env_id} has a discrete observation space; use no discretizer "
+                f"(bins=None), got {discretizer!r}"
+            )
+        env = _make_env(env_id, env_kwargs)
+        try:
+            model = toytext.tables(env.unwrapped)
+            limit = env.spec.max_episode_steps
+        finally:
+            env.close()
+        if limit is None:
+            raise ValueError(f"{env_id} needs a time limit (max_episode_steps)")
+        n_states, n_actions = model.n_outcomes.shape
+        return _Problem(
+            n_states,
+            n_actions,
+            functools.partial(toytext.train_episodes, *model, int(limit)),
+            functools.partial(toytext.evaluate_episodes, *model, int(limit)),
+        )
+    spec = SPECS[env_id]
+    if discretizer is None or len(discretizer.bins) != spec.n_obs:
+        raise ValueError(
+            f"{env_id} observes {spec.n_obs} numbers and needs a discretizer "
+            f"with {spec.n_obs} dimensions, got {discretizer!r}"
+        )
+    edges, n_edges, strides = pack_edges(discretizer.edges, discretizer.bins)
+
+    def train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma, *out):
+        train_episodes(
+            spec.code, spec.time_limit, q, env_rng, agent_rng, epsilons, first,
+            stop, alpha, gamma, edges, n_edges, strides, *out,
+        )  # fmt: skip
+
+    def evaluate(q, env_rng, *out):
+        evaluate_episodes(
+            spec.code, spec.time_limit, q, env_rng, edges, n_edges, strides, *out
+        )
+
+    return _Problem(discretizer.n_states, spec.n_actions, train, evaluate)
 
 
 def _agent_rng(seed: int) -> np.random.Generator:
     """The agent's own Generator, as the reference engine makes it."""
     try:
         from rlcourse.exploration import agent_rng
-    except ImportError:  # the core module is not there yet
+    except ImportError:  # pragma: no cover - the core module is missing
         return np.random.default_rng([seed, 1])
     return agent_rng(seed)
 
@@ -297,11 +391,11 @@ def train_seeds(
 
     Args:
         env_id: A Gymnasium id for which :func:`supports` is True.
-        env_kwargs: Keyword arguments for ``gym.make``; must be empty.
+        env_kwargs: Keyword arguments for ``gym.make``.
         config: A ``QLearningConfig`` (``episodes``, ``alpha``, ``gamma`` used).
         seeds: One int per Q-table to train.
         discretizer: A ``Discretizer`` (its ``edges``, ``bins`` and
-            ``n_states`` are used).
+            ``n_states`` are used), or None for a toy-text environment.
         epsilons: float64, one exploration rate per episode
             (``rlcourse.exploration.epsilon_schedule(config)``).
         on_chunk: Called after each chunk with the number of episodes it
@@ -316,7 +410,7 @@ def train_seeds(
         finished so far (``episodes_done < config.episodes``), with no
         warning; the caller decides what to say.
     """
-    spec = _spec(env_id, env_kwargs)
+    problem = _problem(env_id, env_kwargs, discretizer)
     seeds = [int(s) for s in seeds]
     episodes = int(config.episodes)
     epsilons = np.ascontiguousarray(epsilons, dtype=np.float64)
@@ -325,30 +419,20 @@ def train_seeds(
             f"`epsilons` must have one entry per episode ({episodes}), got shape "
             f"{epsilons.shape}"
         )
-    if len(discretizer.bins) != spec.n_obs:
-        raise ValueError(
-            f"{env_id} observes {spec.n_obs} numbers, but the discretizer has "
-            f"{len(discretizer.bins)} dimensions: {discretizer!r}"
-        )
-    edges, n_edges, strides = pack_edges(discretizer.edges, discretizer.bins)
     alpha, gamma = float(config.alpha), float(config.gamma)
 
     n = len(seeds)
-    q = np.zeros((n, discretizer.n_states, spec.n_actions))
+    q = np.zeros((n, problem.n_states, problem.n_actions))
     returns = np.zeros((n, episodes))
     lengths = np.zeros((n, episodes), dtype=np.int64)
     env_rngs = [np.random.default_rng(s) for s in seeds]  # = reset(seed=s)
     agent_rngs = [_agent_rng(s) for s in seeds]
 
     def job(i: int, first: int, stop: int) -> Callable[[], None]:
-        def run() -> None:
-            train_episodes(
-                spec.code, spec.time_limit, q[i], env_rngs[i], agent_rngs[i],
-                epsilons, first, stop, alpha, gamma, edges, n_edges, strides,
-                returns[i], lengths[i],
-            )  # fmt: skip
-
-        return run
+        return functools.partial(
+            problem.train, q[i], env_rngs[i], agent_rngs[i], epsilons, first,
+            stop, alpha, gamma, returns[i], lengths[i],
+        )  # fmt: skip
 
     done = 0
     chunk = 8  # small at first: the first call may compile
@@ -395,9 +479,10 @@ def evaluate_greedy(
 
     Args:
         env_id: A Gymnasium id for which :func:`supports` is True.
-        env_kwargs: Keyword arguments for ``gym.make``; must be empty.
+        env_kwargs: Keyword arguments for ``gym.make``.
         q: float64 ``(n_tables, n_states, n_actions)``, or one 2-D table.
-        discretizer: The ``Discretizer`` the tables were trained with.
+        discretizer: The ``Discretizer`` the tables were trained with, or
+            None for a toy-text environment.
         episodes: Episodes per table.
         seed: The evaluation seed.
         n_threads: Worker threads; None means ``os.cpu_count()``.
@@ -406,33 +491,32 @@ def evaluate_greedy(
         A :class:`FastEvaluation` ``(returns, lengths, terminated)``, each of
         shape ``(n_tables, episodes)``.
     """
-    spec = _spec(env_id, env_kwargs)
+    problem = _problem(env_id, env_kwargs, discretizer)
     q = np.asarray(q, dtype=np.float64)
     if q.ndim == 2:
         q = q[np.newaxis]
-    if q.shape[1:] != (discretizer.n_states, spec.n_actions):
+    if q.shape[1:] != (problem.n_states, problem.n_actions):
         raise ValueError(
-            f"`q` must have shape (n_tables, {discretizer.n_states}, "
-            f"{spec.n_actions}) for {env_id} with this discretizer, got {q.shape}"
+            f"`q` must have shape (n_tables, {problem.n_states}, "
+            f"{problem.n_actions}) for {env_id}, got {q.shape}"
         )
     q = np.ascontiguousarray(q)
-    edges, n_edges, strides = pack_edges(discretizer.edges, discretizer.bins)
     shape = (q.shape[0], int(episodes))
     returns = np.zeros(shape)
     lengths = np.zeros(shape, dtype=np.int64)
     terminated = np.zeros(shape, dtype=np.bool_)
-
-    def job(i: int) -> Callable[[], None]:
-        def run() -> None:
-            evaluate_episodes(
-                spec.code, spec.time_limit, q[i], np.random.default_rng(int(seed)),
-                edges, n_edges, strides, returns[i], lengths[i], terminated[i],
-            )  # fmt: skip
-
-        return run
-
-    workers = _n_threads(n_threads, q.shape[0])
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        if _run_all(pool, [job(i) for i in range(q.shape[0])]):
+    jobs = [
+        functools.partial(
+            problem.evaluate,
+            q[i],
+            np.random.default_rng(int(seed)),
+            returns[i],
+            lengths[i],
+            terminated[i],
+        )  # fmt: skip
+        for i in range(q.shape[0])
+    ]
+    with ThreadPoolExecutor(max_workers=_n_threads(n_threads, len(jobs))) as pool:
+        if _run_all(pool, jobs):
             raise KeyboardInterrupt
     return FastEvaluation(returns, lengths, terminated)

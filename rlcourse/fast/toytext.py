@@ -1,0 +1,201 @@
+"""FrozenLake, CliffWalking and Taxi, compiled from their own transition tables.
+
+Gymnasium's toy-text environments are finite Markov decision processes: the
+unwrapped env holds ``P[s][a]``, a list of ``(probability, next_state,
+reward, terminated)`` outcomes, and an ``initial_state_distrib``. Their
+``reset`` and ``step`` just sample from these with Gymnasium's
+``categorical_sample``: one ``np_random.random()`` per call, and the first
+outcome whose running sum of probabilities exceeds it. :func:`tables` copies
+``P`` into arrays and :func:`reset` / :func:`step` sample from them in
+exactly that way, so a slippery FrozenLake slips exactly as Gymnasium's does.
+
+The observation *is* the state number, so no discretizer is needed, and the
+training loop here is :func:`rlcourse.fast.engine.train_episodes` without the
+binning.
+
+Example:
+    >>> import gymnasium as gym
+    >>> import numpy as np
+    >>> model = tables(gym.make("FrozenLake-v1").unwrapped)
+    >>> model.probs.shape  # 16 states, 4 actions, up to 3 outcomes (slippery)
+    (16, 4, 3)
+    >>> rng = np.random.default_rng(0)
+    >>> s = reset(model.initial, rng)
+    >>> s, step(model.probs, model.next_states, model.rewards, model.terminals,
+    ...         model.n_outcomes, s, 2, rng)
+    (0, (4, 0.0, False))
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from rlcourse.fast._jit import jit
+from rlcourse.fast.agent import epsilon_greedy, greedy_action, q_update
+
+
+class Tables(NamedTuple):
+    """A toy-text environment's dynamics as arrays (``K`` = most outcomes)."""
+
+    probs: np.ndarray
+    """float64 ``(n_states, n_actions, K)``: probability of each outcome."""
+    next_states: np.ndarray
+    """int64 ``(n_states, n_actions, K)``: where each outcome leads."""
+    rewards: np.ndarray
+    """float64 ``(n_states, n_actions, K)``: the reward it pays."""
+    terminals: np.ndarray
+    """bool ``(n_states, n_actions, K)``: whether it ends the episode."""
+    n_outcomes: np.ndarray
+    """int64 ``(n_states, n_actions)``: how many outcomes are listed."""
+    initial: np.ndarray
+    """float64 ``(n_states,)``: the distribution of the first state."""
+
+
+def tables(env) -> Tables:
+    """Copy an unwrapped toy-text env's ``P`` and initial distribution.
+
+    Args:
+        env: ``gym.make(...).unwrapped`` of FrozenLake, CliffWalking or Taxi.
+
+    Returns:
+        The :class:`Tables`.
+    """
+    transitions = env.P
+    n_states = len(transitions)
+    n_actions = len(transitions[0])
+    width = max(
+        len(outcomes) for row in transitions.values() for outcomes in row.values()
+    )
+    shape = (n_states, n_actions, width)
+    model = Tables(
+        probs=np.zeros(shape),
+        next_states=np.zeros(shape, dtype=np.int64),
+        rewards=np.zeros(shape),
+        terminals=np.zeros(shape, dtype=np.bool_),
+        n_outcomes=np.zeros((n_states, n_actions), dtype=np.int64),
+        initial=np.asarray(env.initial_state_distrib, dtype=np.float64).copy(),
+    )
+    for s in range(n_states):
+        for a in range(n_actions):
+            outcomes = transitions[s][a]
+            model.n_outcomes[s, a] = len(outcomes)
+            for j, (p, s2, r, done) in enumerate(outcomes):
+                model.probs[s, a, j] = p
+                model.next_states[s, a, j] = s2
+                model.rewards[s, a, j] = r
+                model.terminals[s, a, j] = done
+    return model
+
+
+@jit
+def categorical(probs: np.ndarray, n: int, rng: np.random.Generator) -> int:
+    """Gymnasium's ``categorical_sample`` over ``probs[:n]``.
+
+    ``np.argmax(np.cumsum(probs) > rng.random())``: the first index whose
+    running sum exceeds one uniform draw (index 0 if none does).
+    """
+    u = rng.random()
+    total = 0.0
+    for j in range(n):
+        total += probs[j]
+        if total > u:
+            return j
+    return 0
+
+
+@jit
+def reset(initial: np.ndarray, rng: np.random.Generator) -> int:
+    """Draw the first state of an episode."""
+    return categorical(initial, initial.size, rng)
+
+
+@jit
+def step(
+    probs: np.ndarray,
+    next_states: np.ndarray,
+    rewards: np.ndarray,
+    terminals: np.ndarray,
+    n_outcomes: np.ndarray,
+    s: int,
+    a: int,
+    rng: np.random.Generator,
+) -> tuple[int, float, bool]:
+    """Take action ``a`` in state ``s``; return ``(next_state, reward, terminated)``."""
+    j = categorical(probs[s, a], n_outcomes[s, a], rng)
+    return next_states[s, a, j], rewards[s, a, j], terminals[s, a, j]
+
+
+@jit
+def train_episodes(
+    probs: np.ndarray,
+    next_states: np.ndarray,
+    rewards: np.ndarray,
+    terminals: np.ndarray,
+    n_outcomes: np.ndarray,
+    initial: np.ndarray,
+    time_limit: int,
+    q: np.ndarray,
+    env_rng: np.random.Generator,
+    agent_rng: np.random.Generator,
+    epsilons: np.ndarray,
+    first: int,
+    stop: int,
+    alpha: float,
+    gamma: float,
+    returns: np.ndarray,
+    lengths: np.ndarray,
+) -> None:
+    """Train one seed for episodes ``first .. stop - 1`` (see the engine's)."""
+    for k in range(first, stop):
+        s = reset(initial, env_rng)
+        total = 0.0
+        length = 0
+        while True:
+            action = epsilon_greedy(q[s], epsilons[k], agent_rng)
+            next_s, reward, terminated = step(
+                probs, next_states, rewards, terminals, n_outcomes, s, action, env_rng
+            )
+            q_update(q, s, action, reward, next_s, terminated, alpha, gamma)
+            total += reward
+            length += 1
+            s = next_s
+            if terminated or length >= time_limit:
+                break
+        returns[k] = total
+        lengths[k] = length
+
+
+@jit
+def evaluate_episodes(
+    probs: np.ndarray,
+    next_states: np.ndarray,
+    rewards: np.ndarray,
+    terminals: np.ndarray,
+    n_outcomes: np.ndarray,
+    initial: np.ndarray,
+    time_limit: int,
+    q: np.ndarray,
+    env_rng: np.random.Generator,
+    returns: np.ndarray,
+    lengths: np.ndarray,
+    terminations: np.ndarray,
+) -> None:
+    """Play ``returns.size`` greedy episodes with table ``q``; no learning."""
+    for e in range(returns.size):
+        s = reset(initial, env_rng)
+        total = 0.0
+        length = 0
+        while True:
+            s, reward, terminated = step(
+                probs, next_states, rewards, terminals, n_outcomes, s,
+                greedy_action(q[s]), env_rng,
+            )  # fmt: skip
+            total += reward
+            length += 1
+            if terminated or length >= time_limit:
+                break
+        returns[e] = total
+        lengths[e] = length
+        terminations[e] = terminated
