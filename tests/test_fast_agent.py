@@ -65,7 +65,7 @@ def test_epsilon_greedy_draws_equal_the_reference(epsilon):
     values = np.random.default_rng(1).integers(0, 3, (400, 4)).astype(np.float64)
     values[:50] = 0.0  # all four tied
     ours, theirs = np.random.default_rng(42), np.random.default_rng(42)
-    got = [agent.epsilon_greedy(v, epsilon, ours) for v in values]
+    got = [agent.epsilon_greedy(values, i, epsilon, ours) for i in range(len(values))]
     expected = [epsilon_greedy(v, epsilon, theirs) for v in values]
     assert got == expected
     assert ours.random() == theirs.random()  # and the streams are still in step
@@ -77,13 +77,14 @@ def test_epsilon_greedy_with_two_and_three_actions():
         values[100:200, 0] = 1.0  # a clear best
         values[200:, -1] = -1.0  # a tie among the others
         ours, theirs = np.random.default_rng(3), np.random.default_rng(3)
-        got = [agent.epsilon_greedy(v, 0.2, ours) for v in values]
+        got = [agent.epsilon_greedy(values, i, 0.2, ours) for i in range(len(values))]
         assert got == [epsilon_greedy(v, 0.2, theirs) for v in values]
 
 
 def test_greedy_action_is_first_argmax():
     values = np.array([[1.0, 3.0, 3.0], [0.0, 0.0, 0.0], [-1.0, -2.0, -1.0]])
-    assert [agent.greedy_action(v) for v in values] == [1, 0, 0]
+    assert [agent.greedy_action(values, i) for i in range(3)] == [1, 0, 0]
+    assert [agent.best_value(values, i) for i in range(3)] == [3.0, 0.0, -1.0]
 
 
 def test_q_update_gives_identical_tables():

@@ -8,6 +8,7 @@ for bit:
   ``__call__`` (bin ``i`` = number of interior edges ``<= x``, row-major);
 * :func:`epsilon_greedy` is :func:`rlcourse.exploration.epsilon_greedy`;
 * :func:`greedy_action` is ``int(np.argmax(q[state]))`` (first best action);
+* :func:`best_value` is ``q[state].max()``;
 * :func:`q_update` is :func:`rlcourse.update.q_update`.
 
 numba wants arrays of one shape, so the per-dimension edges are packed into
@@ -24,8 +25,10 @@ Example:
     >>> q = np.zeros((10, 2))
     >>> q_update(q, 6, 1, 1.0, 7, False, 0.5, 0.9)
     1.0
-    >>> float(q[6, 1]), greedy_action(q[6])
+    >>> float(q[6, 1]), greedy_action(q, 6)
     (0.5, 1)
+    >>> epsilon_greedy(q, 6, 0.0, np.random.default_rng(0))  # epsilon 0: the best
+    1
 """
 
 from __future__ import annotations
@@ -72,50 +75,71 @@ def state_index(
     """Flat state number of one observation (see :func:`pack_edges`).
 
     In dimension ``i`` the bin is the number of interior edges ``<= obs[i]``
-    (``np.searchsorted(..., side="right")``), so values outside the box fall
-    into the first or last bin; the bins combine in row-major order.
+    (what ``np.searchsorted(..., side="right")`` returns), so values outside
+    the box fall into the first or last bin; the bins combine in row-major
+    order. Counting every edge is branch-free, and for the few dozen edges of
+    a Q-table grid faster than a binary search.
     """
     state = 0
     for i in range(obs.size):
         x = np.float64(obs[i])  # float32 -> float64 is exact
-        bin_i = np.searchsorted(edges[i, : n_edges[i]], x, side="right")
+        bin_i = 0
+        for j in range(n_edges[i]):
+            bin_i += edges[i, j] <= x
         state += bin_i * strides[i]
     return state
 
 
 @jit
-def epsilon_greedy(
-    q_values: np.ndarray, epsilon: float, rng: np.random.Generator
-) -> int:
-    """Explore with probability ``epsilon``, else take a best action.
+def best_value(q: np.ndarray, state: int) -> float:
+    """``q[state].max()``: the value of the best action in ``state``."""
+    best = q[state, 0]
+    for a in range(1, q.shape[1]):
+        if q[state, a] > best:
+            best = q[state, a]
+    return best
 
-    The draws are those of the reference: always one ``rng.random()``; then
-    ``rng.integers(0, n_actions)`` to explore, or, only when several actions
-    tie for the best value, ``rng.integers(0, n_tied)`` to pick among them.
+
+@jit
+def greedy_action(q: np.ndarray, state: int) -> int:
+    """``np.argmax(q[state])``: the first action with the largest value."""
+    best = 0
+    for a in range(1, q.shape[1]):
+        if q[state, a] > q[state, best]:
+            best = a
+    return best
+
+
+@jit
+def epsilon_greedy(
+    q: np.ndarray, state: int, epsilon: float, rng: np.random.Generator
+) -> int:
+    """Explore with probability ``epsilon``, else take a best action of ``state``.
+
+    The draws are those of the reference ``epsilon_greedy(q[state], ...)``:
+    always one ``rng.random()``; then ``rng.integers(0, n_actions)`` to
+    explore, or, only when several actions tie for the best value,
+    ``rng.integers(0, n_tied)`` to pick among them.
+
+    (The functions here take the whole table and a row number rather than
+    the row ``q[state]``: making that small array view on every step costs
+    more than all the rest of the agent's work.)
     """
-    n_actions = q_values.size
+    n_actions = q.shape[1]
     if rng.random() < epsilon:
         return rng.integers(0, n_actions)
-    best = q_values.max()
+    best = best_value(q, state)
     n_best = 0
     for a in range(n_actions):
-        if q_values[a] == best:
+        if q[state, a] == best:
             n_best += 1
-    if n_best == 1:
-        return np.argmax(q_values)
-    pick = rng.integers(0, n_best)  # the pick-th of the tied actions
+    pick = 0 if n_best == 1 else rng.integers(0, n_best)  # which tied action
     for a in range(n_actions):
-        if q_values[a] == best:
+        if q[state, a] == best:
             if pick == 0:
                 return a
             pick -= 1
     return -1  # unreachable
-
-
-@jit
-def greedy_action(q_values: np.ndarray) -> int:
-    """The first action with the largest value, like ``np.argmax``."""
-    return np.argmax(q_values)
 
 
 @jit
@@ -141,7 +165,7 @@ def q_update(
     if terminated:
         target = reward
     else:
-        target = reward + gamma * q[next_state].max()
+        target = reward + gamma * best_value(q, next_state)
     td_error = target - q[state, action]
     q[state, action] += alpha * td_error
     return td_error

@@ -173,7 +173,7 @@ def train_episodes(
         total = 0.0
         length = 0
         while True:
-            action = epsilon_greedy(q[s], epsilons[k], agent_rng)
+            action = epsilon_greedy(q, s, epsilons[k], agent_rng)
             reward, terminated = env_step(env, state, action)
             env_observe(env, state, obs)
             next_s = state_index(obs, edges, n_edges, strides)
@@ -216,7 +216,7 @@ def evaluate_episodes(
         total = 0.0
         length = 0
         while True:
-            reward, terminated = env_step(env, state, greedy_action(q[s]))
+            reward, terminated = env_step(env, state, greedy_action(q, s))
             env_observe(env, state, obs)
             s = state_index(obs, edges, n_edges, strides)
             total += reward

@@ -153,7 +153,7 @@ def train_episodes(
         total = 0.0
         length = 0
         while True:
-            action = epsilon_greedy(q[s], epsilons[k], agent_rng)
+            action = epsilon_greedy(q, s, epsilons[k], agent_rng)
             next_s, reward, terminated = step(
                 probs, next_states, rewards, terminals, n_outcomes, s, action, env_rng
             )
@@ -190,7 +190,7 @@ def evaluate_episodes(
         while True:
             s, reward, terminated = step(
                 probs, next_states, rewards, terminals, n_outcomes, s,
-                greedy_action(q[s]), env_rng,
+                greedy_action(q, s), env_rng,
             )  # fmt: skip
             total += reward
             length += 1
