@@ -4,6 +4,12 @@ If numba is missing or broken, :func:`jit` leaves functions as plain Python:
 the kernels still import (and still give the same numbers, only about a
 thousand times slower), and :func:`rlcourse.fast.available` says ``False`` so
 that training uses the Gymnasium engine instead.
+
+A caveat for whoever edits the kernels: numba's cache notices when a
+function's own file changes, but not when a function it calls, defined in
+another file, changes. After editing ``cartpole.py``, ``mountaincar.py``,
+``toytext.py`` or ``agent.py``, delete ``rlcourse/fast/__pycache__`` (or set
+``NUMBA_CACHE_DIR`` to an empty folder) before trusting a test run.
 """
 
 from __future__ import annotations
