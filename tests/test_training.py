@@ -36,8 +36,13 @@ class Stay(gym.Env):
 gym.register("Stay-v0", entry_point=Stay, max_episode_steps=3)
 
 
+def train_ref(*args, **kwargs) -> TrainingResult:
+    """The reference engine, whose loop these tests are about."""
+    return train(*args, engine="gymnasium", **kwargs)
+
+
 def test_result_has_every_field_with_the_right_shape():
-    result = train("CliffWalking-v1", CLIFF, seeds=(0, 1, 2))
+    result = train_ref("CliffWalking-v1", CLIFF, seeds=(0, 1, 2))
     assert isinstance(result, TrainingResult)
     assert result.returns.shape == result.lengths.shape == (3, 60)
     assert result.q.shape == (3, 48, 4)
@@ -62,20 +67,22 @@ def test_same_seeds_give_identical_results():
 
 
 def test_different_seeds_differ():
-    result = train("CliffWalking-v1", CLIFF, seeds=(0, 1))
+    result = train_ref("CliffWalking-v1", CLIFF, seeds=(0, 1))
     assert not np.array_equal(result.returns[0], result.returns[1])
 
 
 def test_a_seeds_result_does_not_depend_on_the_other_seeds():
-    together = train("FrozenLake-v1", QLearningConfig(episodes=200), seeds=(5, 6, 7))
-    alone = train("FrozenLake-v1", QLearningConfig(episodes=200), seeds=(6,))
+    together = train_ref(
+        "FrozenLake-v1", QLearningConfig(episodes=200), seeds=(5, 6, 7)
+    )
+    alone = train_ref("FrozenLake-v1", QLearningConfig(episodes=200), seeds=(6,))
     np.testing.assert_array_equal(together.q[1], alone.q[0])
     np.testing.assert_array_equal(together.returns[1], alone.returns[0])
 
 
 def test_a_continuous_observation_is_discretized():
     cfg = QLearningConfig(episodes=30, bins=5, alpha=0.5, gamma=0.9)
-    result = train("Corridor-v0", cfg, env_kwargs={"continuous": True})
+    result = train_ref("Corridor-v0", cfg, env_kwargs={"continuous": True})
     assert result.discretizer is not None and result.discretizer.n_states == 5
     assert result.q.shape == (1, 5, 2)
     assert result.env_kwargs == {"continuous": True}
@@ -87,17 +94,17 @@ def test_truncation_is_bootstrapped_but_termination_is_not():
     cfg = QLearningConfig(
         episodes=40, alpha=1.0, gamma=0.5, epsilon_start=0.0, epsilon_end=0.0
     )
-    assert train("Stay-v0", cfg).q[0, 0, 0] == pytest.approx(2.0, abs=1e-6)
+    assert train_ref("Stay-v0", cfg).q[0, 0, 0] == pytest.approx(2.0, abs=1e-6)
     # Corridor: the last move into the goal terminates, so its value is the reward.
     cfg = QLearningConfig(episodes=300, alpha=0.5, gamma=0.9)
-    q = train("Corridor-v0", cfg).q[0]
+    q = train_ref("Corridor-v0", cfg).q[0]
     assert q[4, 1] == pytest.approx(1.0, abs=1e-3)
     assert q[3, 1] == pytest.approx(0.9, abs=1e-2)
 
 
 def test_env_kwargs_reach_gymnasium():
     cfg = QLearningConfig(episodes=300, alpha=0.5, gamma=0.95, epsilon_decay=0.98)
-    result = train("FrozenLake-v1", cfg, env_kwargs={"is_slippery": False})
+    result = train_ref("FrozenLake-v1", cfg, env_kwargs={"is_slippery": False})
     assert evaluate(result, episodes=1).mean == 1.0  # a deterministic lake is solved
 
 
@@ -161,7 +168,7 @@ def test_an_interruption_returns_the_finished_episodes(monkeypatch):
 
     monkeypatch.setattr(training, "train_one_episode", interrupted_after_25)
     with pytest.warns(UserWarning, match="interrupted: returning the 12 of 60"):
-        result = train("CliffWalking-v1", CLIFF, seeds=(0, 1))
+        result = train_ref("CliffWalking-v1", CLIFF, seeds=(0, 1))
     assert result.interrupted
     assert result.returns.shape == (2, 12)  # 25 episodes = 12 full rounds of 2 seeds
     assert result.steps == result.lengths.sum()
@@ -170,7 +177,7 @@ def test_an_interruption_returns_the_finished_episodes(monkeypatch):
 
 
 def test_progress_bar_does_not_change_the_result():
-    quiet = train("FrozenLake-v1", QLearningConfig(episodes=50), seeds=(0, 1))
+    quiet = train_ref("FrozenLake-v1", QLearningConfig(episodes=50), seeds=(0, 1))
     shown = train(
         "FrozenLake-v1", QLearningConfig(episodes=50), seeds=(0, 1), progress=True
     )
