@@ -91,13 +91,15 @@ def _axes(ax):
 
 
 def _threshold_line(ax, threshold) -> None:
-    if threshold is not None:
+    """A dashed "solved" line, drawn once even when several curves share ax."""
+    label = f"threshold {threshold:g}" if threshold is not None else None
+    if threshold is not None and label not in [x.get_label() for x in ax.lines]:
         ax.axhline(
             threshold,
             color="green",
             linestyle="--",
             linewidth=1,
-            label=f"threshold {threshold:g}",
+            label=label,
         )
 
 
@@ -241,6 +243,8 @@ def plot_state_histograms(
     names: Sequence[str] | None = None,
     limits: Sequence[tuple[float, float] | None] | None = None,
     bins: int = 50,
+    color=None,
+    label: str | None = None,
 ) -> np.ndarray:
     """One histogram per observation dimension, with the bin edges drawn over it.
 
@@ -253,6 +257,10 @@ def plot_state_histograms(
         limits: Per dimension, a ``(low, high)`` pair drawn as red dashed
             lines (for example where the episode terminates), or None.
         bins: Histogram bins (only for drawing; not the discretizer's).
+        color: Colour of the histograms.
+        label: Legend label of the histograms; call again on the same
+            ``axes`` to overlay another set of observations (densities are
+            drawn, so sets of different sizes compare).
 
     Returns:
         The array of Axes.
@@ -278,7 +286,14 @@ def plot_state_histograms(
     if len(axes) != d:
         raise ValueError(f"`axes` must hold {d} Axes, got {len(axes)}")
     for i, ax in enumerate(axes):
-        ax.hist(observations[:, i], bins=bins, color="tab:blue", alpha=0.7)
+        ax.hist(
+            observations[:, i],
+            bins=bins,
+            density=True,
+            color=color,
+            alpha=0.55,
+            label=label,
+        )
         if discretizer is not None:
             for bound in (discretizer.low[i], discretizer.high[i]):
                 ax.axvline(bound, color="black", linewidth=1.2)

@@ -74,6 +74,13 @@ def test_learning_curves_layers_and_minmax_band():
     assert band.min() == 0.0 and band.max() == 6.0
 
 
+def test_two_curves_on_one_axes_share_one_threshold_line():
+    ax = plots.plot_learning_curves(np.ones((2, 3)), window=1, threshold=475)
+    plots.plot_learning_curves(np.zeros((2, 3)), ax, window=1, threshold=475)
+    labels = [line.get_label() for line in ax.lines]
+    assert labels.count("threshold 475") == 1
+
+
 def test_learning_curves_std_band():
     returns = np.array([[0.0, 0.0], [2.0, 2.0]])
     ax = plots.plot_learning_curves(returns, window=1, band="std")
