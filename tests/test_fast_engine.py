@@ -11,10 +11,15 @@ numba is missing.
 from __future__ import annotations
 
 import dataclasses
+import os
+import signal
 import subprocess
 import sys
 import textwrap
+import threading
+import time
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -220,3 +225,36 @@ def test_package_imports_without_numba():
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "(1.0, False)"
+
+
+def test_ctrl_c_during_a_chunk_waits_for_it_and_keeps_it():
+    """A real SIGINT while the workers run: the chunk finishes and is kept."""
+    cfg = config_for("MountainCar-v0")  # 100,000 episodes: far more than we wait
+    disc = Discretizer.from_space(
+        gym.make("MountainCar-v0").observation_space, cfg.bins
+    )
+    started = threading.Event()
+
+    def press_ctrl_c() -> None:
+        started.wait()
+        time.sleep(0.02)  # inside the next chunk by now
+        os.kill(os.getpid(), signal.SIGINT)
+
+    sender = threading.Thread(target=press_ctrl_c)
+    sender.start()
+    try:
+        run = fast.train_seeds(
+            "MountainCar-v0", {}, cfg, [0, 1], disc, epsilon_schedule(cfg),
+            on_chunk=lambda n: started.set(), chunk_seconds=0.3,
+        )  # fmt: skip
+    finally:
+        started.set()
+        sender.join()
+    done = run.episodes_done
+    assert 0 < done < cfg.episodes
+    short = dataclasses.replace(cfg, episodes=done)
+    full = fast.train_seeds(
+        "MountainCar-v0", {}, short, [0, 1], disc, epsilon_schedule(short)
+    )
+    np.testing.assert_array_equal(run.q, full.q)
+    np.testing.assert_array_equal(run.lengths, full.lengths)
