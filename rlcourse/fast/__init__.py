@@ -13,8 +13,8 @@ to the last bit. It can, because every piece is reproduced exactly:
   their own transition tables, sampling outcomes as Gymnasium does;
 * :mod:`rlcourse.fast.agent` holds the state index, epsilon-greedy choice and
   update, drawing from the same Generators in the same order;
-* :mod:`rlcourse.fast.engine` holds the episode loops and runs seeds in
-  parallel on threads.
+* :mod:`rlcourse.fast.engine` holds the episode loops;
+* :mod:`rlcourse.fast.parallel` runs many seeds at once on threads.
 
 Use it through ``train(..., engine="fast")``; the functions here are what
 that calls.
@@ -38,8 +38,8 @@ Example:
 from __future__ import annotations
 
 from rlcourse.fast._jit import IMPORT_ERROR
-from rlcourse.fast.engine import (
-    SPECS,
+from rlcourse.fast.engine import SPECS
+from rlcourse.fast.parallel import (
     SUPPORTED,
     FastEvaluation,
     FastRun,

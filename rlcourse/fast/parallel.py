@@ -1,0 +1,357 @@
+"""Many seeds at once: the Python side of the fast engine.
+
+:func:`train_seeds` keeps one pair of Generators (the environment's and the
+agent's) and one Q-table per seed, and advances all seeds a chunk of episodes
+at a time on a thread pool; the compiled loops of :mod:`rlcourse.fast.engine`
+and :mod:`rlcourse.fast.toytext` release the GIL, so the seeds really run
+side by side. A seed never shares anything with another, so its result does
+not depend on how many seeds or threads run beside it, nor on the chunk
+sizes. :func:`evaluate_greedy` plays each table greedily the same way.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from rlcourse.fast import toytext
+from rlcourse.fast.agent import pack_edges
+from rlcourse.fast.engine import SPECS, evaluate_episodes, train_episodes
+
+TOY_TEXT = {
+    "FrozenLake-v1": {"desc", "map_name", "is_slippery", "success_rate",
+                      "reward_schedule", "max_episode_steps"},
+    "FrozenLake8x8-v1": {"desc", "map_name", "is_slippery", "success_rate",
+                         "reward_schedule", "max_episode_steps"},
+    "CliffWalking-v1": {"is_slippery", "max_episode_steps"},
+    "CliffWalkingSlippery-v1": {"is_slippery", "max_episode_steps"},
+    "Taxi-v4": {"is_rainy", "rainy_probability", "max_episode_steps"},
+}  # fmt: skip
+"""Toy-text ids run from their own transition tables, and the ``gym.make``
+keyword arguments that only change those tables (see
+:mod:`rlcourse.fast.toytext`). Taxi's ``fickle_passenger`` draws extra random
+numbers outside the tables, so it is not supported."""
+
+SUPPORTED = (*SPECS, *TOY_TEXT)
+"""Every id the fast engine can run, for messages."""
+
+
+class FastRun(NamedTuple):
+    """Everything :func:`train_seeds` learned, one row per seed."""
+
+    returns: np.ndarray
+    """float64 ``(n_seeds, episodes_done)``: each episode's summed reward."""
+    lengths: np.ndarray
+    """int64 ``(n_seeds, episodes_done)``: each episode's number of steps."""
+    q: np.ndarray
+    """float64 ``(n_seeds, n_states, n_actions)``: the final Q-tables."""
+    steps: int
+    """Total transitions over all seeds."""
+    episodes_done: int
+    """Episodes finished per seed (fewer than asked after a Ctrl-C)."""
+
+
+class FastEvaluation(NamedTuple):
+    """Greedy play of every table, one row per table."""
+
+    returns: np.ndarray
+    """float64 ``(n_tables, episodes)``: each episode's summed reward."""
+    lengths: np.ndarray
+    """int64 ``(n_tables, episodes)``: each episode's number of steps."""
+    terminated: np.ndarray
+    """bool ``(n_tables, episodes)``: ended by termination, not the time limit."""
+
+
+def supports(env_id: str, env_kwargs: dict[str, Any] | None = None) -> bool:
+    """Whether the fast engine reproduces ``gym.make(env_id, **env_kwargs)``.
+
+    CartPole and MountainCar only with their default arguments; the toy-text
+    environments also with the arguments listed in :data:`TOY_TEXT`.
+
+    Example:
+        >>> supports("CartPole-v1", {})
+        True
+        >>> supports("CartPole-v1", {"render_mode": "human"})
+        False
+        >>> supports("FrozenLake-v1", {"is_slippery": False})
+        True
+    """
+    env_kwargs = env_kwargs or {}
+    if env_id in SPECS:
+        return not env_kwargs
+    return env_id in TOY_TEXT and set(env_kwargs) <= TOY_TEXT[env_id]
+
+
+def _check_supported(env_id: str, env_kwargs: dict[str, Any] | None) -> None:
+    if not supports(env_id, env_kwargs):
+        raise ValueError(
+            f"The fast engine does not support env_id={env_id!r} with "
+            f"env_kwargs={env_kwargs!r}; it supports {list(SPECS)} with no "
+            f"env_kwargs and {list(TOY_TEXT)} with the kwargs in "
+            f"rlcourse.fast.engine.TOY_TEXT. Use engine='gymnasium'."
+        )
+
+
+def _make_env(env_id: str, env_kwargs: dict[str, Any] | None):
+    """The environment the reference engine would train on."""
+    try:
+        from rlcourse.environments import make_env
+    except ImportError:  # pragma: no cover - the core module is missing
+        import gymnasium as gym
+
+        return gym.make(env_id, **(env_kwargs or {}))
+    return make_env(env_id, env_kwargs)
+
+
+class _Problem(NamedTuple):
+    """One environment prepared for the kernels."""
+
+    n_states: int
+    n_actions: int
+    train: Callable[..., None]
+    """``train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma,
+    returns, lengths)`` for one seed."""
+    evaluate: Callable[..., None]
+    """``evaluate(q, env_rng, returns, lengths, terminated)`` for one table."""
+
+
+def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Problem:
+    """Bind the environment's fixed arguments to the matching kernels."""
+    _check_supported(env_id, env_kwargs)
+    if env_id in TOY_TEXT:
+        if discretizer is not None:
+            raise ValueError(
+                f"{env_id} has a discrete observation space; use no discretizer "
+                f"(bins=None), got {discretizer!r}"
+            )
+        env = _make_env(env_id, env_kwargs)
+        try:
+            model = toytext.tables(env.unwrapped)
+            limit = env.spec.max_episode_steps
+        finally:
+            env.close()
+        if limit is None:
+            raise ValueError(f"{env_id} needs a time limit (max_episode_steps)")
+        n_states, n_actions = model.n_outcomes.shape
+        return _Problem(
+            n_states,
+            n_actions,
+            functools.partial(toytext.train_episodes, *model, int(limit)),
+            functools.partial(toytext.evaluate_episodes, *model, int(limit)),
+        )
+    spec = SPECS[env_id]
+    if discretizer is None or len(discretizer.bins) != spec.n_obs:
+        raise ValueError(
+            f"{env_id} observes {spec.n_obs} numbers and needs a discretizer "
+            f"with {spec.n_obs} dimensions, got {discretizer!r}"
+        )
+    edges, n_edges, strides = pack_edges(discretizer.edges, discretizer.bins)
+
+    def train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma, *out):
+        train_episodes(
+            spec.code, spec.time_limit, q, env_rng, agent_rng, epsilons, first,
+            stop, alpha, gamma, edges, n_edges, strides, *out,
+        )  # fmt: skip
+
+    def evaluate(q, env_rng, *out):
+        evaluate_episodes(
+            spec.code, spec.time_limit, q, env_rng, edges, n_edges, strides, *out
+        )
+
+    return _Problem(discretizer.n_states, spec.n_actions, train, evaluate)
+
+
+def _agent_rng(seed: int) -> np.random.Generator:
+    """The agent's own Generator, as the reference engine makes it."""
+    try:
+        from rlcourse.exploration import agent_rng
+    except ImportError:  # pragma: no cover - the core module is missing
+        return np.random.default_rng([seed, 1])
+    return agent_rng(seed)
+
+
+def _n_threads(n_threads: int | None, n_jobs: int) -> int:
+    if n_threads is None:
+        n_threads = os.cpu_count() or 1
+    if isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1:
+        raise ValueError(f"`n_threads` must be an int >= 1 or None, got {n_threads!r}")
+    return max(1, min(n_threads, n_jobs))
+
+
+def _run_all(pool: ThreadPoolExecutor, jobs: list[Callable[[], None]]) -> bool:
+    """Run ``jobs`` on ``pool`` and wait for every one of them.
+
+    A Ctrl-C while waiting does not abandon the jobs (compiled code cannot be
+    stopped half way, and a half-finished chunk would leave a Q-table ahead
+    of its returns): it is remembered and reported once all jobs are done.
+
+    Returns:
+        Whether a KeyboardInterrupt arrived while waiting.
+    """
+    futures = [pool.submit(job) for job in jobs]
+    interrupted = False
+    for future in futures:
+        while True:
+            try:
+                future.result()
+                break
+            except KeyboardInterrupt:
+                interrupted = True
+    return interrupted
+
+
+def train_seeds(
+    env_id: str,
+    env_kwargs: dict[str, Any] | None,
+    config,
+    seeds: Sequence[int],
+    discretizer,
+    epsilons: np.ndarray,
+    on_chunk: Callable[[int], Any] | None = None,
+    *,
+    n_threads: int | None = None,
+    chunk_seconds: float = 0.2,
+) -> FastRun:
+    """Train one Q-table per seed, exactly as the Gymnasium engine would.
+
+    Seed ``s`` seeds the environment with ``reset(seed=s)`` on the first
+    episode and the agent with ``rlcourse.exploration.agent_rng(s)``; all its
+    randomness comes from those two Generators.
+
+    Args:
+        env_id: A Gymnasium id for which :func:`supports` is True.
+        env_kwargs: Keyword arguments for ``gym.make``.
+        config: A ``QLearningConfig`` (``episodes``, ``alpha``, ``gamma`` used).
+        seeds: One int per Q-table to train.
+        discretizer: A ``Discretizer`` (its ``edges``, ``bins`` and
+            ``n_states`` are used), or None for a toy-text environment.
+        epsilons: float64, one exploration rate per episode
+            (``rlcourse.exploration.epsilon_schedule(config)``).
+        on_chunk: Called after each chunk with the number of episodes it
+            finished, summed over seeds (for a progress bar).
+        n_threads: Worker threads; None means ``os.cpu_count()``. Results do
+            not depend on it.
+        chunk_seconds: Aimed-at wall time of one chunk; chunks grow or shrink
+            to match. Results do not depend on it.
+
+    Returns:
+        A :class:`FastRun`. After a KeyboardInterrupt it holds the episodes
+        finished so far (``episodes_done < config.episodes``), with no
+        warning; the caller decides what to say.
+    """
+    problem = _problem(env_id, env_kwargs, discretizer)
+    seeds = [int(s) for s in seeds]
+    episodes = int(config.episodes)
+    epsilons = np.ascontiguousarray(epsilons, dtype=np.float64)
+    if epsilons.shape != (episodes,):
+        raise ValueError(
+            f"`epsilons` must have one entry per episode ({episodes}), got shape "
+            f"{epsilons.shape}"
+        )
+    alpha, gamma = float(config.alpha), float(config.gamma)
+
+    n = len(seeds)
+    q = np.zeros((n, problem.n_states, problem.n_actions))
+    returns = np.zeros((n, episodes))
+    lengths = np.zeros((n, episodes), dtype=np.int64)
+    env_rngs = [np.random.default_rng(s) for s in seeds]  # = reset(seed=s)
+    agent_rngs = [_agent_rng(s) for s in seeds]
+
+    def job(i: int, first: int, stop: int) -> Callable[[], None]:
+        return functools.partial(
+            problem.train, q[i], env_rngs[i], agent_rngs[i], epsilons, first,
+            stop, alpha, gamma, returns[i], lengths[i],
+        )  # fmt: skip
+
+    done = 0
+    chunk = 8  # small at first: the first call may compile
+    workers = _n_threads(n_threads, n)
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        try:
+            while done < episodes:
+                stop = min(episodes, done + chunk)
+                started = time.perf_counter()
+                interrupted = _run_all(pool, [job(i, done, stop) for i in range(n)])
+                finished, done = stop - done, stop
+                if interrupted:
+                    break
+                if on_chunk is not None:
+                    on_chunk(finished * n)
+                elapsed = max(time.perf_counter() - started, 1e-6)
+                chunk = int(min(4 * chunk, max(1, chunk * chunk_seconds / elapsed)))
+        except KeyboardInterrupt:
+            pass
+    return FastRun(
+        returns=returns[:, :done],
+        lengths=lengths[:, :done],
+        q=q,
+        steps=int(lengths[:, :done].sum()),
+        episodes_done=done,
+    )
+
+
+def evaluate_greedy(
+    env_id: str,
+    env_kwargs: dict[str, Any] | None,
+    q: np.ndarray,
+    discretizer,
+    episodes: int,
+    seed: int,
+    *,
+    n_threads: int | None = None,
+) -> FastEvaluation:
+    """Greedy play of each Q-table, as ``rlcourse.evaluation`` does it.
+
+    Every table plays on a fresh environment reset with ``reset(seed=seed)``
+    for its first episode and ``reset()`` after, so all tables meet the same
+    initial states; the action is always ``argmax q[state]`` (the first best).
+
+    Args:
+        env_id: A Gymnasium id for which :func:`supports` is True.
+        env_kwargs: Keyword arguments for ``gym.make``.
+        q: float64 ``(n_tables, n_states, n_actions)``, or one 2-D table.
+        discretizer: The ``Discretizer`` the tables were trained with, or
+            None for a toy-text environment.
+        episodes: Episodes per table.
+        seed: The evaluation seed.
+        n_threads: Worker threads; None means ``os.cpu_count()``.
+
+    Returns:
+        A :class:`FastEvaluation` ``(returns, lengths, terminated)``, each of
+        shape ``(n_tables, episodes)``.
+    """
+    problem = _problem(env_id, env_kwargs, discretizer)
+    q = np.asarray(q, dtype=np.float64)
+    if q.ndim == 2:
+        q = q[np.newaxis]
+    if q.shape[1:] != (problem.n_states, problem.n_actions):
+        raise ValueError(
+            f"`q` must have shape (n_tables, {problem.n_states}, "
+            f"{problem.n_actions}) for {env_id}, got {q.shape}"
+        )
+    q = np.ascontiguousarray(q)
+    shape = (q.shape[0], int(episodes))
+    returns = np.zeros(shape)
+    lengths = np.zeros(shape, dtype=np.int64)
+    terminated = np.zeros(shape, dtype=np.bool_)
+    jobs = [
+        functools.partial(
+            problem.evaluate,
+            q[i],
+            np.random.default_rng(int(seed)),
+            returns[i],
+            lengths[i],
+            terminated[i],
+        )  # fmt: skip
+        for i in range(q.shape[0])
+    ]
+    with ThreadPoolExecutor(max_workers=_n_threads(n_threads, len(jobs))) as pool:
+        if _run_all(pool, jobs):
+            raise KeyboardInterrupt
+    return FastEvaluation(returns, lengths, terminated)
