@@ -94,6 +94,14 @@ def test_mountaincar_fast_equals_gymnasium(mountaincar_runs):
     assert (reference.lengths < 200).any()  # some episodes reached the flag
 
 
+def test_mountaincar_preset_grid_fast_equals_gymnasium():
+    """The preset's 80 x 80 bins on MountainCar's float32 observation box."""
+    cfg = dataclasses.replace(config_for("MountainCar-v0"), episodes=15)
+    a = train("MountainCar-v0", cfg, (1,), engine="fast")
+    b = train("MountainCar-v0", cfg, (1,), engine="gymnasium")
+    assert_same_training(a, b)
+
+
 def test_tutorial_settings_fast_equal_gymnasium():
     """20 bins a dimension on the tutorial's bounds, epsilon with a floor."""
     a = train("CartPole-v1", TUTORIAL, (2,), engine="fast")

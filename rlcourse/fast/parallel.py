@@ -176,9 +176,16 @@ def _agent_rng(seed: int) -> np.random.Generator:
     return agent_rng(seed)
 
 
+def _usable_cpus() -> int:
+    """CPUs this process may run on (``os.cpu_count()`` where unknown)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1
+
+
 def _n_threads(n_threads: int | None, n_jobs: int) -> int:
     if n_threads is None:
-        n_threads = os.cpu_count() or 1
+        n_threads = _usable_cpus()
     if isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1:
         raise ValueError(f"`n_threads` must be an int >= 1 or None, got {n_threads!r}")
     return max(1, min(n_threads, n_jobs))
@@ -235,7 +242,7 @@ def train_seeds(
             (``rlcourse.exploration.epsilon_schedule(config)``).
         on_chunk: Called after each chunk with the number of episodes it
             finished, summed over seeds (for a progress bar).
-        n_threads: Worker threads; None means ``os.cpu_count()``. Results do
+        n_threads: Worker threads; None means one per usable CPU. Results do
             not depend on it.
         chunk_seconds: Aimed-at wall time of one chunk; chunks grow or shrink
             to match. Results do not depend on it.
@@ -320,7 +327,7 @@ def evaluate_greedy(
             None for a toy-text environment.
         episodes: Episodes per table.
         seed: The evaluation seed.
-        n_threads: Worker threads; None means ``os.cpu_count()``.
+        n_threads: Worker threads; None means one per usable CPU.
 
     Returns:
         A :class:`FastEvaluation` ``(returns, lengths, terminated)``, each of
