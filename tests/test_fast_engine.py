@@ -189,6 +189,8 @@ def test_unsupported_environments_are_refused():
     assert not fast.supports("MountainCar-v0", {"goal_velocity": 0.1})
     assert not fast.supports("Taxi-v4", {"fickle_passenger": True})
     assert not fast.supports("FrozenLake-v1", {"render_mode": "ansi"})
+    assert not fast.supports("FrozenLake-v1", {"map_name": None})  # random maps
+    assert fast.supports("FrozenLake-v1", {"map_name": None, "desc": ["SF", "FG"]})
     with pytest.raises(ValueError, match="engine='gymnasium'"):
         fast.train_seeds(
             "Acrobot-v1", {}, CARTPOLE, [0], None, epsilon_schedule(CARTPOLE)

@@ -85,7 +85,12 @@ def supports(env_id: str, env_kwargs: dict[str, Any] | None = None) -> bool:
     env_kwargs = env_kwargs or {}
     if env_id in SPECS:
         return not env_kwargs
-    return env_id in TOY_TEXT and set(env_kwargs) <= TOY_TEXT[env_id]
+    if env_id not in TOY_TEXT or not set(env_kwargs) <= TOY_TEXT[env_id]:
+        return False
+    # FrozenLake with neither a map nor a name draws a new random map for
+    # every env it makes, so one table could not stand for all seeds.
+    return not ("map_name" in env_kwargs and env_kwargs["map_name"] is None
+                and env_kwargs.get("desc") is None)  # fmt: skip
 
 
 def _check_supported(env_id: str, env_kwargs: dict[str, Any] | None) -> None:
