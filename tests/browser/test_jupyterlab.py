@@ -1,0 +1,520 @@
+"""Every notebook, as a student sees it: JupyterLab in a real (headless) browser.
+
+nbval proves that the kernel side runs; this test looks at the page. For each
+notebook in ``notebooks/`` it restarts the kernel and runs all cells through
+JupyterLab's own menu, then asserts that
+
+* no output area shows a traceback, an error or "Error displaying widget";
+* every explorer renders its alpha and gamma sliders, and its bins control
+  where the explorer has one;
+* moving a slider in each explorer (typed into its readout, as a student
+  would) retrains and redraws: the explorer's figure changes;
+
+and saves a full-page screenshot to ``artifacts/screenshots/NN_name.png``.
+
+It runs only with ``RLCOURSE_BROWSER_TEST=1`` (``.ci/run`` sets it). Then it
+fails, rather than skips, when Chromium or the ``playwright`` package is
+missing. The browser is Debian's ``chromium`` (``apt-get install chromium``),
+driven by the Python ``playwright`` package through ``executable_path``;
+``playwright install`` is never needed. JupyterLab is started from this
+interpreter's environment (``sys.executable -m jupyter lab``) on 127.0.0.1, on
+a free port, without a token, with its settings, runtime and workspace
+folders in a temporary directory and the notebooks copied there, so that
+nothing it saves can touch the repository. The server is always stopped.
+
+Environment variables: ``RLCOURSE_CHROMIUM`` (default ``/usr/bin/chromium``),
+``RLCOURSE_BROWSER_NOTEBOOKS`` (another folder of notebooks, for development).
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+NOTEBOOK_DIR = Path(os.environ.get("RLCOURSE_BROWSER_NOTEBOOKS", ROOT / "notebooks"))
+SCREENSHOTS = ROOT / "artifacts" / "screenshots"
+CHROMIUM = os.environ.get("RLCOURSE_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+ENABLED = os.environ.get("RLCOURSE_BROWSER_TEST") == "1"
+RUN_ALL_TIMEOUT_S = 300
+REDRAW_TIMEOUT_S = 90
+
+pytestmark = pytest.mark.skipif(
+    not ENABLED,
+    reason="browser test: set RLCOURSE_BROWSER_TEST=1 (needs Debian's chromium "
+    "and the playwright package; .ci/run installs both)",
+)
+
+# JupyterLab settings for a clean, deterministic page.
+LAB_SETTINGS = {
+    # Attach every cell to the DOM, so that off-screen outputs can be checked.
+    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {
+        "windowingMode": "none"
+    },
+    # No news or update pop-ups covering the page.
+    "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {
+        "fetchNews": "false",
+        "checkForUpdates": False,
+    },
+    # Never write executed outputs back to disk.
+    "@jupyterlab/docmanager-extension/plugin.jupyterlab-settings": {"autosave": False},
+}
+
+ERROR_LINE = re.compile(r"^\s*\w*(Error|Exception)\b.*", re.MULTILINE)
+# A widget displayed as a cell output: its view is the output's direct child.
+WIDGET_VIEW = ".jp-Notebook .jp-OutputArea-output > .jupyter-widgets"
+
+
+def _notebooks() -> list[Path]:
+    return sorted(NOTEBOOK_DIR.glob("*.ipynb"))
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def jupyterlab(tmp_path_factory):
+    """A JupyterLab server on a free port, always stopped; yields its URL."""
+    if not _notebooks():
+        pytest.skip(f"no notebooks in {NOTEBOOK_DIR}")
+    tmp = tmp_path_factory.mktemp("jupyterlab")
+    settings = tmp / "settings"
+    for name, values in LAB_SETTINGS.items():
+        path = settings / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(values))
+    served = tmp / "root"
+    shutil.copytree(NOTEBOOK_DIR, served / "notebooks")
+    port = _free_port()
+    env = {
+        **os.environ,
+        "JUPYTER_RUNTIME_DIR": str(tmp / "runtime"),
+        "JUPYTER_CONFIG_DIR": str(tmp / "config"),
+        "JUPYTERLAB_SETTINGS_DIR": str(settings),
+        "JUPYTERLAB_WORKSPACES_DIR": str(tmp / "workspaces"),
+        "SDL_VIDEODRIVER": "dummy",
+    }
+    command = [
+        sys.executable,
+        "-m",
+        "jupyter",
+        "lab",
+        "--no-browser",
+        "--ServerApp.ip=127.0.0.1",
+        f"--ServerApp.port={port}",
+        "--ServerApp.port_retries=0",
+        "--IdentityProvider.token=",
+        "--ServerApp.password=",
+        "--ServerApp.allow_root=True",
+        f"--ServerApp.root_dir={served}",
+        f"--LabApp.user_settings_dir={settings}",
+        f"--LabApp.workspaces_dir={tmp / 'workspaces'}",
+    ]
+    log_path = tmp / "jupyterlab.log"
+    url = f"http://127.0.0.1:{port}"
+    with open(log_path, "w") as log:
+        server = subprocess.Popen(
+            command,
+            cwd=served,
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+        try:
+            deadline = time.monotonic() + 90
+            while True:
+                if server.poll() is not None:
+                    pytest.fail(
+                        f"JupyterLab exited with {server.returncode}:\n"
+                        + log_path.read_text()[-3000:]
+                    )
+                try:
+                    with urllib.request.urlopen(f"{url}/api/status", timeout=5):
+                        break
+                except OSError:
+                    if time.monotonic() > deadline:
+                        pytest.fail(
+                            "JupyterLab did not answer within 90 s:\n"
+                            + log_path.read_text()[-3000:]
+                        )
+                    time.sleep(0.5)
+            yield url
+        finally:
+            _stop(server)
+
+
+def _stop(server: subprocess.Popen) -> None:
+    """Stop the server and everything it started (kernels), whatever happens."""
+    if server.poll() is None:
+        server.send_signal(signal.SIGTERM)  # graceful: shuts its kernels down
+        try:
+            server.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            pass
+    try:
+        os.killpg(server.pid, signal.SIGKILL)  # anything left in its group
+    except (ProcessLookupError, PermissionError):
+        pass
+    if server.poll() is None:
+        server.kill()
+        server.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Debian's Chromium through playwright; fails (not skips) if either is missing."""
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.fail(
+            "RLCOURSE_BROWSER_TEST=1 but the playwright package is not installed: "
+            "python -m pip install -c constraints.txt playwright"
+        )
+    if not Path(CHROMIUM).exists():
+        pytest.fail(
+            f"RLCOURSE_BROWSER_TEST=1 but there is no Chromium at {CHROMIUM}: "
+            "apt-get install chromium (or set RLCOURSE_CHROMIUM)"
+        )
+    with sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(
+            executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True
+        )
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
+def _explorer_cells(notebook: Path) -> list[dict]:
+    """The explorer calls in a notebook's code: which controls each one has.
+
+    Returns one dict per ``explorer(...)`` call, with ``"bins"`` True when the
+    call's controls include bins (the default does) and its environment has a
+    continuous observation space (bins only apply there).
+    """
+    found = []
+    data = json.loads(notebook.read_text(encoding="utf-8"))
+    for cell in data["cells"]:
+        if cell["cell_type"] != "code":
+            continue
+        source = "".join(cell["source"])
+        lines = [
+            line for line in source.splitlines() if not line.lstrip().startswith("%")
+        ]
+        try:
+            tree = ast.parse("\n".join(lines))
+        except SyntaxError:
+            continue
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.Call):
+                continue
+            name = getattr(node.func, "attr", getattr(node.func, "id", None))
+            if name != "explorer":
+                continue
+            controls = ("alpha", "gamma", "bins")
+            for keyword in node.keywords:
+                if keyword.arg == "controls":
+                    try:
+                        controls = tuple(ast.literal_eval(keyword.value))
+                    except ValueError:
+                        pass
+            env_id = None
+            if node.args and isinstance(node.args[0], ast.Constant):
+                env_id = node.args[0].value
+            found.append(
+                {"env_id": env_id, "bins": "bins" in controls and _is_box(env_id)}
+            )
+    return found
+
+
+def _is_box(env_id: str | None) -> bool:
+    if env_id is None:
+        return True
+    import gymnasium as gym
+
+    env = gym.make(env_id)
+    try:
+        return isinstance(env.observation_space, gym.spaces.Box)
+    finally:
+        env.close()
+
+
+def _accept_dialogs(page, timeout_ms: int = 1500) -> None:
+    """Accept any JupyterLab dialog (kernel choice, restart confirmation)."""
+    dialog = page.locator(".jp-Dialog")
+    try:
+        dialog.first.wait_for(state="visible", timeout=timeout_ms)
+    except Exception:
+        return
+    page.locator(".jp-Dialog .jp-Dialog-button.jp-mod-accept").first.click()
+    dialog.first.wait_for(state="detached", timeout=10_000)
+
+
+def _wait_until_run(page, must_run: list[int], timeout_s: float) -> None:
+    """Wait until the kernel is idle and every non-empty code cell has run."""
+    page.wait_for_function(
+        """(mustRun) => {
+            const status = document.querySelector('#jp-main-statusbar');
+            if (!status || !status.textContent.includes('| Idle')) return false;
+            const cells = document.querySelectorAll('.jp-Notebook .jp-Cell');
+            const prompts = [
+                ...document.querySelectorAll('.jp-Notebook .jp-InputPrompt')];
+            if (prompts.some(p => p.textContent.includes('[*]'))) return false;
+            // Run All stops at an error: then the later cells never run.
+            const failed = [...document.querySelectorAll(
+                '.jp-Notebook .jp-OutputArea-output')]
+                .some(o => o.textContent.includes('Traceback'));
+            if (failed) return true;
+            for (const index of mustRun) {
+                const cell = cells[index];
+                const prompt = cell && cell.querySelector('.jp-InputPrompt');
+                if (!prompt || !/\\[\\d+\\]/.test(prompt.textContent)) return false;
+            }
+            return true;
+        }""",
+        arg=must_run,
+        timeout=timeout_s * 1000,
+        polling=500,
+    )
+
+
+def _wait_idle(page, timeout_s: float = 60) -> None:
+    page.wait_for_function(
+        """() => {
+            const s = document.querySelector('#jp-main-statusbar');
+            return s && s.textContent.includes('| Idle');
+        }""",
+        timeout=timeout_s * 1000,
+        polling=250,
+    )
+
+
+def _errors_on_page(page) -> list[str]:
+    """Texts of output areas that show an error."""
+    problems = []
+    outputs = page.locator(".jp-Notebook .jp-OutputArea-output")
+    for index in range(outputs.count()):
+        output = outputs.nth(index)
+        text = output.inner_text()
+        mime = output.get_attribute("data-mime-type") or ""
+        if "Error displaying widget" in text:
+            problems.append(text)
+        elif "Traceback" in text:
+            problems.append(text)
+        elif mime == "application/vnd.jupyter.stderr" and ERROR_LINE.search(text):
+            problems.append(text)
+        elif re.match(r"^\s*(VBox|HBox|Box|\w+Slider|Output)\(", text):
+            problems.append("a widget printed as text (no widget front end?): " + text)
+    return [problem[:2000] for problem in problems]
+
+
+def _explorers(page):
+    """The rendered explorers: top-level widget boxes holding an alpha slider."""
+    alpha = page.locator(
+        ".widget-slider", has=page.locator(".widget-label", has_text="alpha")
+    )
+    roots = page.locator(WIDGET_VIEW, has=alpha)
+    return [roots.nth(i) for i in range(roots.count())]
+
+
+def _control_labels(explorer) -> list[str]:
+    labels = explorer.locator(".widget-label")
+    return [labels.nth(i).inner_text().strip() for i in range(labels.count())]
+
+
+def _slider(explorer, label: str):
+    return explorer.locator(
+        ".widget-slider", has=explorer.page.locator(".widget-label", has_text=label)
+    ).first
+
+
+def _figure_signature(explorer) -> str:
+    """What the explorer shows now: its images' sources (or a screenshot)."""
+    images = explorer.locator("img")
+    sources = [images.nth(i).get_attribute("src") or "" for i in range(images.count())]
+    if any(sources):
+        return "\n".join(sources)
+    return explorer.screenshot().hex()
+
+
+def _new_value(slider) -> str:
+    """A different, valid value for a slider, formatted like its readout."""
+    handle = slider.locator(".noUi-handle").first
+    low = float(handle.get_attribute("aria-valuemin"))
+    high = float(handle.get_attribute("aria-valuemax"))
+    readout = slider.locator(".widget-readout").first.inner_text().strip()
+    current = float(readout)
+    decimals = len(readout.split(".")[1]) if "." in readout else 0
+    for candidate in (0.5, 0.3, 0.9, (low + high) / 2, low, high):
+        candidate = round(candidate, decimals)
+        if low <= candidate <= high and abs(candidate - current) > 10**-decimals / 2:
+            return f"{candidate:.{decimals}f}"
+    raise AssertionError(f"cannot find a new value for a slider at {readout}")
+
+
+def _move(slider, value: str) -> None:
+    """Type a value into a slider's readout and confirm it, as a student would."""
+    readout = slider.locator(".widget-readout").first
+    readout.click()
+    readout.press("Control+A")
+    readout.type(value)
+    readout.press("Enter")
+
+
+def _screenshot(page, notebook: Path) -> Path:
+    """A full-page screenshot of the whole notebook (the viewport made tall)."""
+    height = page.evaluate(
+        """() => Math.max(...[...document.querySelectorAll(
+            '.jp-NotebookPanel-notebook, .jp-WindowedPanel-outer, .jp-Notebook')]
+            .map(e => e.scrollHeight), 800)"""
+    )
+    page.set_viewport_size({"width": 1280, "height": min(int(height) + 200, 16000)})
+    page.wait_for_timeout(500)
+    page.evaluate(
+        """() => document.querySelectorAll(
+            '.jp-NotebookPanel-notebook, .jp-WindowedPanel-outer, .jp-Notebook')
+            .forEach(e => { e.scrollTop = 0; })"""
+    )
+    page.wait_for_timeout(500)
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    path = SCREENSHOTS / f"{notebook.stem}.png"
+    page.screenshot(path=str(path), full_page=True)
+    return path
+
+
+@pytest.mark.parametrize("notebook", _notebooks(), ids=lambda path: path.stem)
+def test_notebook_in_jupyterlab(jupyterlab, browser, notebook):
+    data = json.loads(notebook.read_text(encoding="utf-8"))
+    must_run = [
+        index
+        for index, cell in enumerate(data["cells"])
+        if cell["cell_type"] == "code" and "".join(cell["source"]).strip()
+    ]
+    expected = _explorer_cells(notebook)
+
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    page = context.new_page()
+    page_errors: list[str] = []
+    page.on("pageerror", lambda error: page_errors.append(str(error)))
+    started = time.monotonic()
+    try:
+        page.goto(f"{jupyterlab}/lab/tree/notebooks/{notebook.name}?reset")
+        page.locator(".jp-Notebook .jp-Cell").first.wait_for(timeout=60_000)
+        _accept_dialogs(page, timeout_ms=3000)  # "Select Kernel", if asked
+        _wait_idle(page, timeout_s=60)
+
+        page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Kernel$")).click()
+        page.locator(
+            ".lm-Menu-itemLabel",
+            has_text=re.compile(r"^Restart Kernel and Run All Cells"),
+        ).click()
+        _accept_dialogs(page, timeout_ms=10_000)
+        try:
+            _wait_until_run(page, must_run, RUN_ALL_TIMEOUT_S)
+        except Exception:
+            _screenshot(page, notebook)
+            raise AssertionError(
+                f"{notebook.name}: not every cell ran within {RUN_ALL_TIMEOUT_S} s; "
+                f"errors on the page: {_errors_on_page(page)}"
+            ) from None
+        run_seconds = time.monotonic() - started
+
+        errors = _errors_on_page(page)
+        assert not errors, f"{notebook.name} shows errors:\n" + "\n---\n".join(errors)
+
+        explorers = _explorers(page)
+        assert len(explorers) >= len(expected), (
+            f"{notebook.name} calls explorer() {len(expected)} times but "
+            f"{len(explorers)} explorers rendered (see the screenshot)"
+        )
+        for number, explorer in enumerate(explorers):
+            explorer.scroll_into_view_if_needed()
+            labels = _control_labels(explorer)
+            where = f"{notebook.name}, explorer {number + 1}"
+            for name in ("alpha", "gamma"):
+                assert any(label == name for label in labels), (where, name, labels)
+                assert _slider(explorer, name).locator(".noUi-handle").count() == 1
+            wants_bins = expected[number]["bins"] if number < len(expected) else False
+            if wants_bins:
+                assert any(label.startswith("bins") for label in labels), (
+                    where,
+                    labels,
+                )
+
+            before = _figure_signature(explorer)
+            assert before, f"{where}: the explorer shows no figure"
+            slider = _slider(explorer, "alpha")
+            value = _new_value(slider)
+            _move(slider, value)
+            readout = slider.locator(".widget-readout").first
+            deadline = time.monotonic() + REDRAW_TIMEOUT_S
+            while _figure_signature(explorer) == before:
+                shown = explorer.inner_text()
+                assert "Traceback" not in shown, f"{where}: {shown[:2000]}"
+                assert time.monotonic() < deadline, (
+                    f"{where}: alpha set to {value} (readout now "
+                    f"{readout.inner_text()!r}) but the figure did not change within "
+                    f"{REDRAW_TIMEOUT_S} s"
+                )
+                page.wait_for_timeout(250)
+            _wait_idle(page, timeout_s=REDRAW_TIMEOUT_S)
+            assert readout.inner_text().strip() == value, (where, value)
+            text = explorer.inner_text()
+            assert "Traceback" not in text and "Error" not in text, (where, text[:2000])
+
+        errors = _errors_on_page(page)
+        assert not errors, f"{notebook.name} shows errors:\n" + "\n---\n".join(errors)
+        print(
+            f"{notebook.name}: ran in {run_seconds:.1f} s, {len(explorers)} explorers "
+            f"moved, {time.monotonic() - started:.1f} s in all"
+        )
+    finally:
+        try:
+            _screenshot(page, notebook)
+        finally:
+            _shut_down_kernels(page, jupyterlab)
+            context.close()
+    assert not page_errors, f"{notebook.name}: JavaScript errors: {page_errors}"
+
+
+def _shut_down_kernels(page, url: str) -> None:
+    """Shut the notebook's kernel down through the server's API (frees the CPU)."""
+    try:
+        page.evaluate(
+            """async () => {
+                const xsrf = (document.cookie.match(/_xsrf=([^;]+)/) || [])[1] || '';
+                const headers = {'X-XSRFToken': decodeURIComponent(xsrf)};
+                const sessions = await (await fetch('/api/sessions')).json();
+                for (const s of sessions) {
+                    await fetch('/api/sessions/' + s.id, {method: 'DELETE', headers});
+                }
+            }"""
+        )
+    except Exception:
+        pass  # the server is stopped at the end anyway
