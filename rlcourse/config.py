@@ -138,10 +138,11 @@ PRESETS: dict[str, QLearningConfig] = {
     # Few bins on cart position/velocity, more on the pole; bounds at the
     # termination limits (x 2.4, theta 0.2095 rad) and at velocities that
     # cover what an episode visits. Epsilon decays towards 0 with no floor.
+    # Measured on seeds 0-31: gamma 0.99 solved 30 of 32, gamma 0.995 all 32.
     "CartPole-v1": QLearningConfig(
         episodes=2000,
         alpha=0.1,
-        gamma=0.99,
+        gamma=0.995,
         epsilon_start=1.0,
         epsilon_end=0.0,
         epsilon_decay=0.995,
@@ -150,9 +151,10 @@ PRESETS: dict[str, QLearningConfig] = {
         high=(2.4, 3.0, 0.21, 3.5),
     ),
     # Every reward is -1, so a zero table is optimistic: epsilon = 0 explores
-    # by itself. A fine 80 x 80 grid and many (cheap, compiled) episodes.
+    # by itself. A fine 80 x 80 grid and many (cheap, compiled) episodes:
+    # 100k episodes put 6 of 8 seeds at -110 or better, 200k all 8.
     "MountainCar-v0": QLearningConfig(
-        episodes=100_000,
+        episodes=200_000,
         alpha=0.2,
         gamma=0.999,
         epsilon_start=0.0,

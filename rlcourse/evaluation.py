@@ -109,8 +109,9 @@ def evaluate(
         episodes: Evaluation episodes per seed (an int >= 1).
         seed: Seed of the first evaluation reset.
         engine: ``"gymnasium"`` (the real environment, the default) or
-            ``"fast"`` (the compiled copy, for CartPole-v1 and MountainCar-v0,
-            tested to give exactly the same returns).
+            ``"fast"`` (the compiled copy of the environments that
+            :func:`rlcourse.fast.supports`, tested to give exactly the same
+            returns).
 
     Returns:
         An :class:`Evaluation`.

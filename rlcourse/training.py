@@ -5,7 +5,8 @@
 * ``"gymnasium"``, the reference: the readable loop in :func:`train_one_episode`,
   stepping the real environment made by :func:`gymnasium.make`;
 * ``"fast"``, the same loop compiled with numba, with CartPole's and
-  MountainCar's physics re-implemented bit for bit (see :mod:`rlcourse.fast`).
+  MountainCar's physics re-implemented bit for bit, and the toy-text
+  environments run from their own transition tables (see :mod:`rlcourse.fast`).
 
 ``engine="auto"`` takes the fast one where it exists. For the same seed both
 engines give *identical* Q-tables and returns; the test suite checks it.
@@ -289,21 +290,21 @@ def choose_engine(engine: str, env_id: str, env_kwargs: dict) -> str:
         if not supported:
             raise ValueError(
                 f"engine='fast' does not support {env_id!r} with env_kwargs="
-                f"{env_kwargs!r}; it supports {fast.SUPPORTED} with no "
-                f"env_kwargs. Use engine='gymnasium' or 'auto'."
+                f"{env_kwargs!r}; it supports {list(fast.SUPPORTED)} (see "
+                f"rlcourse.fast.supports). Use engine='gymnasium' or 'auto'."
             )
         if not fast.available():
             raise RuntimeError(
-                f"engine='fast' needs numba, which failed to import "
-                f"({fast.import_error()}). Install it with `pip install numba`, "
-                f"or use engine='gymnasium'."
+                f"engine='fast' needs numba, which is not available "
+                f"({fast.import_error() or 'disabled'}). Install it with "
+                f"`pip install numba`, or use engine='gymnasium'."
             )
         return "fast"
     if not supported:
         return "gymnasium"
     if not fast.available():
         warnings.warn(
-            f"numba is not available ({fast.import_error()}); training "
+            f"numba is not available ({fast.import_error() or 'disabled'}); training "
             f"{env_id} on the slower reference engine",
             stacklevel=3,
         )
