@@ -15,13 +15,14 @@ In the student copy that region becomes a stub, with the same indentation::
         # Compute the TD target, then move q[state, action] towards it.
         raise NotImplementedError("Exercise: Compute the TD target, then ...")
 
-The stub's text is the comment right after ``### BEGIN SOLUTION`` when there is
-one (the comment stays, as the exercise's instructions), and otherwise names
-the enclosing function. Everything else is unchanged, except that outputs are
-cleared and ``### BEGIN HIDDEN TESTS`` ... ``### END HIDDEN TESTS`` regions are
-removed. Markdown cells may hold a solution region too; it becomes
-``YOUR ANSWER HERE``, as in nbgrader. The markers are nbgrader's own, so an
-instructor who grades with nbgrader can use the notebooks as they are.
+The stub's text is the comment right after ``### BEGIN SOLUTION`` when there
+is one (the comment stays, as the exercise's instructions), else the comment
+right above the marker, and otherwise names the enclosing function. Everything
+else is unchanged, except that outputs are cleared and ``### BEGIN HIDDEN
+TESTS`` ... ``### END HIDDEN TESTS`` regions are removed. Markdown cells may
+hold a solution region too; it becomes ``YOUR ANSWER HERE``, as in nbgrader.
+The markers are nbgrader's own, so an instructor who grades with nbgrader can
+use the notebooks as they are.
 
 Write the copies from the command line (default: ``notebooks/`` to
 ``student/``)::
@@ -66,9 +67,25 @@ def _python_string(text: str) -> str:
     return repr(text)
 
 
+def _comment_text(lines: list[str]) -> str:
+    return " ".join(line.strip().lstrip("#").strip() for line in lines).strip()
+
+
 def _exercise_text(hint_lines: list[str], before: list[str], begin_indent: str) -> str:
-    """The stub's message: the hint comment, else the enclosing function's name."""
-    hint = " ".join(line.strip().lstrip("#").strip() for line in hint_lines).strip()
+    """The stub's message: the hint comment, else the enclosing function's name.
+
+    The hint is the comment right after ``### BEGIN SOLUTION``; failing that,
+    the comment right above it (at the same indentation).
+    """
+    hint = _comment_text(hint_lines)
+    if hint:
+        return hint
+    above: list[str] = []
+    for line in reversed(before):
+        if _indent(line) != begin_indent or not line.strip().startswith("#"):
+            break
+        above.insert(0, line)
+    hint = _comment_text(above)
     if hint:
         return hint
     for line in reversed(before):
@@ -84,7 +101,9 @@ def make_student_source(source: str, *, cell_type: str = "code") -> str:
     A code cell's region (the ``### BEGIN SOLUTION`` and ``### END SOLUTION``
     lines and everything between them) becomes
     ``raise NotImplementedError("Exercise: ...")`` at the marker's indentation,
-    after the hint comment that followed ``### BEGIN SOLUTION``, if any. A
+    after the hint comment that followed ``### BEGIN SOLUTION``, if any (the
+    message is that comment, else the comment just above the marker, else the
+    enclosing function's name). A
     markdown cell's region becomes ``YOUR ANSWER HERE``. Hidden-test regions
     are removed with their markers. Every other line is kept as it is.
 

@@ -1,0 +1,401 @@
+"""Student copies: the transformation, and the real notebooks' copies executed.
+
+The generated copies of the course notebooks are run top to bottom on a fresh
+kernel of this interpreter (as ``--nbval-current-env`` does): every cell must
+run, and each exercise's check must print its one "not written yet" line
+instead of a traceback.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+from rlcourse.student import (
+    BEGIN_SOLUTION,
+    count_exercises,
+    main,
+    make_student_notebook,
+    make_student_source,
+    write_student_copies,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+CELL_TIMEOUT_S = 300
+NOT_WRITTEN = "is not written yet"
+
+
+# ---------------------------------------------------------------------------
+# make_student_source
+# ---------------------------------------------------------------------------
+
+
+def test_region_becomes_a_stub_with_the_hint_as_message():
+    source = (
+        "import numpy as np\n"
+        "\n"
+        "def td_target(reward, gamma, next_values, terminated):\n"
+        '    """The TD target."""\n'
+        "    ### BEGIN SOLUTION\n"
+        "    # Bootstrap unless the transition is terminal.\n"
+        "    if terminated:\n"
+        "        return reward\n"
+        "    return reward + gamma * np.max(next_values)\n"
+        "    ### END SOLUTION\n"
+        "\n"
+        "print('defined')\n"
+    )
+    assert make_student_source(source) == (
+        "import numpy as np\n"
+        "\n"
+        "def td_target(reward, gamma, next_values, terminated):\n"
+        '    """The TD target."""\n'
+        "    # Bootstrap unless the transition is terminal.\n"
+        '    raise NotImplementedError("Exercise: Bootstrap unless the transition is '
+        'terminal.")\n'
+        "\n"
+        "print('defined')\n"
+    )
+
+
+def test_without_a_hint_the_message_names_the_function():
+    source = "def f(x):\n    ### BEGIN SOLUTION\n    return x\n    ### END SOLUTION\n"
+    assert make_student_source(source) == (
+        'def f(x):\n    raise NotImplementedError("Exercise: write the body of f()")\n'
+    )
+
+
+def test_a_comment_just_above_the_marker_is_the_hint():
+    source = (
+        "def f(x):\n"
+        "    # Return x squared.\n"
+        "    ### BEGIN SOLUTION\n"
+        "    return x * x\n"
+        "    ### END SOLUTION\n"
+    )
+    assert make_student_source(source) == (
+        "def f(x):\n"
+        "    # Return x squared.\n"
+        '    raise NotImplementedError("Exercise: Return x squared.")\n'
+    )
+
+
+def test_indentation_is_kept_inside_nested_blocks_and_methods():
+    source = (
+        "class Agent:\n"
+        "    def act(self, q_values):\n"
+        "        if q_values is not None:\n"
+        "            ### BEGIN SOLUTION\n"
+        "            return int(q_values.argmax())\n"
+        "            ### END SOLUTION\n"
+        "        return 0\n"
+    )
+    student = make_student_source(source)
+    assert student == (
+        "class Agent:\n"
+        "    def act(self, q_values):\n"
+        "        if q_values is not None:\n"
+        '            raise NotImplementedError("Exercise: write the body of act()")\n'
+        "        return 0\n"
+    )
+    compile(student, "<student>", "exec")
+
+
+def test_several_regions_and_multi_line_hints():
+    source = (
+        "def a():\n"
+        "    ### BEGIN SOLUTION\n"
+        "    # First line of the hint,\n"
+        "    # second line.\n"
+        "    return 1\n"
+        "    ### END SOLUTION\n"
+        "\n"
+        "def b():\n"
+        "    ### BEGIN SOLUTION\n"
+        "    return 2\n"
+        "    ### END SOLUTION"
+    )
+    student = make_student_source(source)
+    assert count_exercises(source) == 2
+    assert BEGIN_SOLUTION not in student
+    assert "Exercise: First line of the hint, second line." in student
+    assert student.endswith(
+        'raise NotImplementedError("Exercise: write the body of b()")'
+    )
+    namespace: dict = {}
+    exec(compile(student, "<student>", "exec"), namespace)
+    for name in ("a", "b"):
+        with pytest.raises(NotImplementedError, match="^Exercise: "):
+            namespace[name]()
+
+
+def test_quotes_and_backslashes_in_the_hint_give_valid_python():
+    source = (
+        "def f():\n"
+        "    ### BEGIN SOLUTION\n"
+        '    # Use "np.max", not \\n tricks.\n'
+        "    return 0\n"
+        "    ### END SOLUTION\n"
+    )
+    namespace: dict = {}
+    exec(compile(make_student_source(source), "<student>", "exec"), namespace)
+    with pytest.raises(NotImplementedError) as error:
+        namespace["f"]()
+    assert str(error.value) == 'Exercise: Use "np.max", not \\n tricks.'
+
+
+def test_source_without_markers_is_unchanged():
+    for source in ("", "x = 1", "x = 1\n", "# ### BEGIN SOLUTION is mentioned here\n"):
+        assert make_student_source(source) == source
+
+
+def test_hidden_tests_are_removed():
+    source = (
+        "check(f)\n### BEGIN HIDDEN TESTS\nassert f(2) == 4\n### END HIDDEN TESTS\n"
+    )
+    assert make_student_source(source) == "check(f)\n"
+
+
+def test_markdown_region_becomes_your_answer_here():
+    source = "**Why?**\n\n### BEGIN SOLUTION\nBecause.\n### END SOLUTION\n"
+    assert make_student_source(source, cell_type="markdown") == (
+        "**Why?**\n\nYOUR ANSWER HERE\n"
+    )
+
+
+@pytest.mark.parametrize(
+    "source, message",
+    [
+        ("### BEGIN SOLUTION\nx = 1\n", "must be closed"),
+        ("x = 1\n### END SOLUTION\n", "without a matching BEGIN"),
+        (
+            "### BEGIN SOLUTION\n### BEGIN SOLUTION\n### END SOLUTION\n",
+            "must be closed",
+        ),
+        ("### BEGIN SOLUTION\n### END HIDDEN TESTS\n", "line 2"),
+    ],
+)
+def test_unbalanced_markers_are_refused_with_the_line(source, message):
+    with pytest.raises(ValueError, match=message):
+        make_student_source(source)
+
+
+# ---------------------------------------------------------------------------
+# Notebooks and the command line
+# ---------------------------------------------------------------------------
+
+
+def _notebook(*sources, outputs=True):
+    cells = []
+    for source in sources:
+        cells.append(
+            {
+                "cell_type": "code",
+                "id": f"cell-{len(cells)}",
+                "metadata": {"tags": ["keep"], "execution": {"x": 1}},
+                "execution_count": 7 if outputs else None,
+                "outputs": (
+                    [{"output_type": "stream", "name": "stdout", "text": "old"}]
+                    if outputs
+                    else []
+                ),
+                "source": source.splitlines(keepends=True),
+            }
+        )
+    cells.append(
+        {"cell_type": "markdown", "id": "md", "metadata": {}, "source": ["# Title"]}
+    )
+    return {"nbformat": 4, "nbformat_minor": 5, "metadata": {"k": 1}, "cells": cells}
+
+
+def test_notebook_copy_clears_outputs_keeps_the_rest_and_leaves_the_input_alone():
+    notebook = _notebook(
+        "def f():\n    ### BEGIN SOLUTION\n    return 1\n    ### END SOLUTION\n",
+        "print(1)\n",
+    )
+    before = json.dumps(notebook, sort_keys=True)
+    student = make_student_notebook(notebook)
+    assert json.dumps(notebook, sort_keys=True) == before
+    first, second, markdown = student["cells"]
+    assert "NotImplementedError" in "".join(first["source"])
+    assert "".join(second["source"]) == "print(1)\n"
+    for cell in (first, second):
+        assert cell["outputs"] == [] and cell["execution_count"] is None
+        assert cell["metadata"] == {"tags": ["keep"]}
+    assert markdown == notebook["cells"][2]
+    assert student["metadata"] == notebook["metadata"]
+    assert [c["id"] for c in student["cells"]] == ["cell-0", "cell-1", "md"]
+
+
+def test_write_student_copies_and_the_command(tmp_path, capsys):
+    src = tmp_path / "notebooks"
+    src.mkdir()
+    notebook = _notebook(
+        "def f():\n    ### BEGIN SOLUTION\n    pass\n    ### END SOLUTION\n"
+    )
+    (src / "01_a.ipynb").write_text(json.dumps(notebook))
+    (src / "02_b.ipynb").write_text(json.dumps(_notebook("x = 1\n")))
+    written = write_student_copies(src, tmp_path / "student")
+    assert [p.name for p in written] == ["01_a.ipynb", "02_b.ipynb"]
+    copy = json.loads(written[0].read_text())
+    assert "NotImplementedError" in "".join(copy["cells"][0]["source"])
+
+    assert main([str(src), str(tmp_path / "out")]) == 0
+    printed = capsys.readouterr().out
+    assert "01_a.ipynb (1 exercise)" in printed
+    assert "02_b.ipynb (0 exercises)" in printed
+    assert (tmp_path / "out" / "02_b.ipynb").exists()
+
+
+def test_refuses_to_overwrite_the_solutions(tmp_path):
+    (tmp_path / "a.ipynb").write_text(json.dumps(_notebook("x = 1\n")))
+    with pytest.raises(ValueError, match="overwrite the solutions"):
+        write_student_copies(tmp_path, tmp_path)
+    assert main([str(tmp_path), str(tmp_path)]) == 1
+
+
+def test_missing_source_folder(tmp_path, capsys):
+    assert main([str(tmp_path / "nope"), str(tmp_path / "out")]) == 1
+    assert "is not a folder" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------
+# The real notebooks
+# ---------------------------------------------------------------------------
+
+needs_notebooks = pytest.mark.skipif(
+    not NOTEBOOKS, reason="notebooks/ has no notebooks yet"
+)
+
+
+@needs_notebooks
+def test_every_notebook_has_exercises_and_its_copy_has_no_solutions(tmp_path):
+    written = write_student_copies(ROOT / "notebooks", tmp_path)
+    assert len(written) == len(NOTEBOOKS)
+    for original, copy in zip(NOTEBOOKS, written, strict=True):
+        source = json.loads(original.read_text(encoding="utf-8"))
+        student = json.loads(copy.read_text(encoding="utf-8"))
+        n_exercises = sum(
+            count_exercises("".join(c["source"])) for c in source["cells"]
+        )
+        assert n_exercises >= 1, f"{original.name} has no exercise"
+        text = json.dumps(student)
+        assert "BEGIN SOLUTION" not in text and "END SOLUTION" not in text
+        assert text.count("raise NotImplementedError(") >= n_exercises
+        assert len(student["cells"]) == len(source["cells"])
+        for old, new in zip(source["cells"], student["cells"], strict=True):
+            if BEGIN_SOLUTION not in "".join(old["source"]):
+                assert new["source"] == old["source"] or (
+                    "".join(new["source"]) == "".join(old["source"])
+                )
+
+
+def _current_env_kernel():
+    """A kernel manager for this interpreter, as nbval's --nbval-current-env."""
+    import ipykernel.kernelspec
+    from jupyter_client.kernelspec import KernelSpecManager
+    from jupyter_client.manager import KernelManager
+
+    class CurrentEnv(KernelSpecManager):
+        def get_kernel_spec(self, kernel_name):
+            return self.kernel_spec_class(
+                resource_dir=ipykernel.kernelspec.RESOURCES,
+                **ipykernel.kernelspec.get_kernel_dict(),
+            )
+
+    return KernelManager(kernel_name="current-env", kernel_spec_manager=CurrentEnv())
+
+
+def _stream_text(cell) -> str:
+    return "".join(
+        output.get("text", "")
+        for output in cell.get("outputs", [])
+        if output.get("output_type") == "stream"
+    )
+
+
+@needs_notebooks
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda path: path.stem)
+def test_student_copy_runs_and_every_check_says_not_written_yet(notebook, tmp_path):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    assert sys.executable  # the kernel runs this interpreter
+
+    source = json.loads(notebook.read_text(encoding="utf-8"))
+    n_exercises = sum(count_exercises("".join(c["source"])) for c in source["cells"])
+    (tmp_path / "notebooks").mkdir()
+    (copy,) = write_student_copies(
+        _single(notebook, tmp_path / "src"), tmp_path / "notebooks"
+    )
+    nb = nbformat.read(copy, as_version=4)
+    client = nbclient.NotebookClient(
+        nb,
+        km=_current_env_kernel(),
+        timeout=CELL_TIMEOUT_S,
+        allow_errors=False,
+        resources={"metadata": {"path": str(tmp_path / "notebooks")}},
+    )
+    try:
+        client.execute()
+    except nbclient.exceptions.CellExecutionError as error:
+        pytest.fail(f"a cell of the student copy of {notebook.name} failed:\n{error}")
+
+    names = _exercise_functions(source)
+    assert len(names) >= n_exercises, (notebook.name, names)
+    calls = re.compile(r"check_\w+\(\s*(" + "|".join(map(re.escape, names)) + r")\b")
+    check_cells = [
+        cell
+        for cell in nb.cells
+        if cell.cell_type == "code" and calls.search(cell.source)
+    ]
+    assert len(check_cells) >= n_exercises, (
+        f"{notebook.name}: {n_exercises} exercises but {len(check_cells)} check cells"
+    )
+    said = [_stream_text(cell) for cell in check_cells]
+    for cell, text in zip(check_cells, said, strict=True):
+        assert NOT_WRITTEN in text, (
+            f"{notebook.name}: the check cell {cell.source!r} printed {text!r}, "
+            f"not a '{NOT_WRITTEN}' line"
+        )
+        assert "Traceback" not in text
+    total = sum(text.count(NOT_WRITTEN) for text in said)
+    assert total >= n_exercises, (notebook.name, said)
+
+
+def _single(notebook: Path, folder: Path) -> Path:
+    """A folder holding only ``notebook`` (write_student_copies takes folders)."""
+    folder.mkdir()
+    (folder / notebook.name).write_bytes(notebook.read_bytes())
+    return folder
+
+
+def _exercise_functions(notebook: dict) -> list[str]:
+    """Names of the functions whose bodies hold a solution region."""
+    names = []
+    for cell in notebook["cells"]:
+        source = "".join(cell["source"])
+        if cell["cell_type"] != "code" or BEGIN_SOLUTION not in source:
+            continue
+        lines = source.splitlines()
+        markers = [
+            i + 1 for i, line in enumerate(lines) if line.strip() == BEGIN_SOLUTION
+        ]
+        # IPython magics are not Python: keep their lines (and so the numbers).
+        code = [
+            line[: len(line) - len(line.lstrip())] + "pass"
+            if line.lstrip().startswith(("%", "!"))
+            else line
+            for line in lines
+        ]
+        tree = ast.parse("\n".join(code))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                if any(node.lineno < m <= node.end_lineno for m in markers):
+                    names.append(node.name)
+    return names
