@@ -329,7 +329,7 @@ def _errors_on_page(page) -> list[str]:
             problems.append(text)
         elif mime == "application/vnd.jupyter.stderr" and ERROR_LINE.search(text):
             problems.append(text)
-        elif re.match(r"^\s*(VBox|HBox|Box|\w+Slider|Output)\(", text):
+        elif re.match(r"^\s*(\w+\(children=\(|\w*Slider\(|Output\()", text):
             problems.append("a widget printed as text (no widget front end?): " + text)
     return [problem[:2000] for problem in problems]
 
