@@ -3,8 +3,10 @@
 import numpy as np
 import pytest
 
-from rlcourse import checks, epsilon_greedy, q_update
+from rlcourse import checks, epsilon_greedy, evaluate, q_update
+from rlcourse.checks.evaluation import _evaluation_cases, _result_for
 from rlcourse.discretization import Discretizer
+from rlcourse.environments import make_env
 from rlcourse.exploration import epsilon_at
 
 # ---------------------------------------------------------------------------
@@ -443,9 +445,9 @@ def test_evaluate_agent_accepts_a_correct_evaluation(capsys):
 
 def test_evaluate_agent_expected_values_are_rlcourse_evaluate():
     # The check's expected figures come from rlcourse.evaluate on the same table.
-    (case, env_id, q, config, disc, n, seed) = checks._evaluation_cases()[1]
-    evaluation = checks.evaluate(checks._result_for(env_id, q, config, disc), n, seed)
-    env = checks.make_env(env_id)
+    (case, env_id, q, config, disc, n, seed) = _evaluation_cases()[1]
+    evaluation = evaluate(_result_for(env_id, q, config, disc), n, seed)
+    env = make_env(env_id)
     assert evaluate_agent(q, env, disc, n_episodes=n, seed=seed) == (
         evaluation.mean,
         evaluation.std,
