@@ -333,6 +333,7 @@ class Explorer(widgets.VBox):
         """Train with the current controls and redraw; show any error."""
         from IPython.display import Image, clear_output, display
 
+        self.status.value = "<i>training...</i>"
         try:
             experiment = run_experiment(
                 self.env_id,
