@@ -1,7 +1,9 @@
-"""CI runs what the README tells a new user to run, and the set-ups use the pins."""
+"""CI runs what the README tells a new user to run; the hosted set-ups are sound."""
 
 from __future__ import annotations
 
+import json
+import os
 from pathlib import Path
 
 import pytest
@@ -57,3 +59,28 @@ def test_binder_installs_the_package_with_the_pins():
     assert "-e ." in lines
     runtime = (ROOT / "binder" / "runtime.txt").read_text(encoding="utf-8").strip()
     assert runtime.startswith("python-3.")
+
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+
+@pytest.mark.skipif(not NOTEBOOKS, reason="notebooks/ has no notebooks yet")
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda path: path.stem)
+def test_first_cell_installs_only_where_rlcourse_is_missing(notebook, monkeypatch):
+    cells = json.loads(notebook.read_text(encoding="utf-8"))["cells"]
+    first = cells[0]
+    source = "".join(first["source"])
+    assert first["cell_type"] == "code"
+    assert "setup" in first["metadata"].get("tags", []), "tag the first cell 'setup'"
+    assert 'importlib.util.find_spec("rlcourse") is None' in source
+    assert "%pip install" in source
+    # Run it here, where rlcourse is installed: the install line must not run.
+    code = "\n".join(
+        line[: len(line) - len(line.lstrip())] + "raise AssertionError('installs')"
+        if line.lstrip().startswith("%")
+        else line
+        for line in source.splitlines()
+    )
+    monkeypatch.delenv("SDL_VIDEODRIVER", raising=False)
+    exec(compile(code, f"{notebook.name}: first cell", "exec"), {})
+    assert os.environ["SDL_VIDEODRIVER"] == "dummy"
