@@ -167,6 +167,8 @@ def record_episode(
     Returns:
         A list of ``(height, width, 3)`` uint8 images.
     """
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ValueError(f"`every` must be an int >= 1, got {every!r}")
     _, frames = play_episode(
         env_id,
         policy,

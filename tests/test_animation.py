@@ -53,8 +53,10 @@ def test_every_keeps_the_first_and_last_frames():
     assert len(some) == 4  # steps 0, 3, 6 and the last one, 7
     for kept, index in zip(some, [0, 3, 6, 7], strict=True):
         np.testing.assert_array_equal(kept, all_frames[index])
-    with pytest.raises(ValueError, match="frame_every"):
+    with pytest.raises(ValueError, match="every"):
         animation.record_episode("CartPole-v1", every=0)
+    with pytest.raises(ValueError, match="frame_every"):
+        animation.play_episode("CartPole-v1", frame_every=0)
 
 
 def test_greedy_policy_plays_like_evaluate():
