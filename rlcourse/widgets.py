@@ -114,10 +114,10 @@ def draw_experiment(experiment: Experiment, fig, *, window: int = 100):
         result.returns, curves, window=window, threshold=evaluation.threshold
     )
     curves.set_title(f"{result.env_id}: training returns", fontsize="medium")
-    greedy = fig.add_subplot(grid[1])
+    greedy = fig.add_subplot(grid[1], sharey=curves)
     means = evaluation.seed_means
     colours = np.where(evaluation.solved, "tab:green", "tab:blue")
-    greedy.bar(range(len(means)), means, color=colours)
+    greedy.scatter(range(len(means)), means, c=colours, s=60, zorder=3)
     if evaluation.threshold is not None:
         greedy.axhline(
             evaluation.threshold,
@@ -126,14 +126,20 @@ def draw_experiment(experiment: Experiment, fig, *, window: int = 100):
             linewidth=1,
             label=f"threshold {evaluation.threshold:g}",
         )
-        greedy.legend(loc="lower right", fontsize="small")
+        greedy.legend(loc="best", fontsize="small")
     greedy.set_xticks(range(len(means)), [str(s) for s in result.seeds])
+    greedy.set_xlim(-0.5, len(means) - 0.5)
     greedy.set_xlabel("seed")
     greedy.set_title(
         f"greedy mean of {evaluation.returns.shape[1]} episodes", fontsize="medium"
     )
-    lo, hi = curves.get_ylim()
-    greedy.set_ylim(min(lo, 0.0, means.min()), max(hi, means.max()))
+    # One y range for both panels, with room around the threshold line.
+    values = [*curves.get_ylim(), means.min(), means.max()]
+    if evaluation.threshold is not None:
+        values.append(evaluation.threshold)
+    low, high = min(values), max(values)
+    pad = 0.05 * (high - low) or 1.0
+    curves.set_ylim(low - pad, high + pad)
     fig.suptitle(experiment.summary(), fontsize="small")
     return fig
 

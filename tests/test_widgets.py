@@ -69,8 +69,8 @@ def test_draw_experiment_draws_curves_and_greedy_bars_on_a_figure():
     fig = widgets.draw_experiment(experiment, Figure(), window=5)
     curves, greedy = fig.axes[:2]
     assert "threshold 475" in [line.get_label() for line in curves.lines]
-    heights = [bar.get_height() for bar in greedy.patches]
-    np.testing.assert_allclose(heights, experiment.evaluation.seed_means)
+    dots = greedy.collections[0].get_offsets()
+    np.testing.assert_allclose(dots[:, 1], experiment.evaluation.seed_means)
     assert fig.get_suptitle() == experiment.summary()
     widgets.draw_experiment(experiment, fig)  # drawing again replaces, not adds
     assert len(fig.axes) == 2
