@@ -354,13 +354,14 @@ def _slider(explorer, label: str):
     ).first
 
 
-def _figure_signature(explorer) -> str:
-    """What the explorer shows now: its images' sources (or a screenshot)."""
+def _figure_sources(explorer) -> list[str]:
+    """The sources of the images (the matplotlib figure) the explorer shows now."""
     images = explorer.locator("img")
-    sources = [images.nth(i).get_attribute("src") or "" for i in range(images.count())]
-    if any(sources):
-        return "\n".join(sources)
-    return explorer.screenshot().hex()
+    return [images.nth(i).get_attribute("src") or "" for i in range(images.count())]
+
+
+def _is_idle(page) -> bool:
+    return "| Idle" in page.locator("#jp-main-statusbar").inner_text()
 
 
 def _new_value(slider) -> str:
@@ -467,23 +468,27 @@ def test_notebook_in_jupyterlab(jupyterlab, browser, notebook):
                     labels,
                 )
 
-            before = _figure_signature(explorer)
-            assert before, f"{where}: the explorer shows no figure"
+            before = _figure_sources(explorer)
+            assert any(before), f"{where}: the explorer shows no figure"
             slider = _slider(explorer, "alpha")
             value = _new_value(slider)
             _move(slider, value)
             readout = slider.locator(".widget-readout").first
+            # Done when the kernel is idle again and a new figure is shown (the
+            # explorer may show "training..." or no figure while it works).
             deadline = time.monotonic() + REDRAW_TIMEOUT_S
-            while _figure_signature(explorer) == before:
+            while True:
                 shown = explorer.inner_text()
                 assert "Traceback" not in shown, f"{where}: {shown[:2000]}"
+                now = _figure_sources(explorer)
+                if any(now) and now != before and _is_idle(page):
+                    break
                 assert time.monotonic() < deadline, (
                     f"{where}: alpha set to {value} (readout now "
                     f"{readout.inner_text()!r}) but the figure did not change within "
                     f"{REDRAW_TIMEOUT_S} s"
                 )
                 page.wait_for_timeout(250)
-            _wait_idle(page, timeout_s=REDRAW_TIMEOUT_S)
             assert readout.inner_text().strip() == value, (where, value)
             text = explorer.inner_text()
             assert "Traceback" not in text and "Error" not in text, (where, text[:2000])
