@@ -58,14 +58,15 @@ class Experiment:
         """One line: seeds, episodes, time, and the greedy result.
 
         For example ``trained 4 seeds x 2000 episodes in 0.61 s (fast engine);
-        greedy mean 500.0, 4/4 seeds >= 475``.
+        greedy mean 500.0 over 20 real episodes per seed, 4/4 seeds >= 475``.
         """
         result, evaluation = self.result, self.evaluation
         n = len(result.seeds)
         line = (
             f"trained {n} seed{'s' * (n > 1)} x {result.episodes} episodes in "
             f"{result.seconds:.2f} s ({result.engine} engine); greedy mean "
-            f"{evaluation.mean:.1f}"
+            f"{evaluation.mean:.1f} over {evaluation.returns.shape[1]} real "
+            f"episodes per seed"
         )
         if evaluation.threshold is not None:
             line += (
@@ -80,21 +81,17 @@ def run_experiment(
     config: QLearningConfig,
     seeds: Sequence[int] = (0, 1, 2, 3),
     engine: str = "auto",
-    eval_episodes: int = 100,
+    eval_episodes: int = 20,
     *,
     env_kwargs: dict | None = None,
 ) -> Experiment:
     """Train ``config`` on every seed, then evaluate each table greedily.
 
-    The evaluation uses the compiled environment when training did (it gives
-    exactly the returns of the real one, faster), else the real environment.
+    Training may run on the fast engine; the evaluation always plays the real
+    Gymnasium environment, the ground truth.
     """
     result = train(env_id, config, seeds, env_kwargs=env_kwargs, engine=engine)
-    evaluation = evaluate(
-        result,
-        episodes=eval_episodes,
-        engine="fast" if result.engine == "fast" else "gymnasium",
-    )
+    evaluation = evaluate(result, episodes=eval_episodes, engine="gymnasium")
     return Experiment(result=result, evaluation=evaluation)
 
 
@@ -408,7 +405,7 @@ def explorer(
     *,
     seeds: Sequence[int] = (0, 1, 2, 3),
     controls: Sequence[str] = ("alpha", "gamma", "bins"),
-    eval_episodes: int = 100,
+    eval_episodes: int = 20,
     engine: str = "auto",
     window: int = 100,
     env_kwargs: dict | None = None,

@@ -206,7 +206,7 @@ def test_logic_modules_do_not_need_ipywidgets():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-def test_auto_engine_evaluates_with_the_engine_it_trained_with():
+def test_evaluation_is_on_the_real_env_whatever_the_training_engine():
     from rlcourse import fast
 
     experiment = widgets.run_experiment(
