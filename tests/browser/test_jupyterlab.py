@@ -10,7 +10,8 @@ JupyterLab's own menu, then asserts that
 * moving a slider in each explorer (typed into its readout, as a student
   would) retrains and redraws: the explorer's figure changes;
 
-and saves a full-page screenshot to ``artifacts/screenshots/NN_name.png``.
+and saves a full-page screenshot to ``artifacts/screenshots/NN_name.png``
+(plus ``NN_name-explorerK.png`` of each explorer after its slider moved).
 
 It runs only with ``RLCOURSE_BROWSER_TEST=1`` (``.ci/run`` sets it). Then it
 fails, rather than skips, when Chromium or the ``playwright`` package is
@@ -490,6 +491,10 @@ def test_notebook_in_jupyterlab(jupyterlab, browser, notebook):
                 )
                 page.wait_for_timeout(250)
             assert readout.inner_text().strip() == value, (where, value)
+            SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+            explorer.screenshot(
+                path=str(SCREENSHOTS / f"{notebook.stem}-explorer{number + 1}.png")
+            )
             text = explorer.inner_text()
             assert "Traceback" not in text and "Error" not in text, (where, text[:2000])
 
