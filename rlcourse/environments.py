@@ -13,7 +13,7 @@ from collections.abc import Callable
 import gymnasium as gym
 from gymnasium import spaces
 
-from rlcourse.config import QLearningConfig
+from rlcourse.config import QLearningConfig, resolve_env_id
 from rlcourse.discretization import Discretizer
 
 #: Episodes of environments that have no time limit of their own (such as
@@ -26,13 +26,15 @@ def make_env(env_id: str, env_kwargs: dict | None = None, **extra) -> gym.Env:
     """Create ``env_id`` with :func:`gymnasium.make`, capped at a time limit.
 
     An environment whose spec has no ``max_episode_steps`` gets
-    :data:`DEFAULT_MAX_STEPS`, unless ``env_kwargs`` sets one.
+    :data:`DEFAULT_MAX_STEPS`, unless ``env_kwargs`` sets one. A retired id
+    such as ``Taxi-v3`` is replaced by its successor, with a warning.
 
     Example:
         >>> env = make_env("CliffWalking-v1")
         >>> env.spec.max_episode_steps
         1000
     """
+    env_id = resolve_env_id(env_id)
     kwargs = dict(env_kwargs or {})
     kwargs.update(extra)
     spec = gym.spec(env_id)

@@ -34,8 +34,15 @@ def jit(function: F) -> F:
     ``cache=True`` stores the machine code next to the source, so a new
     process loads it in a fraction of a second instead of recompiling;
     ``nogil=True`` lets several seeds train at once on a thread pool.
-    Without numba the function is returned unchanged.
+    Where no cache folder is writable, it compiles without caching. Without
+    numba the function is returned unchanged.
     """
     if numba is None:
         return function
-    return numba.njit(cache=True, nogil=True)(function)
+    try:
+        return numba.njit(cache=True, nogil=True)(function)
+    except RuntimeError:
+        # "cannot cache function ...: no locator available": neither the
+        # package folder nor a user cache folder is writable (a read-only
+        # install with a read-only home). Compile afresh in each process.
+        return numba.njit(cache=False, nogil=True)(function)

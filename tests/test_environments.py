@@ -1,0 +1,42 @@
+import gymnasium as gym
+import pytest
+
+from rlcourse.config import QLearningConfig
+from rlcourse.environments import (
+    DEFAULT_MAX_STEPS,
+    make_env,
+    n_actions,
+    reward_threshold,
+    state_encoder,
+)
+
+
+def test_make_env_accepts_a_retired_id_with_a_warning():
+    with pytest.warns(UserWarning, match="Taxi-v4"):
+        env = make_env("Taxi-v3")
+    assert env.spec.id == "Taxi-v4"
+
+
+def test_an_env_without_a_time_limit_is_capped_unless_told_otherwise():
+    assert make_env("CliffWalking-v1").spec.max_episode_steps == DEFAULT_MAX_STEPS
+    env = make_env("CliffWalking-v1", {"max_episode_steps": 30})
+    assert env.spec.max_episode_steps == 30
+    assert make_env("CartPole-v1").spec.max_episode_steps == 500  # official limit kept
+
+
+def test_extra_keywords_reach_gym_make():
+    env = make_env("CartPole-v1", render_mode="rgb_array")
+    env.reset(seed=0)
+    assert env.render().shape == (400, 600, 3)
+
+
+def test_reward_thresholds_come_from_the_spec():
+    assert reward_threshold("CartPole-v1") == 475.0
+    assert reward_threshold("MountainCar-v0") == -110.0
+    assert reward_threshold("CliffWalking-v1") is None
+
+
+def test_discrete_observations_are_their_own_state_index():
+    encode, n_states, disc = state_encoder(gym.make("FrozenLake-v1"), QLearningConfig())
+    assert (encode(7), n_states, disc) == (7, 16, None)
+    assert n_actions(gym.make("FrozenLake-v1")) == 4

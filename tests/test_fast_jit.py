@@ -1,0 +1,24 @@
+import os
+import subprocess
+import sys
+
+import pytest
+
+from rlcourse import fast
+
+
+@pytest.mark.skipif(not fast.available(), reason="numba is not installed")
+def test_training_works_where_no_cache_folder_is_writable():
+    # ZipCacheLocator only serves code inside zip files: numba then finds no
+    # place to cache anything, as in a read-only install with a read-only home.
+    code = (
+        "import dataclasses, rlcourse\n"
+        "cfg = dataclasses.replace(rlcourse.config_for('CartPole-v1'), episodes=5)\n"
+        "print(rlcourse.train('CartPole-v1', cfg).engine)\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "ZipCacheLocator"}
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "fast"
