@@ -62,11 +62,12 @@ class Experiment:
         """
         result, evaluation = self.result, self.evaluation
         n = len(result.seeds)
+        episodes = evaluation.returns.shape[1]
         line = (
             f"trained {n} seed{'s' * (n > 1)} x {result.episodes} episodes in "
             f"{result.seconds:.2f} s ({result.engine} engine); greedy mean "
-            f"{evaluation.mean:.1f} over {evaluation.returns.shape[1]} real "
-            f"episodes per seed"
+            f"{evaluation.mean:.1f} over {episodes} real "
+            f"episode{'s' * (episodes > 1)} per seed"
         )
         if evaluation.threshold is not None:
             line += (
@@ -100,8 +101,8 @@ def draw_experiment(experiment: Experiment, fig, *, window: int = 100):
 
     Left: the learning curves over seeds (see
     :func:`~rlcourse.plots.plot_learning_curves`). Right: each seed's greedy
-    mean return, against the environment's threshold. The title is
-    :meth:`Experiment.summary`.
+    mean return on the real environment, against the environment's
+    threshold. (The explorer prints :meth:`Experiment.summary` beside it.)
     """
     result, evaluation = experiment.result, experiment.evaluation
     fig.clear()
@@ -111,7 +112,7 @@ def draw_experiment(experiment: Experiment, fig, *, window: int = 100):
         result.returns, curves, window=window, threshold=evaluation.threshold
     )
     curves.set_title(f"{result.env_id}: training returns", fontsize="medium")
-    greedy = fig.add_subplot(grid[1], sharey=curves)
+    greedy = fig.add_subplot(grid[1])
     means = evaluation.seed_means
     colours = np.where(evaluation.solved, "tab:green", "tab:blue")
     greedy.scatter(range(len(means)), means, c=colours, s=60, zorder=3)
@@ -127,17 +128,19 @@ def draw_experiment(experiment: Experiment, fig, *, window: int = 100):
     greedy.set_xticks(range(len(means)), [str(s) for s in result.seeds])
     greedy.set_xlim(-0.5, len(means) - 0.5)
     greedy.set_xlabel("seed")
+    episodes = evaluation.returns.shape[1]
     greedy.set_title(
-        f"greedy mean of {evaluation.returns.shape[1]} episodes", fontsize="medium"
+        f"greedy mean\n{episodes} real episode{'s' * (episodes > 1)}",
+        fontsize="medium",
     )
-    # One y range for both panels, with room around the threshold line.
-    values = [*curves.get_ylim(), means.min(), means.max()]
+    # Its own y range (a grid world's -13 would vanish on a -2,500 scale),
+    # always with the threshold in view.
+    values = [means.min(), means.max()]
     if evaluation.threshold is not None:
         values.append(evaluation.threshold)
     low, high = min(values), max(values)
-    pad = 0.05 * (high - low) or 1.0
-    curves.set_ylim(low - pad, high + pad)
-    fig.suptitle(experiment.summary(), fontsize="small")
+    pad = 0.1 * (high - low) or 1.0
+    greedy.set_ylim(low - pad, high + pad)
     return fig
 
 
@@ -288,7 +291,10 @@ class Explorer(widgets.VBox):
         self.sliders = _make_controls(config, controls, n_dims, bin_choices)
         self._default_values = {name: w.value for name, w in self.sliders.items()}
         self.reset_button = widgets.Button(
-            description="Reset to defaults", icon="undo", tooltip="Reset to defaults"
+            description="Reset to defaults",
+            icon="undo",
+            tooltip="Reset to defaults",
+            layout=widgets.Layout(width="auto"),
         )
         self.reset_button.add_class("rlcourse-reset")
         self.status = widgets.HTML()

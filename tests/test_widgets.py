@@ -71,7 +71,9 @@ def test_draw_experiment_draws_curves_and_greedy_bars_on_a_figure():
     assert "threshold 475" in [line.get_label() for line in curves.lines]
     dots = greedy.collections[0].get_offsets()
     np.testing.assert_allclose(dots[:, 1], experiment.evaluation.seed_means)
-    assert fig.get_suptitle() == experiment.summary()
+    assert greedy.get_title() == "greedy mean\n2 real episodes"
+    low, high = greedy.get_ylim()
+    assert low < experiment.evaluation.seed_means.min() and high > 475
     widgets.draw_experiment(experiment, fig)  # drawing again replaces, not adds
     assert len(fig.axes) == 2
 
