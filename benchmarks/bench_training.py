@@ -46,20 +46,10 @@ sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
 from tutorial_loop import train_tutorial  # noqa: E402
 
 from rlcourse import config_for, evaluate, train  # noqa: E402
-from rlcourse.config import QLearningConfig  # noqa: E402
+from rlcourse.config import TUTORIAL_CARTPOLE, QLearningConfig  # noqa: E402
 
-TUTORIAL_EPISODES = 5000
-TUTORIAL_SETTINGS = QLearningConfig(
-    episodes=TUTORIAL_EPISODES,
-    alpha=0.1,
-    gamma=0.99,
-    epsilon_start=1.0,
-    epsilon_end=0.01,
-    epsilon_decay=0.995,
-    bins=20,
-    low=(-4.8, -4.0, -0.42, -4.0),
-    high=(4.8, 4.0, 0.42, 4.0),
-)
+TUTORIAL_EPISODES = TUTORIAL_CARTPOLE.episodes
+TUTORIAL_SETTINGS = TUTORIAL_CARTPOLE
 
 FIRST_CALL = """
 import json, time

@@ -190,6 +190,21 @@ PRESETS: dict[str, QLearningConfig] = {
     ),
 }
 
+#: The seed tutorial's Example 2 settings, kept to measure against: 20 bins in
+#: every dimension over bounds twice CartPole's termination limits, and an
+#: epsilon floor of 0.01. It does not solve CartPole-v1 (see notebook 04).
+TUTORIAL_CARTPOLE = QLearningConfig(
+    episodes=5000,
+    alpha=0.1,
+    gamma=0.99,
+    epsilon_start=1.0,
+    epsilon_end=0.01,
+    epsilon_decay=0.995,
+    bins=20,
+    low=(-4.8, -4.0, -0.42, -4.0),
+    high=(4.8, 4.0, 0.42, 4.0),
+)
+
 #: Ids that Gymnasium has retired, and the id that replaces each.
 RENAMED = {"Taxi-v3": "Taxi-v4", "CliffWalking-v0": "CliffWalking-v1"}
 
@@ -211,6 +226,26 @@ def resolve_env_id(env_id: str) -> str:
         )
         return new
     return env_id
+
+
+def config_or_preset(
+    env_id: str, config: QLearningConfig | None
+) -> tuple[str, QLearningConfig]:
+    """Return ``(current env id, config)``, taking the preset when config is None.
+
+    Example:
+        >>> config_or_preset("CliffWalking-v1", None)[1].alpha
+        0.5
+    """
+    env_id = resolve_env_id(env_id)
+    if config is None:
+        return env_id, config_for(env_id)
+    if not isinstance(config, QLearningConfig):
+        raise TypeError(
+            f"`config` must be a QLearningConfig or None, got "
+            f"{type(config).__name__}: {config!r}"
+        )
+    return env_id, config
 
 
 def config_for(env_id: str) -> QLearningConfig:

@@ -21,7 +21,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from rlcourse.config import QLearningConfig, config_for, resolve_env_id
+from rlcourse.config import QLearningConfig, config_or_preset
 from rlcourse.discretization import Discretizer
 from rlcourse.environments import make_env, n_actions, state_encoder
 from rlcourse.exploration import agent_rng, epsilon_greedy, epsilon_schedule
@@ -160,14 +160,7 @@ def train(
         >>> result.returns.shape, result.q.shape
         ((2, 20), (2, 48, 4))
     """
-    env_id = resolve_env_id(env_id)
-    if config is None:
-        config = config_for(env_id)
-    if not isinstance(config, QLearningConfig):
-        raise TypeError(
-            f"`config` must be a QLearningConfig or None, got "
-            f"{type(config).__name__}: {config!r}"
-        )
+    env_id, config = config_or_preset(env_id, config)
     seeds = check_seeds(seeds)
     env_kwargs = check_env_kwargs(env_kwargs)
     engine = choose_engine(engine, env_id, env_kwargs)

@@ -33,7 +33,7 @@ from collections.abc import Mapping, Sequence
 import ipywidgets as widgets
 import numpy as np
 
-from rlcourse.config import QLearningConfig, config_for, resolve_env_id
+from rlcourse.config import QLearningConfig, config_or_preset
 from rlcourse.evaluation import Evaluation, evaluate
 from rlcourse.plots import plot_learning_curves
 from rlcourse.training import TrainingResult, train
@@ -439,14 +439,7 @@ def explorer(
         An :class:`Explorer` (an ``ipywidgets.VBox``): display it as a cell's
         last expression. It has trained once already.
     """
-    env_id = resolve_env_id(env_id)
-    if config is None:
-        config = config_for(env_id)
-    if not isinstance(config, QLearningConfig):
-        raise TypeError(
-            f"`config` must be a QLearningConfig or None, got "
-            f"{type(config).__name__}: {config!r}"
-        )
+    env_id, config = config_or_preset(env_id, config)
     return Explorer(
         env_id,
         config,

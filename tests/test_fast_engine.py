@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 from rlcourse import fast
-from rlcourse.config import QLearningConfig, config_for
+from rlcourse.config import TUTORIAL_CARTPOLE, QLearningConfig, config_for
 from rlcourse.discretization import Discretizer
 from rlcourse.evaluation import evaluate
 from rlcourse.exploration import epsilon_schedule
@@ -42,17 +42,7 @@ MOUNTAINCAR = QLearningConfig(
     epsilon_decay=1.0,
     bins=(10, 10),
 )
-TUTORIAL = QLearningConfig(
-    episodes=60,
-    alpha=0.1,
-    gamma=0.99,
-    epsilon_start=1.0,
-    epsilon_end=0.01,
-    epsilon_decay=0.995,
-    bins=20,
-    low=(-4.8, -4.0, -0.42, -4.0),
-    high=(4.8, 4.0, 0.42, 4.0),
-)
+TUTORIAL = dataclasses.replace(TUTORIAL_CARTPOLE, episodes=60)
 
 pytestmark = pytest.mark.skipif(not fast.available(), reason="numba is missing")
 
