@@ -294,7 +294,8 @@ class Explorer(widgets.VBox):
             description="Reset to defaults",
             icon="undo",
             tooltip="Reset to defaults",
-            layout=widgets.Layout(width="auto"),
+            # A fixed width, or the HBox squeezes the label to "Reset to de...".
+            layout=widgets.Layout(width="170px", min_width="170px"),
         )
         self.reset_button.add_class("rlcourse-reset")
         self.status = widgets.HTML()
