@@ -202,7 +202,7 @@ def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingRes
             if bar is not None:
                 bar.update(len(seeds))
     except KeyboardInterrupt:
-        _warn_interrupted(done, config.episodes)
+        _warn_interrupted(done, config.episodes, cut_short=True)
     finally:
         if bar is not None:
             bar.close()
@@ -248,7 +248,7 @@ def _train_fast(env_id, config, seeds, env_kwargs, progress) -> TrainingResult:
         if bar is not None:
             bar.close()
     if run.episodes_done < config.episodes:
-        _warn_interrupted(run.episodes_done, config.episodes)
+        _warn_interrupted(run.episodes_done, config.episodes, cut_short=False)
     return TrainingResult(
         returns=run.returns,
         lengths=run.lengths,
@@ -348,10 +348,15 @@ def _progress_bar(progress: bool, total: int, env_id: str):
     return tqdm(total=total, desc=f"Training {env_id}", unit="episode")
 
 
-def _warn_interrupted(done: int, episodes: int) -> None:
+def _warn_interrupted(done: int, episodes: int, *, cut_short: bool) -> None:
+    """Say how much survived; ``cut_short``: an episode was stopped midway."""
+    note = (
+        " (a Q-table also keeps the updates of the episode that was cut short)"
+        if cut_short
+        else ""
+    )
     warnings.warn(
         f"Training interrupted: returning the {done} of {episodes} episodes that "
-        f"every seed finished (a Q-table also keeps the updates of an episode "
-        f"that was cut short)",
+        f"every seed finished{note}",
         stacklevel=4,
     )
