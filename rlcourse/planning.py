@@ -1,0 +1,266 @@
+"""Planning: the exact optimal Q-table of a toy-text world, by value iteration.
+
+Q-learning *samples* the Bellman optimality equation; value iteration applies
+it exactly, because the toy-text environments (CliffWalking, FrozenLake, Taxi)
+publish their whole model in ``env.unwrapped.P``:
+``P[s][a]`` lists the outcomes ``(probability, next_state, reward, terminated)``.
+
+.. math::
+
+    q_*(s, a) = \\sum_{s', r} p(s', r \\mid s, a)\\,
+    \\bigl[r + \\gamma \\max_{a'} q_*(s', a') \\cdot (1 - \\text{terminated})\\bigr]
+
+Value iteration starts from a zero table and applies the right-hand side
+until the table stops changing. The result is the ground truth that the
+notebooks measure Q-learning against, with :func:`q_error`.
+
+A terminal transition (a hole, the goal, a delivered passenger) has no future,
+so it does not bootstrap, exactly as in :func:`rlcourse.q_update`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from rlcourse.validation import check_int, check_range
+
+
+def transition_arrays(env_or_P) -> tuple[np.ndarray, np.ndarray]:
+    """The model as two arrays: expected rewards and non-terminal transitions.
+
+    Args:
+        env_or_P: A toy-text Gymnasium environment (its ``env.unwrapped.P`` is
+            read), or such a table ``P[s][a] = [(p, next_state, reward,
+            terminated), ...]`` itself, for states ``0 .. S-1`` and actions
+            ``0 .. A-1``.
+
+    Returns:
+        ``(reward, moves)``: ``reward[s, a]`` is the expected reward of taking
+        ``a`` in ``s``, shape ``(S, A)``; ``moves[s, a, s2]`` the probability
+        of moving to ``s2`` *without* the episode terminating, shape
+        ``(S, A, S)``. So ``reward + gamma * moves @ v`` is one Bellman backup.
+
+    Example:
+        >>> P = {0: {0: [(1.0, 1, 2.0, False)]}, 1: {0: [(1.0, 1, 5.0, True)]}}
+        >>> reward, moves = transition_arrays(P)
+        >>> reward.tolist(), moves.tolist()
+        ([[2.0], [5.0]], [[[0.0, 1.0]], [[0.0, 0.0]]])
+    """
+    P = _transition_table(env_or_P)
+    n_states, n_actions = len(P), len(P[0])
+    reward = np.zeros((n_states, n_actions))
+    moves = np.zeros((n_states, n_actions, n_states))
+    for s in range(n_states):
+        if sorted(P[s]) != list(range(n_actions)):
+            raise ValueError(
+                f"`P[{s}]` must have the actions 0..{n_actions - 1}, like P[0]; "
+                f"got {sorted(P[s])}"
+            )
+        for a in range(n_actions):
+            for p, s2, r, terminated in P[s][a]:
+                if not 0 <= s2 < n_states:
+                    raise ValueError(
+                        f"`P[{s}][{a}]` leads to state {s2!r}, outside "
+                        f"0..{n_states - 1}"
+                    )
+                reward[s, a] += p * r
+                if not terminated:
+                    moves[s, a, s2] += p
+            total = sum(outcome[0] for outcome in P[s][a])
+            if not np.isclose(total, 1.0, rtol=0, atol=1e-9):
+                raise ValueError(
+                    f"the probabilities of `P[{s}][{a}]` must sum to 1, got {total!r}"
+                )
+    return reward, moves
+
+
+def value_iteration(
+    env_or_P,
+    gamma: float,
+    *,
+    tol: float = 1e-10,
+    max_iterations: int = 10_000,
+) -> np.ndarray:
+    """The optimal Q-table ``q_*``, by value iteration on the environment's model.
+
+    Each sweep replaces the table by the right-hand side of the Bellman
+    optimality equation, ``q = reward + gamma * moves @ max_a' q``, and stops
+    once no entry moves by more than ``tol``. With ``gamma < 1`` the answer is
+    then within ``tol * gamma / (1 - gamma)`` of ``q_*``. With ``gamma = 1``
+    it converges only if every policy the sweeps favour ends its episodes
+    (true of CliffWalking, FrozenLake and Taxi), and ``tol`` then bounds the
+    last change, not the distance to ``q_*``.
+
+    Args:
+        env_or_P: A toy-text environment or its table ``P`` (see
+            :func:`transition_arrays`).
+        gamma: The discount factor, in [0, 1].
+        tol: Stop when the largest change of a sweep is below this, > 0.
+        max_iterations: The most sweeps to run, an int >= 1.
+
+    Returns:
+        ``q_*``, a float array of shape ``(n_states, n_actions)``.
+
+    Raises:
+        RuntimeError: If the table still changes after ``max_iterations``.
+
+    Example:
+        >>> import gymnasium as gym
+        >>> q_star = value_iteration(gym.make("CliffWalking-v1"), gamma=1.0)
+        >>> q_star.shape, float(q_star[36].max())  # 13 steps from the start
+        ((48, 4), -13.0)
+    """
+    check_range("gamma", gamma, 0, 1)
+    check_range("tol", tol, 0, float("inf"), low_open=True, high_open=True)
+    max_iterations = check_int("max_iterations", max_iterations, minimum=1)
+    reward, moves = transition_arrays(env_or_P)
+    q = np.zeros_like(reward)
+    for _ in range(max_iterations):
+        new_q = reward + gamma * moves @ q.max(axis=1)
+        change = float(np.abs(new_q - q).max())
+        q = new_q
+        if change < tol:
+            return q
+    raise RuntimeError(
+        f"value_iteration did not converge in `max_iterations`={max_iterations} "
+        f"sweeps (gamma={gamma}, the last sweep still changed a value by "
+        f"{change:.3g}, tol={tol}); raise max_iterations, or use gamma < 1 if "
+        f"some policy never ends its episodes"
+    )
+
+
+def state_values(q: np.ndarray) -> np.ndarray:
+    """The value of each state when acting greedily: ``v(s) = max_a q(s, a)``.
+
+    Example:
+        >>> state_values(np.array([[1.0, 3.0], [-2.0, -1.0]])).tolist()
+        [3.0, -1.0]
+    """
+    return np.asarray(q).max(axis=-1)
+
+
+def greedy_policy(q: np.ndarray) -> np.ndarray:
+    """The greedy action of each state, ``argmax_a q(s, a)`` (ties: lowest index).
+
+    Any greedy policy of ``q_*`` is optimal, so the tie rule does not matter
+    for the optimal table.
+
+    Example:
+        >>> greedy_policy(np.array([[1.0, 3.0], [0.0, 0.0]])).tolist()
+        [1, 0]
+    """
+    return np.asarray(q).argmax(axis=-1)
+
+
+def start_distribution(env) -> np.ndarray:
+    """The probability of each state at ``env.reset()``: ``initial_state_distrib``.
+
+    Example:
+        >>> import gymnasium as gym
+        >>> start = start_distribution(gym.make("CliffWalking-v1"))
+        >>> start.shape, int(start.argmax()), float(start.max())
+        ((48,), 36, 1.0)
+    """
+    unwrapped = getattr(env, "unwrapped", env)
+    distribution = getattr(unwrapped, "initial_state_distrib", None)
+    if distribution is None:
+        raise TypeError(
+            f"`env` must be a toy-text Gymnasium environment with an "
+            f"`initial_state_distrib` (CliffWalking, FrozenLake, Taxi), got {env!r}"
+        )
+    return np.asarray(distribution, dtype=np.float64)
+
+
+def start_value(env, q: np.ndarray) -> float:
+    """The expected value of the start state, ``sum_s start(s) * max_a q(s, a)``.
+
+    For ``q = value_iteration(env, gamma)`` this is the best expected
+    (discounted) return any policy can get from ``env.reset()``.
+
+    Example:
+        >>> import gymnasium as gym
+        >>> env = gym.make("FrozenLake-v1", is_slippery=False)
+        >>> value = start_value(env, value_iteration(env, gamma=0.9))
+        >>> round(value, 12)  # the goal is 6 steps away: reward 1 discounted 5 times
+        0.59049
+    """
+    return float(start_distribution(env) @ state_values(q))
+
+
+def reachable_states(env) -> np.ndarray:
+    """The states the agent can ever act in, sorted.
+
+    These are the start states and every state a *non-terminal* transition
+    can lead to, from any sequence of actions. A state reached only by
+    terminating (CliffWalking's goal) or never reached at all (its cliff
+    cells, which send the agent back to the start) is left out: Q-learning
+    never updates its row, so it says nothing about learning.
+
+    Example:
+        >>> import gymnasium as gym
+        >>> states = reachable_states(gym.make("CliffWalking-v1"))
+        >>> len(states), 37 in states, 47 in states  # 48 cells minus cliff and goal
+        (37, False, False)
+    """
+    _, moves = transition_arrays(env)
+    seen = start_distribution(env) > 0
+    frontier = seen.copy()
+    while frontier.any():  # at most n_states rounds: each adds a state
+        after = moves[frontier].sum(axis=(0, 1)) > 0
+        frontier = after & ~seen
+        seen |= after
+    return np.flatnonzero(seen)
+
+
+def q_error(q: np.ndarray, q_star: np.ndarray, states=None) -> np.ndarray | float:
+    """How far a learned table is from ``q_*``: the max-norm ``max |q - q_*|``.
+
+    The maximum runs over every action of the given ``states``: all states by
+    default, or pass :func:`reachable_states` to leave out rows no agent can
+    ever update.
+
+    Args:
+        q: A Q-table of shape ``(n_states, n_actions)``, or a stack of them
+            with leading axes (such as ``TrainingResult.q``, one per seed).
+        q_star: The optimal table, shape ``(n_states, n_actions)``.
+        states: The states to compare, or None for all.
+
+    Returns:
+        A float for one table; an array of the leading shape for a stack.
+
+    Example:
+        >>> q_star = np.array([[1.0, 2.0], [0.0, 5.0]])
+        >>> q_error(np.zeros((2, 2)), q_star)
+        5.0
+        >>> q_error(np.zeros((3, 2, 2)), q_star, states=[0]).tolist()
+        [2.0, 2.0, 2.0]
+    """
+    q, q_star = np.asarray(q, dtype=np.float64), np.asarray(q_star, dtype=np.float64)
+    if q_star.ndim != 2 or q.shape[-2:] != q_star.shape:
+        raise ValueError(
+            f"`q` must end in the shape of `q_star` {q_star.shape}, got {q.shape}"
+        )
+    if states is not None:
+        q, q_star = q[..., states, :], q_star[states]
+    error = np.abs(q - q_star).max(axis=(-2, -1))
+    return float(error) if error.ndim == 0 else error
+
+
+def _transition_table(env_or_P) -> Mapping:
+    if isinstance(env_or_P, Mapping):
+        P = env_or_P
+    else:
+        P = getattr(getattr(env_or_P, "unwrapped", env_or_P), "P", None)
+        if not isinstance(P, Mapping):
+            raise TypeError(
+                f"`env_or_P` must be a toy-text Gymnasium environment with a "
+                f"transition table `env.unwrapped.P` (CliffWalking, FrozenLake, "
+                f"Taxi) or such a table itself, got {env_or_P!r}"
+            )
+    if sorted(P) != list(range(len(P))) or not P:
+        raise ValueError(
+            f"`P` must have the states 0..n-1 as keys, got {sorted(P)[:10]!r}"
+        )
+    return P
