@@ -20,6 +20,7 @@ from rlcourse.config import QLearningConfig, config_for
 from rlcourse.discretization import Discretizer
 from rlcourse.evaluation import Evaluation, evaluate
 from rlcourse.exploration import epsilon_greedy, epsilon_schedule
+from rlcourse.maximization_bias import register as _register_envs
 from rlcourse.storage import load, save
 from rlcourse.training import TrainingResult, train
 from rlcourse.update import q_update
@@ -39,3 +40,5 @@ __all__ = [
     "train",
 ]
 __version__ = "0.1.0"
+
+_register_envs()  # gym.make("rlcourse/MaximizationBias-v0") works after import
