@@ -194,6 +194,36 @@ class Discretizer:
             state += bisect.bisect_right(edges, x) * stride
         return state
 
+    def index(self, obs) -> int:
+        """The flat state index of ONE observation: the lean path for a loop.
+
+        The same number as ``self(obs)``, computed in plain Python (about
+        a microsecond for CartPole's four numbers): no array is made, and
+        each value is placed by a binary search among its dimension's edges.
+
+        Raises:
+            ValueError: If ``obs`` has the wrong length or holds NaN.
+
+        Example:
+            >>> disc = Discretizer(low=[-1.0, 0.0], high=[1.0, 10.0], bins=(2, 5))
+            >>> disc.index(np.array([0.5, 3.0], dtype=np.float32))
+            6
+        """
+        values = obs.tolist() if isinstance(obs, np.ndarray) else list(obs)
+        if len(values) != len(self._strides) or not isinstance(values[0], float):
+            state = self(obs)  # unusual input: the checked path explains it
+            if not isinstance(state, int):
+                raise ValueError(f"`obs` must be one observation, got {obs!r}")
+            return state
+        state = 0
+        for x, edges, stride in zip(
+            values, self._edge_lists, self._strides, strict=True
+        ):
+            if x != x:
+                raise ValueError(f"`obs` contains NaN, which has no bin: {obs!r}")
+            state += bisect.bisect_right(edges, x) * stride
+        return state
+
     def _check(self, obs) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float64)
         if obs.ndim not in (1, 2) or obs.shape[-1] != self.low.size:

@@ -15,31 +15,79 @@ from gymnasium import spaces
 
 from rlcourse.config import QLearningConfig, resolve_env_id
 from rlcourse.discretization import Discretizer
+from rlcourse.validation import check_int
 
 #: Episodes of environments that have no time limit of their own (such as
 #: CliffWalking-v1) are cut off after this many steps, in training and in
 #: evaluation, so that a policy walking in circles cannot hang a notebook.
 DEFAULT_MAX_STEPS = 1000
 
+#: Names of each observation dimension, for axis labels.
+OBSERVATION_NAMES = {
+    "CartPole-v1": (
+        "cart position",
+        "cart velocity",
+        "pole angle",
+        "pole angular velocity",
+    ),
+    "MountainCar-v0": ("position", "velocity"),
+}
+
+#: Names of each action, for legends.
+ACTION_NAMES = {
+    "CartPole-v1": ("push left", "push right"),
+    "MountainCar-v0": ("push left", "no push", "push right"),
+}
+
+#: Grid moves ``(d_row, d_col)`` of each action, for arrows on a grid world
+#: (:func:`~rlcourse.plots.plot_grid_values`).
+ACTION_DELTAS = {
+    "FrozenLake-v1": ((0, -1), (1, 0), (0, 1), (-1, 0)),  # left, down, right, up
+    "CliffWalking-v1": ((-1, 0), (0, 1), (1, 0), (0, -1)),  # up, right, down, left
+}
+
 
 def make_env(env_id: str, env_kwargs: dict | None = None, **extra) -> gym.Env:
     """Create ``env_id`` with :func:`gymnasium.make`, capped at a time limit.
 
     An environment whose spec has no ``max_episode_steps`` gets
-    :data:`DEFAULT_MAX_STEPS`, unless ``env_kwargs`` sets one. A retired id
-    such as ``Taxi-v3`` is replaced by its successor, with a warning.
+    :data:`DEFAULT_MAX_STEPS`, unless ``env_kwargs`` sets one. An environment
+    left with no time limit at all is refused: an episode of it might never
+    end. A retired id such as ``Taxi-v3`` is replaced by its successor, with
+    a warning.
+
+    Raises:
+        ValueError: If ``max_episode_steps`` is not an int >= 1, or is None
+            for an environment that has no limit of its own.
 
     Example:
         >>> env = make_env("CliffWalking-v1")
         >>> env.spec.max_episode_steps
         1000
+        >>> no_limit = {"max_episode_steps": None}
+        >>> make_env("CliffWalking-v1", no_limit)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: `env_kwargs['max_episode_steps']`=None leaves CliffWalking-v1 ...
     """
     env_id = resolve_env_id(env_id)
     kwargs = dict(env_kwargs or {})
     kwargs.update(extra)
     spec = gym.spec(env_id)
-    if spec.max_episode_steps is None and "max_episode_steps" not in kwargs:
-        kwargs["max_episode_steps"] = DEFAULT_MAX_STEPS
+    if "max_episode_steps" not in kwargs:
+        if spec.max_episode_steps is None:
+            kwargs["max_episode_steps"] = DEFAULT_MAX_STEPS
+    elif kwargs["max_episode_steps"] is None:
+        if spec.max_episode_steps is None:
+            raise ValueError(
+                f"`env_kwargs['max_episode_steps']`=None leaves {env_id} with no "
+                f"time limit, so an episode could run forever; give an int >= 1, "
+                f"or leave it out to get {DEFAULT_MAX_STEPS}"
+            )
+    else:
+        check_int(
+            "env_kwargs['max_episode_steps']", kwargs["max_episode_steps"], minimum=1
+        )
     return gym.make(env_id, **kwargs)
 
 

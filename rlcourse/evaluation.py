@@ -1,25 +1,47 @@
-"""Measuring a trained agent: greedy play on the real environment.
+"""Measuring a trained agent: greedy play, refereed by the real environment.
 
 Training returns are a poor measure of what an agent learned: they include
 exploration. :func:`evaluate` plays the *greedy* policy (epsilon 0,
-``argmax`` of the Q-table) on the real Gymnasium environment under its
-official time limit, and compares the mean return with the spec's
-``reward_threshold``.
+``argmax`` of the Q-table) under the environment's official time limit, and
+compares the mean return with the spec's ``reward_threshold``.
+
+Who plays the episodes? Wherever the fast engine applies, it does: it is the
+same environment compiled with numba, tested bit for bit against Gymnasium,
+and a hundred times quicker. But it is never taken on trust. Every call
+also replays a sample (by default each table's first episode) on the real
+``gym.make`` environment, and raises :class:`CrossCheckError` if a single
+return, length or ending differs. The :class:`Evaluation` records who played
+and how much the referee replayed; ``engine="gymnasium"`` plays everything
+on the real environment.
+
+:func:`evaluate_tables` is the entry point for bare Q-tables;
+:func:`evaluate` is the same for a :class:`~rlcourse.training.TrainingResult`.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from rlcourse.environments import make_env, reward_threshold, state_encoder
-from rlcourse.training import TrainingResult
+from rlcourse.discretization import Discretizer
+from rlcourse.environments import (
+    make_env,
+    n_actions,
+    reward_threshold,
+    time_limit,
+)
+from rlcourse.training import TrainingResult, check_env_kwargs
 from rlcourse.validation import check_int
 
 #: Default seed of the evaluation episodes: far from the usual training
 #: seeds, and the same for every table, so all are tested on the same starts.
 EVAL_SEED = 10_000
+
+
+class CrossCheckError(RuntimeError):
+    """The fast engine's episodes differ from the real environment's replay."""
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -34,6 +56,11 @@ class Evaluation:
         seeds: The training seeds, one per row.
         env_id: The environment evaluated on.
         threshold: The spec's ``reward_threshold``, None where it has none.
+        engine: Who played the episodes: ``"fast"`` (the compiled copy) or
+            ``"gymnasium"`` (the real environment).
+        referee_episodes: How many of each table's episodes (the first ones)
+            were played on the real ``gym.make`` environment and found
+            identical; all of them when ``engine == "gymnasium"``.
     """
 
     returns: np.ndarray
@@ -42,6 +69,8 @@ class Evaluation:
     seeds: tuple[int, ...]
     env_id: str
     threshold: float | None
+    engine: str = "gymnasium"
+    referee_episodes: int = 0
 
     @property
     def seed_means(self) -> np.ndarray:
@@ -65,30 +94,195 @@ class Evaluation:
             return np.zeros(len(self.seeds), dtype=bool)
         return self.seed_means >= self.threshold
 
+    @property
+    def referee(self) -> str:
+        """One phrase: who played, and what the real environment replayed.
+
+        For example ``"fast engine; 1 of 20 episodes per seed replayed on
+        gym.make: identical"``.
+        """
+        episodes = self.returns.shape[1]
+        if self.engine == "gymnasium":
+            return "all episodes played on gym.make"
+        return (
+            f"fast engine; {self.referee_episodes} of {episodes} "
+            f"episode{'s' * (episodes > 1)} per seed replayed on gym.make: identical"
+        )
+
     def __repr__(self) -> str:
         means = np.array2string(self.seed_means, precision=1, separator=", ")
         return (
             f"Evaluation(env_id={self.env_id!r}, mean={self.mean:.1f}, "
             f"seed_means={means}, threshold={self.threshold}, "
-            f"solved={int(self.solved.sum())}/{len(self.seeds)})"
+            f"solved={int(self.solved.sum())}/{len(self.seeds)}, "
+            f"engine={self.engine!r}, referee_episodes={self.referee_episodes})"
         )
 
 
-def greedy_episode(env, encode, q: np.ndarray, seed: int | None = None):
-    """Play one episode with ``argmax`` actions; return (return, steps, terminated).
+def greedy_episode(
+    env, encode: Callable[[object], int], policy: Sequence[int], seed=None
+) -> tuple[float, int, bool]:
+    """Play one episode with a fixed policy; return (return, steps, terminated).
 
-    Ties go to the lowest action (``np.argmax``): the greedy policy is a fixed
-    function of the table, with no randomness in it.
+    Args:
+        env: A Gymnasium environment with a time limit.
+        encode: Maps an observation to a state number.
+        policy: The action to take in each state, e.g. the greedy
+            ``q.argmax(axis=1).tolist()``.
+        seed: Passed to ``env.reset`` (give it for the first episode only).
+
+    The loop is bounded by the environment's time limit, so it ends even if
+    the environment never truncates.
+
+    Example:
+        >>> from rlcourse.environments import make_env
+        >>> env = make_env("CliffWalking-v1")
+        >>> always_right = [1] * 48  # from the start: into the cliff, every time
+        >>> greedy_episode(env, int, always_right, seed=0)  # until the time limit
+        (-100000.0, 1000, False)
     """
+    limit = time_limit(env)
+    if limit is None:
+        raise ValueError(
+            f"{env.spec.id if env.spec else env} has no time limit, so a greedy "
+            f"episode could run forever; make it with rlcourse.environments.make_env"
+        )
     obs, _ = env.reset(seed=seed)
-    total, steps = 0.0, 0
-    while True:
-        action = int(np.argmax(q[encode(obs)]))
-        obs, reward, terminated, truncated, _ = env.step(action)
-        total += reward
-        steps += 1
+    total = 0.0
+    for steps in range(1, limit + 1):
+        obs, reward, terminated, truncated, _ = env.step(policy[encode(obs)])
+        total += float(reward)
         if terminated or truncated:
-            return total, steps, terminated
+            return total, steps, bool(terminated)
+    return total, limit, False
+
+
+def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int):
+    """Each table's greedy episodes on the real environment ``env``."""
+    shape = (q.shape[0], episodes)
+    returns = np.zeros(shape)
+    lengths = np.zeros(shape, dtype=np.int64)
+    terminated = np.zeros(shape, dtype=bool)
+    for i, table in enumerate(q):
+        # np.argmax takes the first best action, like the fast engine's.
+        policy = table.argmax(axis=1).tolist()
+        for e in range(episodes):
+            returns[i, e], lengths[i, e], terminated[i, e] = greedy_episode(
+                env, encode, policy, seed=seed if e == 0 else None
+            )
+    return returns, lengths, terminated
+
+
+def _referee(fast_run, real_run, episodes: int, env_id: str) -> None:
+    """Raise :class:`CrossCheckError` unless the replayed episodes are identical."""
+    names = ("return", "length", "terminated")
+    for name, fast_values, real_values in zip(names, fast_run, real_run, strict=True):
+        fast_part = fast_values[:, :episodes]
+        if not np.array_equal(fast_part, real_values):
+            i, e = np.argwhere(fast_part != real_values)[0]
+            raise CrossCheckError(
+                f"The fast engine disagrees with the real {env_id}: table {i}, "
+                f"episode {e} has {name} {fast_part[i, e]!r} on the fast engine "
+                f"but {real_values[i, e]!r} on gym.make. Evaluate with "
+                f"engine='gymnasium', and please report this as a bug."
+            )
+
+
+def evaluate_tables(
+    q: np.ndarray,
+    env_id: str,
+    discretizer: Discretizer | None = None,
+    *,
+    env_kwargs: dict | None = None,
+    seeds: Sequence[int] | None = None,
+    episodes: int = 100,
+    seed: int = EVAL_SEED,
+    engine: str = "auto",
+    referee_episodes: int = 1,
+) -> Evaluation:
+    """Play each Q-table's greedy policy for ``episodes`` episodes.
+
+    Episode 0 of every table resets with ``seed`` and the later ones continue
+    that stream, so every table meets the same starting states. Ties between
+    actions go to the first (``np.argmax``).
+
+    Args:
+        q: The Q-tables, ``(n_tables, n_states, n_actions)``, or one 2-D table.
+        env_id: The Gymnasium id they were trained on.
+        discretizer: The :class:`~rlcourse.discretization.Discretizer` that
+            numbers a continuous observation; None for a Discrete space.
+        env_kwargs: Extra keyword arguments for ``gym.make``.
+        seeds: A label per table (the training seeds); default 0, 1, ...
+        episodes: Evaluation episodes per table (an int >= 1).
+        seed: Seed of the first evaluation reset (an int >= 0).
+        engine: ``"auto"`` (the fast engine where it applies, refereed),
+            ``"fast"`` (the same, or an error where it does not apply) or
+            ``"gymnasium"`` (every episode on the real environment).
+        referee_episodes: With the fast engine, how many of each table's first
+            episodes to replay on the real environment (an int >= 1).
+
+    Returns:
+        An :class:`Evaluation`.
+
+    Raises:
+        CrossCheckError: If the fast engine's episodes differ from the replay.
+
+    Example:
+        >>> import numpy as np
+        >>> q = np.zeros((48, 4))
+        >>> q[36, 0] = q[24:35, 1] = q[35, 2] = 1.0  # up, along, down: -13
+        >>> result = evaluate_tables(q, "CliffWalking-v1", episodes=5)
+        >>> result.mean, result.engine, result.referee_episodes
+        (-13.0, 'fast', 1)
+    """
+    from rlcourse.fast.support import choose_engine
+
+    env_kwargs = check_env_kwargs(env_kwargs)
+    episodes = check_int("episodes", episodes, minimum=1)
+    seed = check_int("seed", seed, minimum=0)
+    referee_episodes = min(
+        episodes, check_int("referee_episodes", referee_episodes, minimum=1)
+    )
+    engine = choose_engine(engine, env_id, env_kwargs)
+    q = _check_tables(q)
+    seeds = tuple(range(q.shape[0])) if seeds is None else tuple(seeds)
+    if len(seeds) != q.shape[0]:
+        raise ValueError(
+            f"`seeds` must have one label per table ({q.shape[0]}), got {seeds!r}"
+        )
+    env = make_env(env_id, env_kwargs)
+    try:
+        encode, n_states = _encoder(env, discretizer)
+        expected = (n_states, n_actions(env))
+        if q.shape[1:] != expected:
+            raise ValueError(
+                f"`q` must have shape (n_tables, {expected[0]}, {expected[1]}) "
+                f"for {env_id} with these bins, got {q.shape}"
+            )
+        if engine == "gymnasium":
+            run = _play_on_gymnasium(env, encode, q, episodes, seed)
+            referee_episodes = episodes
+        else:
+            from rlcourse import fast
+
+            run = fast.evaluate_greedy(
+                env_id, env_kwargs, q, discretizer, episodes, seed
+            )
+            replay = _play_on_gymnasium(env, encode, q, referee_episodes, seed)
+            _referee(run, replay, referee_episodes, env_id)
+    finally:
+        env.close()
+    returns, lengths, terminated = run
+    return Evaluation(
+        returns=returns,
+        lengths=lengths,
+        terminated=terminated,
+        seeds=seeds,
+        env_id=env_id,
+        threshold=reward_threshold(env_id),
+        engine=engine,
+        referee_episodes=referee_episodes,
+    )
 
 
 def evaluate(
@@ -96,22 +290,22 @@ def evaluate(
     episodes: int = 100,
     seed: int = EVAL_SEED,
     *,
-    engine: str = "gymnasium",
+    engine: str = "auto",
+    referee_episodes: int = 1,
 ) -> Evaluation:
     """Play each seed's greedy policy for ``episodes`` episodes.
 
-    Episode 0 resets with ``seed`` and the later ones continue that stream,
-    so every table meets the same starting states. Environments with no time
-    limit are capped at :data:`~rlcourse.environments.DEFAULT_MAX_STEPS`.
+    :func:`evaluate_tables` for the tables of a training result, on the
+    environment they were trained on.
 
     Args:
         result: What :func:`~rlcourse.training.train` returned.
         episodes: Evaluation episodes per seed (an int >= 1).
         seed: Seed of the first evaluation reset.
-        engine: ``"gymnasium"`` (the real environment, the default) or
-            ``"fast"`` (the compiled copy of the environments that
-            :func:`rlcourse.fast.supports`, tested to give exactly the same
-            returns).
+        engine: ``"auto"``, ``"fast"`` or ``"gymnasium"`` (see
+            :func:`evaluate_tables`).
+        referee_episodes: Episodes per seed replayed on the real environment
+            when the fast engine plays.
 
     Returns:
         An :class:`Evaluation`.
@@ -128,41 +322,53 @@ def evaluate(
         raise TypeError(
             f"`result` must be a TrainingResult, got {type(result).__name__}"
         )
-    episodes = check_int("episodes", episodes, minimum=1)
-    seed = check_int("seed", seed, minimum=0)
-    if engine not in ("gymnasium", "fast"):
-        raise ValueError(f"`engine` must be 'gymnasium' or 'fast', got {engine!r}")
-    shape = (len(result.seeds), episodes)
-    if engine == "fast":
-        from rlcourse import fast
-
-        returns, lengths, terminated = fast.evaluate_greedy(
-            result.env_id,
-            result.env_kwargs,
-            result.q,
-            result.discretizer,
-            episodes,
-            seed,
-        )
-    else:
-        returns = np.zeros(shape)
-        lengths = np.zeros(shape, dtype=np.int64)
-        terminated = np.zeros(shape, dtype=bool)
-        for i, q in enumerate(result.q):
-            env = make_env(result.env_id, result.env_kwargs)
-            encode, _, _ = state_encoder(env, result.config)
-            try:
-                for e in range(episodes):
-                    returns[i, e], lengths[i, e], terminated[i, e] = greedy_episode(
-                        env, encode, q, seed=seed if e == 0 else None
-                    )
-            finally:
-                env.close()
-    return Evaluation(
-        returns=returns,
-        lengths=lengths,
-        terminated=terminated,
+    return evaluate_tables(
+        result.q,
+        result.env_id,
+        result.discretizer,
+        env_kwargs=result.env_kwargs,
         seeds=result.seeds,
-        env_id=result.env_id,
-        threshold=reward_threshold(result.env_id),
+        episodes=episodes,
+        seed=seed,
+        engine=engine,
+        referee_episodes=referee_episodes,
     )
+
+
+def _check_tables(q) -> np.ndarray:
+    """``q`` as a float64 ``(n_tables, n_states, n_actions)`` array."""
+    q = np.asarray(q)
+    if q.dtype.kind not in "fiu":
+        raise TypeError(f"`q` must hold numbers, got dtype {q.dtype}")
+    q = np.asarray(q, dtype=np.float64)
+    if q.ndim == 2:
+        q = q[np.newaxis]
+    if q.ndim != 3 or 0 in q.shape:
+        raise ValueError(
+            f"`q` must have shape (n_tables, n_states, n_actions) or "
+            f"(n_states, n_actions), got {q.shape}"
+        )
+    if not np.isfinite(q).all():
+        raise ValueError("`q` holds NaN or infinite values")
+    return q
+
+
+def _encoder(env, discretizer: Discretizer | None):
+    """``(encode, n_states)`` for the environment's observations."""
+    from gymnasium import spaces
+
+    space = env.observation_space
+    if isinstance(space, spaces.Discrete):
+        if discretizer is not None:
+            raise ValueError(
+                f"{env.spec.id} observes a Discrete space; pass discretizer=None, "
+                f"got {discretizer!r}"
+            )
+        start = int(space.start)
+        return (lambda obs: int(obs) - start), int(space.n)
+    if discretizer is None or not isinstance(discretizer, Discretizer):
+        raise TypeError(
+            f"{env.spec.id} observes {space}; pass the `discretizer` the tables "
+            f"were trained with, got {discretizer!r}"
+        )
+    return discretizer.index, discretizer.n_states

@@ -26,9 +26,13 @@ from rlcourse.discretization import Discretizer
 from rlcourse.environments import make_env, n_actions, state_encoder
 from rlcourse.exploration import agent_rng, epsilon_greedy, epsilon_schedule
 from rlcourse.update import q_update
-from rlcourse.validation import check_int
+from rlcourse.validation import (
+    MAX_TABLE_BYTES,
+    check_int,
+    check_reproducible_env,
+    check_table_size,
+)
 
-ENGINES = ("auto", "gymnasium", "fast")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -129,6 +133,7 @@ def train(
     env_kwargs: dict | None = None,
     engine: str = "auto",
     progress: bool = False,
+    max_table_bytes: int | None = MAX_TABLE_BYTES,
 ) -> TrainingResult:
     """Train one Q-learning agent per seed on a Gymnasium environment.
 
@@ -148,6 +153,10 @@ def train(
         env_kwargs: Extra keyword arguments for ``gymnasium.make``.
         engine: ``"auto"``, ``"gymnasium"`` (reference) or ``"fast"``.
         progress: Show a progress bar (a widget in Jupyter).
+        max_table_bytes: Refuse, before allocating, Q-tables (over all seeds,
+            8 bytes an entry) larger than this; the default
+            :data:`~rlcourse.validation.MAX_TABLE_BYTES` is 2 GiB. None lifts
+            the limit.
 
     Returns:
         A :class:`TrainingResult`.
@@ -163,6 +172,11 @@ def train(
     env_id, config = config_or_preset(env_id, config)
     seeds = check_seeds(seeds)
     env_kwargs = check_env_kwargs(env_kwargs)
+    check_reproducible_env(env_id, env_kwargs)
+    with make_env(env_id, env_kwargs) as env:
+        check_table_size(
+            env.observation_space, env.action_space, config.bins, seeds, max_table_bytes
+        )
     engine = choose_engine(engine, env_id, env_kwargs)
     if engine == "fast":
         return _train_fast(env_id, config, seeds, env_kwargs, progress)
@@ -268,41 +282,12 @@ def _train_fast(env_id, config, seeds, env_kwargs, progress) -> TrainingResult:
 def choose_engine(engine: str, env_id: str, env_kwargs: dict) -> str:
     """Resolve ``engine`` to ``"gymnasium"`` or ``"fast"``.
 
-    ``"auto"`` picks the fast engine when it supports the environment and
-    numba imports, and otherwise falls back to the reference engine (with a
-    one-line warning if only numba is missing). ``"fast"`` raises instead.
+    See :func:`rlcourse.fast.support.choose_engine`, the one place that
+    knows which environments the fast engine supports.
     """
-    if engine not in ENGINES:
-        raise ValueError(f"`engine` must be one of {ENGINES}, got {engine!r}")
-    if engine == "gymnasium":
-        return engine
-    from rlcourse import fast
+    from rlcourse.fast.support import choose_engine as choose
 
-    supported = fast.supports(env_id, env_kwargs)
-    if engine == "fast":
-        if not supported:
-            raise ValueError(
-                f"engine='fast' does not support {env_id!r} with env_kwargs="
-                f"{env_kwargs!r}; it supports {list(fast.SUPPORTED)} (see "
-                f"rlcourse.fast.supports). Use engine='gymnasium' or 'auto'."
-            )
-        if not fast.available():
-            raise RuntimeError(
-                f"engine='fast' needs numba, which is not available "
-                f"({fast.import_error() or 'disabled'}). Install it with "
-                f"`pip install numba`, or use engine='gymnasium'."
-            )
-        return "fast"
-    if not supported:
-        return "gymnasium"
-    if not fast.available():
-        warnings.warn(
-            f"numba is not available ({fast.import_error() or 'disabled'}); training "
-            f"{env_id} on the slower reference engine",
-            stacklevel=3,
-        )
-        return "gymnasium"
-    return "fast"
+    return choose(engine, env_id, env_kwargs)
 
 
 def check_seeds(seeds) -> tuple[int, ...]:
@@ -329,7 +314,15 @@ def check_seeds(seeds) -> tuple[int, ...]:
 
 
 def check_env_kwargs(env_kwargs) -> dict:
-    """Return a copy of ``env_kwargs`` as a dict (None gives ``{}``)."""
+    """Return a copy of ``env_kwargs`` as a dict (None gives ``{}``).
+
+    numpy numbers among the values become Python numbers (Gymnasium's
+    ``TimeLimit`` refuses ``np.int64``), so that sweeps over ``np.arange`` work.
+
+    Example:
+        >>> check_env_kwargs({"max_episode_steps": np.int64(50)})
+        {'max_episode_steps': 50}
+    """
     if env_kwargs is None:
         return {}
     if not isinstance(env_kwargs, dict):
@@ -337,7 +330,10 @@ def check_env_kwargs(env_kwargs) -> dict:
             f"`env_kwargs` must be a dict or None, got {type(env_kwargs).__name__}: "
             f"{env_kwargs!r}"
         )
-    return dict(env_kwargs)
+    return {
+        key: value.item() if isinstance(value, np.generic) else value
+        for key, value in env_kwargs.items()
+    }
 
 
 def _progress_bar(progress: bool, total: int, env_id: str):

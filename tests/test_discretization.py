@@ -146,3 +146,24 @@ def test_equality_and_repr():
     assert a == Discretizer([0.0], [1.0], (3,))
     assert a != Discretizer([0], [1], 4)
     assert "bins=(3,)" in repr(a)
+
+
+def test_the_lean_index_equals_the_checked_path_on_float32_observations():
+    disc = Discretizer([-2.4, -3.0, -0.21, -3.5], [2.4, 3.0, 0.21, 3.5], (3, 3, 8, 12))
+    rng = np.random.default_rng(0)
+    batch = rng.uniform(-5, 5, size=(2000, 4)).astype(np.float32)
+    batch[:50] = np.array(disc.edges[3][:1].tolist() * 4, dtype=np.float32)  # on edges
+    lean = [disc.index(obs) for obs in batch]
+    assert lean == disc(batch).tolist()
+    assert all(type(i) is int for i in lean[:5])
+    assert disc.index([0.0, 0.0, 0.0, 0.0]) == disc([0.0, 0.0, 0.0, 0.0])
+
+
+def test_the_lean_index_refuses_what_the_checked_path_refuses():
+    disc = Discretizer([0.0, 0.0], [1.0, 1.0], 2)
+    with pytest.raises(ValueError, match="NaN"):
+        disc.index(np.array([0.5, np.nan]))
+    with pytest.raises(ValueError, match="shape"):
+        disc.index(np.array([0.5, 0.5, 0.5]))
+    with pytest.raises(ValueError, match="one observation"):
+        disc.index(np.zeros((3, 2)))

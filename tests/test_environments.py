@@ -40,3 +40,24 @@ def test_discrete_observations_are_their_own_state_index():
     encode, n_states, disc = state_encoder(gym.make("FrozenLake-v1"), QLearningConfig())
     assert (encode(7), n_states, disc) == (7, 16, None)
     assert n_actions(gym.make("FrozenLake-v1")) == 4
+
+
+@pytest.mark.parametrize(
+    ("steps", "error", "message"),
+    [
+        (None, ValueError, "no time limit, so an episode could run forever"),
+        (0, ValueError, r"`env_kwargs\['max_episode_steps'\]` must be an int >= 1"),
+        (2.5, TypeError, r"`env_kwargs\['max_episode_steps'\]` must be an int"),
+    ],
+)
+def test_a_missing_or_bad_time_limit_is_refused(steps, error, message):
+    with pytest.raises(error, match=message):
+        make_env("CliffWalking-v1", {"max_episode_steps": steps})
+
+
+def test_none_keeps_the_specs_own_limit_where_there_is_one():
+    assert make_env("CartPole-v1", {"max_episode_steps": None}).spec.max_episode_steps
+    assert (
+        make_env("CliffWalking-v1", {"max_episode_steps": 7}).spec.max_episode_steps
+        == 7
+    )

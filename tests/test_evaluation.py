@@ -1,9 +1,18 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
-from rlcourse.config import QLearningConfig
+from rlcourse import fast
+from rlcourse.config import QLearningConfig, config_for
+from rlcourse.discretization import Discretizer
 from rlcourse.environments import DEFAULT_MAX_STEPS
-from rlcourse.evaluation import Evaluation, evaluate
+from rlcourse.evaluation import (
+    CrossCheckError,
+    Evaluation,
+    evaluate,
+    evaluate_tables,
+)
 from rlcourse.training import train
 
 
@@ -91,7 +100,8 @@ def test_solved_compares_each_seed_mean_with_the_threshold():
     [
         ({"episodes": 0}, ValueError, "`episodes` must be an int >= 1, got 0"),
         ({"seed": -3}, ValueError, "`seed` must be an int >= 0"),
-        ({"engine": "auto"}, ValueError, "`engine` must be 'gymnasium' or 'fast'"),
+        ({"engine": "slow"}, ValueError, "`engine` must be one of"),
+        ({"referee_episodes": 0}, ValueError, "`referee_episodes` must be an int"),
     ],
 )
 def test_bad_arguments_are_named(kwargs, error, message):
@@ -103,3 +113,96 @@ def test_bad_arguments_are_named(kwargs, error, message):
 def test_only_training_results_are_evaluated():
     with pytest.raises(TypeError, match="TrainingResult"):
         evaluate(np.zeros((16, 4)))
+
+
+def short_cartpole(seeds=(0, 1, 2)):
+    cfg = dataclasses.replace(config_for("CartPole-v1"), episodes=300)
+    return train("CartPole-v1", cfg, seeds=seeds)
+
+
+@pytest.mark.parametrize("make", [cliff_result, short_cartpole], ids=["cliff", "pole"])
+def test_auto_plays_on_the_fast_engine_and_equals_the_real_environment(make):
+    result = make()
+    auto = evaluate(result, episodes=7)
+    real = evaluate(result, episodes=7, engine="gymnasium")
+    assert (auto.engine, auto.referee_episodes) == ("fast", 1)
+    assert (real.engine, real.referee_episodes) == ("gymnasium", 7)
+    np.testing.assert_array_equal(auto.returns, real.returns)
+    np.testing.assert_array_equal(auto.lengths, real.lengths)
+    np.testing.assert_array_equal(auto.terminated, real.terminated)
+    assert "replayed on gym.make: identical" in auto.referee
+
+
+@pytest.mark.parametrize("field", [0, 1, 2], ids=["return", "length", "ending"])
+def test_a_wrong_fast_result_is_caught_by_the_referee(monkeypatch, field):
+    result = short_cartpole(seeds=(0, 1))
+    honest = fast.evaluate_greedy
+
+    def wrong(*args, **kwargs):
+        run = [array.copy() for array in honest(*args, **kwargs)]
+        run[field][1, 0] = not run[field][1, 0] if field == 2 else run[field][1, 0] + 1
+        return fast.FastEvaluation(*run)
+
+    monkeypatch.setattr(fast, "evaluate_greedy", wrong)
+    name = ["return", "length", "terminated"][field]
+    with pytest.raises(CrossCheckError, match=f"table 1, episode 0 has {name}"):
+        evaluate(result, episodes=3)
+
+
+def test_the_referee_replays_as_many_episodes_as_asked(monkeypatch):
+    result = short_cartpole(seeds=(0,))
+    honest = fast.evaluate_greedy
+
+    def wrong_third(*args, **kwargs):
+        run = [array.copy() for array in honest(*args, **kwargs)]
+        run[0][0, 2] += 1.0
+        return fast.FastEvaluation(*run)
+
+    monkeypatch.setattr(fast, "evaluate_greedy", wrong_third)
+    assert evaluate(result, episodes=5, referee_episodes=2).referee_episodes == 2
+    with pytest.raises(CrossCheckError, match="episode 2"):
+        evaluate(result, episodes=5, referee_episodes=3)
+
+
+def test_evaluate_tables_takes_bare_tables():
+    q = np.zeros((48, 4))
+    q[36, 0] = 1.0  # up from the start,
+    q[24:35, 1] = 1.0  # right along the row above the cliff,
+    q[35, 2] = 1.0  # and down into the goal: 13 steps
+    evaluation = evaluate_tables(q, "CliffWalking-v1", episodes=2)
+    assert evaluation.returns.tolist() == [[-13.0, -13.0]]
+    assert evaluation.seeds == (0,)
+    pole = short_cartpole(seeds=(4, 5))
+    tables = evaluate_tables(pole.q, "CartPole-v1", pole.discretizer, seeds=(4, 5))
+    np.testing.assert_array_equal(tables.returns, evaluate(pole).returns)
+
+
+@pytest.mark.parametrize(
+    ("q", "env_id", "disc", "error", "message"),
+    [
+        (np.zeros((48, 7)), "CliffWalking-v1", None, ValueError, "48, 4"),
+        (np.zeros((10, 2)), "CartPole-v1", None, TypeError, "pass the `discretizer`"),
+        (np.zeros((16, 4)), "FrozenLake-v1", Discretizer([0], [1], 4), ValueError,
+         "discretizer=None"),
+        (np.zeros(5), "FrozenLake-v1", None, ValueError, "shape"),
+        (np.full((16, 4), np.nan), "FrozenLake-v1", None, ValueError, "NaN"),
+        (np.zeros((16, 4), dtype=object), "FrozenLake-v1", None, TypeError, "dtype"),
+    ],
+)  # fmt: skip
+def test_evaluate_tables_refuses_tables_that_do_not_fit(
+    q, env_id, disc, error, message
+):
+    with pytest.raises(error, match=message):
+        evaluate_tables(q, env_id, disc, engine="gymnasium")
+
+
+def test_no_time_limit_is_refused_on_every_engine_instead_of_hanging():
+    stuck = cliff_result(seeds=(0,))
+    stuck = dataclasses.replace(
+        stuck, q=np.zeros_like(stuck.q), env_kwargs={"max_episode_steps": None}
+    )
+    for engine in ("auto", "gymnasium"):
+        with pytest.raises(ValueError, match="no time limit"):
+            evaluate(stuck, episodes=1, engine=engine)
+    with pytest.raises(ValueError, match="max_episode_steps=None has no time limit"):
+        evaluate(stuck, episodes=1, engine="fast")

@@ -198,3 +198,19 @@ def test_the_cartpole_preset_solves_on_the_reference_engine():
     assert evaluation.threshold == 475.0
     assert evaluation.seed_means[0] >= 475
     assert evaluation.solved.all()
+
+
+def test_auto_falls_back_where_the_fast_engine_cannot_run_and_says_why():
+    from rlcourse.fast import choose_engine
+
+    no_limit = {"max_episode_steps": None}
+    assert choose_engine("auto", "CliffWalking-v1", no_limit) == "gymnasium"
+    assert choose_engine("auto", "CliffWalking-v1", {}) == "fast"
+    assert choose_engine("auto", "Acrobot-v1", {}) == "gymnasium"
+    with pytest.raises(ValueError, match="no time limit"):
+        train("CliffWalking-v1", CLIFF, engine="fast", env_kwargs=no_limit)
+    # auto goes to the reference engine, which refuses the missing limit clearly
+    with pytest.raises(ValueError, match="no time limit, so an episode could run"):
+        train("CliffWalking-v1", CLIFF, env_kwargs=no_limit)
+    with pytest.raises(ValueError, match="only with gym.make's default arguments"):
+        train("CartPole-v1", engine="fast", env_kwargs={"sutton_barto_reward": True})

@@ -14,10 +14,12 @@ to the last bit. It can, because every piece is reproduced exactly:
 * :mod:`rlcourse.fast.agent` holds the state index, epsilon-greedy choice and
   update, drawing from the same Generators in the same order;
 * :mod:`rlcourse.fast.engine` holds the episode loops;
-* :mod:`rlcourse.fast.parallel` runs many seeds at once on threads.
+* :mod:`rlcourse.fast.parallel` runs many seeds at once on threads;
+* :mod:`rlcourse.fast.support` says which environments are supported, and
+  which engine ``engine="auto"`` picks.
 
-Use it through ``train(..., engine="fast")``; the functions here are what
-that calls.
+``train`` and ``evaluate`` use it by default (``engine="auto"``) wherever it
+applies; the functions here are what they call.
 
 Example:
     >>> import dataclasses
@@ -38,26 +40,32 @@ Example:
 from __future__ import annotations
 
 from rlcourse.fast._jit import IMPORT_ERROR
-from rlcourse.fast.engine import SPECS
-from rlcourse.fast.parallel import (
+from rlcourse.fast.parallel import FastEvaluation, FastRun, evaluate_greedy, train_seeds
+from rlcourse.fast.support import (
+    PHYSICS,
     SUPPORTED,
-    FastEvaluation,
-    FastRun,
-    evaluate_greedy,
+    TOY_TEXT,
+    choose_engine,
     supports,
-    train_seeds,
+    unsupported_reason,
 )
 
+SPECS = PHYSICS  # the old name
+
 __all__ = [
+    "PHYSICS",
     "SPECS",
     "SUPPORTED",
+    "TOY_TEXT",
     "FastEvaluation",
     "FastRun",
     "available",
+    "choose_engine",
     "evaluate_greedy",
     "import_error",
     "supports",
     "train_seeds",
+    "unsupported_reason",
 ]
 
 

@@ -15,41 +15,15 @@ Running many seeds at once, on threads, is :mod:`rlcourse.fast.parallel`'s job.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
 from rlcourse.fast import cartpole, mountaincar
 from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import epsilon_greedy, greedy_action, q_update, state_index
+from rlcourse.fast.support import CARTPOLE, PHYSICS
 
-CARTPOLE = 0
-MOUNTAINCAR = 1
-
-
-class EnvSpec(NamedTuple):
-    """What the compiled loop needs to know about one Gymnasium id."""
-
-    code: int
-    """Which physics :func:`env_reset` and :func:`env_step` run."""
-    n_obs: int
-    """Length of the observation (and of the float64 state)."""
-    n_actions: int
-    """Number of discrete actions."""
-    time_limit: int
-    """``max_episode_steps`` of ``gym.make(env_id)``'s ``TimeLimit``."""
-
-
-SPECS = {
-    "CartPole-v1": EnvSpec(
-        CARTPOLE, cartpole.N_OBS, cartpole.N_ACTIONS, cartpole.TIME_LIMIT
-    ),
-    "CartPole-v0": EnvSpec(CARTPOLE, cartpole.N_OBS, cartpole.N_ACTIONS, 200),
-    "MountainCar-v0": EnvSpec(
-        MOUNTAINCAR, mountaincar.N_OBS, mountaincar.N_ACTIONS, mountaincar.TIME_LIMIT
-    ),
-}
-"""The environments the fast engine reproduces exactly (default kwargs only)."""
+#: Kept under its old name: the physics environments and their specs.
+SPECS = PHYSICS
 
 
 @jit

@@ -22,24 +22,8 @@ import numpy as np
 
 from rlcourse.fast import toytext
 from rlcourse.fast.agent import pack_edges
-from rlcourse.fast.engine import SPECS, evaluate_episodes, train_episodes
-
-TOY_TEXT = {
-    "FrozenLake-v1": {"desc", "map_name", "is_slippery", "success_rate",
-                      "reward_schedule", "max_episode_steps"},
-    "FrozenLake8x8-v1": {"desc", "map_name", "is_slippery", "success_rate",
-                         "reward_schedule", "max_episode_steps"},
-    "CliffWalking-v1": {"is_slippery", "max_episode_steps"},
-    "CliffWalkingSlippery-v1": {"is_slippery", "max_episode_steps"},
-    "Taxi-v4": {"is_rainy", "rainy_probability", "max_episode_steps"},
-}  # fmt: skip
-"""Toy-text ids run from their own transition tables, and the ``gym.make``
-keyword arguments that only change those tables (see
-:mod:`rlcourse.fast.toytext`). Taxi's ``fickle_passenger`` draws extra random
-numbers outside the tables, so it is not supported."""
-
-SUPPORTED = (*SPECS, *TOY_TEXT)
-"""Every id the fast engine can run, for messages."""
+from rlcourse.fast.engine import evaluate_episodes, train_episodes
+from rlcourse.fast.support import PHYSICS, TOY_TEXT, check_supported
 
 
 class FastRun(NamedTuple):
@@ -68,41 +52,6 @@ class FastEvaluation(NamedTuple):
     """bool ``(n_tables, episodes)``: ended by termination, not the time limit."""
 
 
-def supports(env_id: str, env_kwargs: dict[str, Any] | None = None) -> bool:
-    """Whether the fast engine reproduces ``gym.make(env_id, **env_kwargs)``.
-
-    CartPole and MountainCar only with their default arguments; the toy-text
-    environments also with the arguments listed in :data:`TOY_TEXT`.
-
-    Example:
-        >>> supports("CartPole-v1", {})
-        True
-        >>> supports("CartPole-v1", {"render_mode": "human"})
-        False
-        >>> supports("FrozenLake-v1", {"is_slippery": False})
-        True
-    """
-    env_kwargs = env_kwargs or {}
-    if env_id in SPECS:
-        return not env_kwargs
-    if env_id not in TOY_TEXT or not set(env_kwargs) <= TOY_TEXT[env_id]:
-        return False
-    # FrozenLake with neither a map nor a name draws a new random map for
-    # every env it makes, so one table could not stand for all seeds.
-    return not ("map_name" in env_kwargs and env_kwargs["map_name"] is None
-                and env_kwargs.get("desc") is None)  # fmt: skip
-
-
-def _check_supported(env_id: str, env_kwargs: dict[str, Any] | None) -> None:
-    if not supports(env_id, env_kwargs):
-        raise ValueError(
-            f"The fast engine does not support env_id={env_id!r} with "
-            f"env_kwargs={env_kwargs!r}; it supports {list(SPECS)} with no "
-            f"env_kwargs and {list(TOY_TEXT)} with the kwargs in "
-            f"rlcourse.fast.engine.TOY_TEXT. Use engine='gymnasium'."
-        )
-
-
 def _make_env(env_id: str, env_kwargs: dict[str, Any] | None):
     """The environment the reference engine would train on."""
     try:
@@ -128,7 +77,7 @@ class _Problem(NamedTuple):
 
 def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Problem:
     """Bind the environment's fixed arguments to the matching kernels."""
-    _check_supported(env_id, env_kwargs)
+    check_supported(env_id, env_kwargs)
     if env_id in TOY_TEXT:
         if discretizer is not None:
             raise ValueError(
@@ -150,7 +99,7 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
             functools.partial(toytext.train_episodes, *model, int(limit)),
             functools.partial(toytext.evaluate_episodes, *model, int(limit)),
         )
-    spec = SPECS[env_id]
+    spec = PHYSICS[env_id]
     if discretizer is None or len(discretizer.bins) != spec.n_obs:
         raise ValueError(
             f"{env_id} observes {spec.n_obs} numbers and needs a discretizer "
