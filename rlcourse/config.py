@@ -18,10 +18,35 @@ checks itself when it is made. Because it is frozen, variants are made with
 from __future__ import annotations
 
 import dataclasses
+import numbers
 import warnings
 from collections.abc import Sequence
 
-from rlcourse.validation import check_bins, check_int, check_range
+from rlcourse.validation import Interval, check_bins
+
+#: The allowed range of every numeric field of :class:`QLearningConfig`, as
+#: data: ``QLearningConfig.__post_init__`` checks each field against it, the
+#: explorer's sliders read their bounds from it, and the test suite generates
+#: bad inputs from it. ``bins``, ``low`` and ``high`` are sequences, checked
+#: by hand below.
+CONSTRAINTS: dict[str, Interval] = {
+    c.name: c
+    for c in (
+        Interval("episodes", int, 1, None, doc="number of training episodes"),
+        Interval("alpha", float, 0, 1, closed="right", doc="learning rate"),
+        Interval("gamma", float, 0, 1, doc="discount factor"),
+        Interval("epsilon_start", float, 0, 1, doc="epsilon in episode 0"),
+        Interval("epsilon_end", float, 0, 1, doc="the floor epsilon never undercuts"),
+        Interval(
+            "epsilon_decay",
+            float,
+            0,
+            1,
+            closed="right",
+            doc="factor applied to epsilon after each episode",
+        ),
+    )
+}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -65,17 +90,15 @@ class QLearningConfig:
     high: tuple[float | None, ...] | None = None
 
     def __post_init__(self) -> None:
-        check_int("episodes", self.episodes, minimum=1)
-        check_range("alpha", self.alpha, 0, 1, low_open=True)
-        check_range("gamma", self.gamma, 0, 1)
-        check_range("epsilon_start", self.epsilon_start, 0, 1)
-        check_range("epsilon_end", self.epsilon_end, 0, 1)
-        check_range("epsilon_decay", self.epsilon_decay, 0, 1, low_open=True)
+        # Numbers are checked against CONSTRAINTS and stored as Python numbers,
+        # so numpy scalars (from np.arange sweeps, say) act as their equivalents.
+        for name, constraint in CONSTRAINTS.items():
+            object.__setattr__(self, name, constraint.check(getattr(self, name)))
         if self.bins is not None:
             bins = check_bins(self.bins)
             # Keep a single int as an int: it means "this many in every dimension".
-            if not isinstance(self.bins, int):
-                object.__setattr__(self, "bins", bins)
+            single = isinstance(self.bins, numbers.Integral)
+            object.__setattr__(self, "bins", bins[0] if single else bins)
         for name in ("low", "high"):
             value = getattr(self, name)
             if value is None:

@@ -1,9 +1,15 @@
+import dataclasses
+import io
 import json
+import math
 import pickle
+import tracemalloc
+import zipfile
 
 import numpy as np
 import pytest
 
+from rlcourse import storage
 from rlcourse.config import QLearningConfig
 from rlcourse.storage import load, save
 from rlcourse.training import train
@@ -102,7 +108,7 @@ def test_tampered_shapes_are_refused(tmp_path, box_result):
     path = tmp_path / "run.npz"
     save(box_result, path)
     tamper(path, q=np.zeros((2, 7, 2)))
-    with pytest.raises(ValueError, match="7 states but the bins give 5"):
+    with pytest.raises(ValueError, match=r"\(2, 7, 2\) do not fit .* \(2, 5, 2\)"):
         load(path)
 
 
@@ -144,3 +150,292 @@ def test_env_kwargs_must_be_json(tmp_path, box_result):
     odd = box_result.__class__(**{**box_result.__dict__, "env_kwargs": {"f": object()}})
     with pytest.raises(TypeError, match="JSON"):
         save(odd, tmp_path / "odd.npz")
+
+
+# ---------------------------------------------------------------------------
+# A failed or interrupted save never loses the previous file
+# ---------------------------------------------------------------------------
+
+
+def _saved_before(tmp_path, result):
+    path = tmp_path / "agent.npz"
+    save(result, path)
+    return path, path.read_bytes()
+
+
+def _only(folder):
+    return sorted(p.name for p in folder.iterdir())
+
+
+@pytest.mark.parametrize(
+    "change, error, message",
+    [
+        ({"seeds": (2**63, 1)}, ValueError, r"`seeds` .* 2\*\*63 - 1\].*got 9223"),
+        ({"env_kwargs": {"f": object()}}, TypeError, "`env_kwargs`=.* JSON"),
+        (
+            {"q": np.array([[[object()]]], dtype=object)},
+            TypeError,
+            "`q` must be an array of floats, got dtype object",
+        ),
+        ({"returns": np.zeros(3)}, ValueError, "`returns` must have 2 dimensions"),
+        ({"env_kwargs": {"x": float("nan")}}, TypeError, "`env_kwargs`=.* JSON"),
+    ],
+)
+def test_an_unsaveable_result_is_refused_before_the_disk_is_touched(
+    tmp_path, box_result, change, error, message
+):
+    path, before = _saved_before(tmp_path, box_result)
+    bad = dataclasses.replace(box_result, **change)
+    with pytest.raises(error, match=message):
+        save(bad, path)
+    assert path.read_bytes() == before
+    assert _only(tmp_path) == ["agent.npz"]
+
+
+def test_a_result_trained_with_a_huge_seed_cannot_be_saved_but_loses_nothing(
+    tmp_path, box_result
+):
+    path, before = _saved_before(tmp_path, box_result)
+    huge = train("FrozenLake-v1", QLearningConfig(episodes=2), seeds=(2**63,))
+    with pytest.raises(ValueError, match="seeds"):
+        save(huge, path)
+    assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("interruption", [KeyboardInterrupt, OSError])
+def test_an_interrupted_write_leaves_the_old_file_whole(
+    tmp_path, box_result, monkeypatch, interruption
+):
+    path, before = _saved_before(tmp_path, box_result)
+    real = np.savez_compressed
+
+    def half_then_stop(file, **arrays):
+        buffer = io.BytesIO()
+        real(buffer, **arrays)
+        file.write(buffer.getvalue()[: len(buffer.getvalue()) // 2])
+        raise interruption("Ctrl-C midway")
+
+    monkeypatch.setattr(storage.np, "savez_compressed", half_then_stop)
+    with pytest.raises(interruption):
+        save(box_result, path)
+    assert path.read_bytes() == before
+    assert _only(tmp_path) == ["agent.npz"]  # no temporary file left behind
+    monkeypatch.undo()
+    assert load(path).steps == box_result.steps
+
+
+def test_save_replaces_a_file_and_keeps_its_permissions(tmp_path, box_result):
+    path, _ = _saved_before(tmp_path, box_result)
+    path.chmod(0o640)
+    other = dataclasses.replace(box_result, steps=box_result.steps + 1)
+    save(other, path)
+    assert load(path).steps == box_result.steps + 1
+    assert path.stat().st_mode & 0o777 == 0o640
+    assert _only(tmp_path) == ["agent.npz"]
+
+
+# ---------------------------------------------------------------------------
+# Load checks the headers before it reads any array
+# ---------------------------------------------------------------------------
+
+
+def _npy_header(shape, descr="<f8") -> bytes:
+    """The bytes of an .npy header claiming ``shape``, with no data after it."""
+    buffer = io.BytesIO()
+    np.lib.format.write_array_header_1_0(
+        buffer, {"descr": descr, "fortran_order": False, "shape": shape}
+    )
+    return buffer.getvalue()
+
+
+def _craft(path, meta=None, raw=None, **arrays):
+    """Rewrite the .npz at ``path``: ``arrays`` replace fields, ``raw`` members
+    are written as given bytes (a header with no data, say)."""
+    with np.load(path) as data:  # lazy: only the fields read are loaded
+        fields = {name: data[name] for name in data.files if name not in (raw or {})}
+    if meta is not None:
+        fields["meta"] = np.array(json.dumps(meta) if isinstance(meta, dict) else meta)
+    fields.update(arrays)
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, value in fields.items():
+            if raw and name in raw:
+                continue
+            buffer = io.BytesIO()
+            np.lib.format.write_array(buffer, np.asanyarray(value))
+            archive.writestr(f"{name}.npy", buffer.getvalue())
+        for name, data in (raw or {}).items():
+            archive.writestr(f"{name}.npy", data)
+
+
+def _meta(path) -> dict:
+    with np.load(path) as data:
+        return json.loads(str(data["meta"]))
+
+
+@pytest.fixture(scope="module")
+def cliff_result():
+    return train("CliffWalking-v1", QLearningConfig(episodes=3), seeds=(0, 1))
+
+
+def test_a_discrete_table_with_the_wrong_number_of_actions_is_refused(
+    tmp_path, cliff_result
+):
+    path, _ = _saved_before(tmp_path, cliff_result)
+    _craft(path, q=np.zeros((2, 48, 7)))
+    with pytest.raises(ValueError, match=r"expected \(2, 48, 4\) \(48 states, 4 act"):
+        load(path)
+
+
+def test_a_discrete_table_with_the_wrong_number_of_states_is_refused(
+    tmp_path, cliff_result
+):
+    path, _ = _saved_before(tmp_path, cliff_result)
+    _craft(path, q=np.zeros((2, 40, 4)))
+    with pytest.raises(ValueError, match="48 states"):
+        load(path)
+
+
+@pytest.mark.parametrize(
+    "arrays, message",
+    [
+        ({"returns": np.zeros(6), "lengths": np.zeros(6, dtype=np.int64)}, "2 dim"),
+        ({"seeds": np.array([[0, 1]])}, "'seeds' must have 1 dimensions"),
+        ({"q": np.zeros((2, 48))}, "'q' must have 3 dimensions"),
+        (
+            {"returns": np.zeros((2, 2)), "lengths": np.zeros((2, 2), dtype=np.int64)},
+            "2 episodes per seed, but config.episodes is 3 and interrupted is False",
+        ),
+        (
+            {"returns": np.zeros((2, 4)), "lengths": np.zeros((2, 4), dtype=np.int64)},
+            "4 episodes per seed",
+        ),
+        ({"lengths": np.zeros((2, 3))}, "'lengths' has dtype float64"),
+        ({"seeds": np.array([1, 1])}, "distinct"),
+    ],
+)
+def test_ranks_and_episodes_are_checked(tmp_path, cliff_result, arrays, message):
+    path, _ = _saved_before(tmp_path, cliff_result)
+    _craft(path, **arrays)
+    with pytest.raises(ValueError, match=message):
+        load(path)
+
+
+def test_nested_meta_json_is_refused(tmp_path, cliff_result):
+    path, _ = _saved_before(tmp_path, cliff_result)
+    meta = _meta(path)
+    meta["env_kwargs"] = {"x": json.loads("[" * 20 + "]" * 20)}
+    _craft(path, meta=meta)
+    with pytest.raises(ValueError, match="nested more than 8 levels"):
+        load(path)
+    _craft(path, meta='{"a": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    with pytest.raises(ValueError, match="not a valid rlcourse file"):
+        load(path)
+
+
+def test_oversized_meta_json_is_refused(tmp_path, cliff_result):
+    path, _ = _saved_before(tmp_path, cliff_result)
+    meta = _meta(path)
+    meta["env_kwargs"] = {"padding": "x" * storage.MAX_META_CHARS}
+    _craft(path, meta=meta)
+    with pytest.raises(ValueError, match="'meta' holds .* characters, more than"):
+        load(path)
+
+
+def test_an_unregistered_env_id_is_never_made(tmp_path, cliff_result):
+    path, _ = _saved_before(tmp_path, cliff_result)
+    meta = _meta(path)
+    meta["env_id"] = "os:system"  # gymnasium.make would import the module
+    _craft(path, meta=meta)
+    with pytest.raises(ValueError, match="not a registered Gymnasium id"):
+        load(path)
+
+
+def test_a_header_claiming_a_64_tb_table_gives_value_error(tmp_path, box_result):
+    path, _ = _saved_before(tmp_path, box_result)
+    n = 2**42  # 2 seeds x 2**42 states x 2 actions x 8 bytes = 128 TiB
+    _craft(path, raw={"q": _npy_header((2, n, 2))})
+    with pytest.raises(ValueError, match=r"would take 128.0 TiB, more than max_b"):
+        load(path)
+    with pytest.raises(ValueError, match=r"\(2, 4398046511104, 2\) do not fit"):
+        load(path, max_bytes=None)
+    # The same claim made consistent with the config: refused by its size.
+    meta = _meta(path)
+    meta["config"]["bins"] = n
+    meta["discretizer"]["bins"] = [n]
+    _craft(path, meta=meta, raw={"q": _npy_header((2, n, 2))})
+    with pytest.raises(ValueError, match=r"would take 128.0 TiB, more than max_b"):
+        load(path)
+
+
+def test_load_allocates_no_more_than_the_data_it_finds(tmp_path, cliff_result):
+    path, _ = _saved_before(tmp_path, cliff_result)
+    meta = _meta(path)
+    episodes = 10_000_000  # headers claim 2 x 80 MB of returns and lengths
+    meta["config"]["episodes"] = episodes
+    _craft(
+        path,
+        meta=meta,
+        raw={
+            "returns": _npy_header((2, episodes)),
+            "lengths": _npy_header((2, episodes), "<i8"),
+        },
+    )
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match="truncated"):
+            load(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 20 * 2**20, f"load used {peak / 2**20:.0f} MiB"
+
+
+def test_load_max_bytes_limits_the_arrays(tmp_path, cliff_result):
+    path, _ = _saved_before(tmp_path, cliff_result)
+    with pytest.raises(ValueError, match="max_bytes=100"):
+        load(path, max_bytes=100)
+    assert load(path, max_bytes=None).q.shape == (2, 48, 4)
+
+
+def test_an_unknown_config_field_and_bad_bins_are_refused(tmp_path, box_result):
+    path, _ = _saved_before(tmp_path, box_result)
+    meta = _meta(path)
+    meta["config"]["temperature"] = 1
+    _craft(path, meta=meta)
+    with pytest.raises(ValueError, match="unknown fields"):
+        load(path)
+    meta = _meta(path)
+    del meta["config"]["temperature"]
+    meta["discretizer"]["low"] = [-5.0]
+    _craft(path, meta=meta)
+    with pytest.raises(ValueError, match="stored discretizer"):
+        load(path)
+
+
+def test_a_random_frozen_lake_map_is_refused_on_load(tmp_path):
+    result = train("FrozenLake-v1", QLearningConfig(episodes=2))
+    path, _ = _saved_before(tmp_path, result)
+    meta = _meta(path)
+    meta["env_kwargs"] = {"map_name": None}
+    _craft(path, meta=meta)
+    with pytest.raises(ValueError, match="random map"):
+        load(path)
+
+
+def test_numpy_scalars_in_env_kwargs_are_saved_as_numbers(tmp_path):
+    result = train(
+        "CliffWalking-v1",
+        QLearningConfig(episodes=2),
+        env_kwargs={"max_episode_steps": np.int64(50)},
+    )
+    path, _ = _saved_before(tmp_path, result)
+    assert load(path).env_kwargs == {"max_episode_steps": 50}
+    assert type(load(path).env_kwargs["max_episode_steps"]) is int
+
+
+def test_a_loaded_table_is_writable_and_equal(tmp_path, box_result):
+    path, _ = _saved_before(tmp_path, box_result)
+    loaded = load(path)
+    loaded.q[0, 0, 0] += 1.0
+    assert loaded.q.flags.writeable
+    assert math.isclose(loaded.q[0, 0, 0], box_result.q[0, 0, 0] + 1.0)
