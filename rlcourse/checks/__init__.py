@@ -38,6 +38,10 @@ its check expects:
   (notebook 04)
 * :mod:`rlcourse.checks.discretization` -- :func:`check_mountaincar_discretize`:
   ``discretize_mc(obs)`` (notebook 05)
+* :mod:`rlcourse.checks.double_q` -- :func:`check_double_q_update`:
+  ``double_q_update(q1, q2, state, action, reward, next_state, terminated,
+  alpha, gamma, rng)``; :func:`check_double_q_action`: ``double_q_action(q1,
+  q2, state, epsilon, rng)`` (notebook 06)
 
 What every check shares (the verdict, the error messages) is in
 :mod:`rlcourse.checks._framework`.
@@ -50,6 +54,7 @@ from rlcourse.checks.discretization import (
     MOUNTAINCAR_LOW,
     check_mountaincar_discretize,
 )
+from rlcourse.checks.double_q import check_double_q_action, check_double_q_update
 from rlcourse.checks.episode import check_episode_return
 from rlcourse.checks.evaluation import check_evaluate_agent
 from rlcourse.checks.exploration import check_epsilon_greedy, check_epsilon_schedule
@@ -60,6 +65,8 @@ __all__ = [
     "MOUNTAINCAR_HIGH",
     "MOUNTAINCAR_LOW",
     "ExerciseError",
+    "check_double_q_action",
+    "check_double_q_update",
     "check_episode_return",
     "check_epsilon_greedy",
     "check_epsilon_schedule",
