@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ast
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -56,7 +57,6 @@ def test_region_becomes_a_stub_with_the_hint_as_message():
         "\n"
         "def td_target(reward, gamma, next_values, terminated):\n"
         '    """The TD target."""\n'
-        "    # Bootstrap unless the transition is terminal.\n"
         '    raise NotImplementedError("Exercise: Bootstrap unless the transition is '
         'terminal.")\n'
         "\n"
@@ -151,8 +151,52 @@ def test_quotes_and_backslashes_in_the_hint_give_valid_python():
 
 
 def test_source_without_markers_is_unchanged():
-    for source in ("", "x = 1", "x = 1\n", "# ### BEGIN SOLUTION is mentioned here\n"):
+    for source in ("", "x = 1", "x = 1\n", "# the solution begins here\n"):
         assert make_student_source(source) == source
+
+
+@pytest.mark.parametrize(
+    "begin, end",
+    [
+        ("#### BEGIN SOLUTION", "#### END SOLUTION"),
+        ("# BEGIN SOLUTION", "# END SOLUTION"),
+        ("BEGIN SOLUTION", "END SOLUTION"),
+        ("### BEGIN SOLUTIONS", "### END SOLUTIONS"),  # nbgrader: a substring
+        ("x = 1  # BEGIN SOLUTION here", "pass  # END SOLUTION"),
+    ],
+)
+def test_any_line_holding_the_delimiter_is_a_marker_as_in_nbgrader(begin, end):
+    source = f"def f():\n    {begin}\n    return 42\n    {end}\nprint(f)\n"
+    student = make_student_source(source)
+    assert "42" not in student and "SOLUTION" not in student
+    assert student == (
+        'def f():\n    raise NotImplementedError("Exercise: write the body of f()")\n'
+        "print(f)\n"
+    )
+
+
+@pytest.mark.parametrize(
+    "line",
+    [
+        "### Begin Solution",
+        "### begin solution",
+        "### BEGIN  SOLUTION",
+        "### BEGIN_SOLUTION",
+        "# End Solution",
+        "### begin hidden tests",
+    ],
+)
+def test_a_near_miss_marker_is_refused_with_its_line(line):
+    source = f"def f():\n    {line}\n    return 42\n"
+    with pytest.raises(ValueError, match=f"line 2: {re.escape(repr(line))} looks"):
+        make_student_source(source)
+
+
+def test_lines_are_split_on_newlines_only_as_nbgrader_does():
+    # A line separator other than \n (here U+2028) does not end a line for
+    # nbgrader, so the marker's line includes the text after it.
+    source = "x = 1\n### BEGIN SOLUTION\u2028secret = 1\nhidden = 2\n### END SOLUTION\n"
+    assert "secret" not in make_student_source(source)
 
 
 def test_hidden_tests_are_removed():
@@ -229,7 +273,8 @@ def test_notebook_copy_clears_outputs_keeps_the_rest_and_leaves_the_input_alone(
         assert cell["outputs"] == [] and cell["execution_count"] is None
         assert cell["metadata"] == {"tags": ["keep"]}
     assert markdown == notebook["cells"][2]
-    assert student["metadata"] == notebook["metadata"]
+    assert student["metadata"]["k"] == 1
+    assert student["metadata"]["rlcourse"]["student_copy"] is True
     assert [c["id"] for c in student["cells"]] == ["cell-0", "cell-1", "md"]
 
 
@@ -258,6 +303,107 @@ def test_refuses_to_overwrite_the_solutions(tmp_path):
     with pytest.raises(ValueError, match="overwrite the solutions"):
         write_student_copies(tmp_path, tmp_path)
     assert main([str(tmp_path), str(tmp_path)]) == 1
+
+
+def test_raw_cells_and_attachments_inside_solutions_do_not_leak():
+    image = {"image/png": "c2VjcmV0"}
+    notebook = {
+        "nbformat": 4,
+        "nbformat_minor": 5,
+        "metadata": {},
+        "cells": [
+            {
+                "cell_type": "raw",
+                "id": "r",
+                "metadata": {},
+                "source": [
+                    "### BEGIN SOLUTION\n",
+                    "the answer is 42\n",
+                    "### END SOLUTION",
+                ],
+            },
+            {
+                "cell_type": "markdown",
+                "id": "m",
+                "metadata": {},
+                "attachments": {"answer.png": image, "figure.png": image},
+                "source": [
+                    "![figure](attachment:figure.png)\n",
+                    "### BEGIN SOLUTION\n",
+                    "![answer](attachment:answer.png)\n",
+                    "### END SOLUTION\n",
+                ],
+            },
+        ],
+    }
+    raw, markdown = make_student_notebook(notebook)["cells"]
+    assert "".join(raw["source"]) == "YOUR ANSWER HERE"
+    assert list(markdown["attachments"]) == ["figure.png"]
+    assert "answer" not in "".join(markdown["source"])
+
+
+def test_a_solution_cell_without_markers_becomes_a_stub_as_in_nbgrader():
+    cell = {
+        "cell_type": "code",
+        "id": "s",
+        "metadata": {"nbgrader": {"solution": True, "grade_id": "s"}},
+        "execution_count": None,
+        "outputs": [],
+        "source": ["x = 42\n"],
+    }
+    student = make_student_notebook({"metadata": {}, "cells": [cell]})
+    assert "42" not in "".join(student["cells"][0]["source"])
+
+
+def _instructor_and_student_folders(tmp_path):
+    src = tmp_path / "notebooks"
+    src.mkdir()
+    solution = "def f():\n    ### BEGIN SOLUTION\n    return 42\n    ### END SOLUTION\n"
+    (src / "01_a.ipynb").write_text(json.dumps(_notebook(solution)))
+    assert main([str(src), str(tmp_path / "student")]) == 0
+    return src, tmp_path / "student"
+
+
+def test_swapped_folders_are_refused_and_the_solutions_survive(tmp_path, capsys):
+    src, student = _instructor_and_student_folders(tmp_path)
+    before = (src / "01_a.ipynb").read_bytes()
+    capsys.readouterr()
+    assert main([str(student), str(src)]) == 1
+    error = capsys.readouterr().err
+    assert "holds solution markers" in error
+    assert "SRC_DIR first (the instructor's notebooks" in error
+    assert "python -m rlcourse.student notebooks student" in error
+    assert (src / "01_a.ipynb").read_bytes() == before
+
+
+def test_a_students_edited_copy_newer_than_its_source_is_not_overwritten(tmp_path):
+    src, student = _instructor_and_student_folders(tmp_path)
+    copy = student / "01_a.ipynb"
+    # Writing again over an untouched copy is fine, however new it is.
+    assert main([str(src), str(student)]) == 0
+    work = json.loads(copy.read_text())
+    work["cells"][0]["source"] = ["def f():\n", "    return 41 + 1\n"]
+    copy.write_text(json.dumps(work))
+    before = copy.read_bytes()
+    with pytest.raises(ValueError, match="newer than its source"):
+        write_student_copies(src, student)
+    assert copy.read_bytes() == before
+    # Once the instructor edits the source, it is newer: the copy is replaced.
+    os.utime(src / "01_a.ipynb", (copy.stat().st_mtime + 10,) * 2)
+    assert write_student_copies(src, student) == [copy]
+    assert "return 41 + 1" not in copy.read_text()
+
+
+def test_a_refusal_writes_nothing(tmp_path):
+    src, student = _instructor_and_student_folders(tmp_path)
+    (src / "02_b.ipynb").write_text(json.dumps(_notebook("x = 1\n")))
+    (student / "02_b.ipynb").write_text(
+        json.dumps(_notebook("### BEGIN SOLUTION\nx\n### END SOLUTION\n"))
+    )
+    listing = sorted((p.name, p.read_bytes()) for p in student.iterdir())
+    with pytest.raises(ValueError, match="02_b.ipynb holds solution markers"):
+        write_student_copies(src, student)
+    assert sorted((p.name, p.read_bytes()) for p in student.iterdir()) == listing
 
 
 def test_missing_source_folder(tmp_path, capsys):
@@ -383,9 +529,7 @@ def _exercise_functions(notebook: dict) -> list[str]:
         if cell["cell_type"] != "code" or BEGIN_SOLUTION not in source:
             continue
         lines = source.splitlines()
-        markers = [
-            i + 1 for i, line in enumerate(lines) if line.strip() == BEGIN_SOLUTION
-        ]
+        markers = [i + 1 for i, line in enumerate(lines) if BEGIN_SOLUTION in line]
         # IPython magics are not Python: keep their lines (and so the numbers).
         code = [
             line[: len(line) - len(line.lstrip())] + "pass"
