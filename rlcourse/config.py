@@ -45,8 +45,19 @@ CONSTRAINTS: dict[str, Interval] = {
             closed="right",
             doc="factor applied to epsilon after each episode",
         ),
+        Interval(
+            "omega",
+            float,
+            0.5,
+            1,
+            closed="right",
+            doc="step size alpha / n**omega for a pair's n-th update (None: alpha)",
+        ),
     )
 }
+
+#: Fields whose default None switches them off (they are checked only when set).
+OPTIONAL = frozenset({"omega"})
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,6 +75,13 @@ class QLearningConfig:
         epsilon_start: Exploration probability in episode 0, in [0, 1].
         epsilon_end: The floor epsilon never decays below, in [0, 1].
         epsilon_decay: Factor applied to epsilon after each episode, in (0, 1].
+        omega: None for a constant step size ``alpha``. A number in (0.5, 1]
+            makes the ``n``-th update of each pair ``(s, a)`` take the step
+            ``alpha / n**omega``: steps that shrink slowly enough to reach
+            every value (their sum diverges) and fast enough to stop the
+            jitter (the sum of their squares converges), the Robbins-Monro
+            conditions. With ``alpha=1, omega=1`` each Q-value is the plain
+            average of its targets.
         bins: Bins per observation dimension (one int for all, or one each);
             None for a discrete observation space.
         low: Lower bound of each dimension's bins, or None to use the
@@ -85,6 +103,7 @@ class QLearningConfig:
     epsilon_start: float = 1.0
     epsilon_end: float = 0.01
     epsilon_decay: float = 0.995
+    omega: float | None = None
     bins: int | tuple[int, ...] | None = None
     low: tuple[float | None, ...] | None = None
     high: tuple[float | None, ...] | None = None
@@ -93,7 +112,10 @@ class QLearningConfig:
         # Numbers are checked against CONSTRAINTS and stored as Python numbers,
         # so numpy scalars (from np.arange sweeps, say) act as their equivalents.
         for name, constraint in CONSTRAINTS.items():
-            object.__setattr__(self, name, constraint.check(getattr(self, name)))
+            value = getattr(self, name)
+            if value is None and name in OPTIONAL:
+                continue
+            object.__setattr__(self, name, constraint.check(value))
         if self.bins is not None:
             bins = check_bins(self.bins)
             # Keep a single int as an int: it means "this many in every dimension".

@@ -128,9 +128,10 @@ def state_encoder(
     """Return ``(encode, n_states, discretizer)`` for ``env``'s observations.
 
     ``encode(obs)`` maps one observation to a row of the Q-table. For a
-    ``Discrete`` space it is the observation itself; for a ``Box`` it is the
-    discretizer built from ``config.bins``, ``config.low`` and ``config.high``
-    (``discretizer`` is None for discrete spaces).
+    ``Discrete`` space it is the observation itself; for a ``Box`` it is
+    :meth:`Discretizer.index <rlcourse.discretization.Discretizer.index>` of
+    the discretizer built from ``config.bins``, ``config.low`` and
+    ``config.high`` (``discretizer`` is None for discrete spaces).
 
     Raises:
         TypeError: For any other observation space, naming it.
@@ -152,7 +153,7 @@ def state_encoder(
                 f"needs `bins` (and finite `low`/`high` where the space has none)"
             )
         disc = Discretizer.from_space(space, config.bins, config.low, config.high)
-        return disc, disc.n_states, disc
+        return disc.index, disc.n_states, disc
     raise TypeError(
         f"Tabular Q-learning needs a Discrete or Box observation space, but "
         f"{env.spec.id if env.spec else env} has {space!r}"

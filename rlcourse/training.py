@@ -25,14 +25,13 @@ from rlcourse.config import QLearningConfig, config_or_preset
 from rlcourse.discretization import Discretizer
 from rlcourse.environments import make_env, n_actions, state_encoder
 from rlcourse.exploration import agent_rng, epsilon_greedy, epsilon_schedule
-from rlcourse.update import q_update
+from rlcourse.update import q_update, step_size
 from rlcourse.validation import (
     MAX_TABLE_BYTES,
     check_int,
     check_reproducible_env,
     check_table_size,
 )
-
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -90,6 +89,9 @@ def train_one_episode(
     gamma: float,
     rng: np.random.Generator,
     seed: int | None = None,
+    *,
+    omega: float | None = None,
+    counts: np.ndarray | None = None,
 ) -> tuple[float, int]:
     """Play one epsilon-greedy episode, updating ``q`` after every step.
 
@@ -105,6 +107,11 @@ def train_one_episode(
         gamma: The discount factor.
         rng: The agent's random generator.
         seed: Passed to ``env.reset`` (give it for the first episode only).
+        omega: None for the constant step ``alpha``; else the step of a
+            pair's ``n``-th update is ``alpha / n**omega``
+            (:func:`~rlcourse.update.step_size`).
+        counts: With ``omega``, how often each pair has been updated, an
+            array shaped like ``q`` (float64), updated in place.
 
     Returns:
         The episode's return and its number of steps.
@@ -116,8 +123,12 @@ def train_one_episode(
         action = epsilon_greedy(q[state], epsilon, rng)
         obs, reward, terminated, truncated, _ = env.step(action)
         next_state = encode(obs)
+        step = alpha
+        if omega is not None:  # a step that shrinks with every visit of (s, a)
+            counts[state, action] += 1.0
+            step = step_size(alpha, counts[state, action], omega)
         # Bootstrap unless the episode really ended: a time limit is not an end.
-        q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
+        q_update(q, state, action, reward, next_state, terminated, step, gamma)
         total_reward += reward
         steps += 1
         state = next_state
@@ -189,6 +200,7 @@ def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingRes
     encode, n_states, discretizer = state_encoder(envs[0], config)
     actions = n_actions(envs[0])
     q = np.zeros((len(seeds), n_states, actions))
+    counts = np.zeros_like(q)  # updates of each pair, for config.omega
     returns = np.zeros((len(seeds), config.episodes))
     lengths = np.zeros((len(seeds), config.episodes), dtype=np.int64)
     rngs = [agent_rng(seed) for seed in seeds]
@@ -211,6 +223,8 @@ def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingRes
                     config.gamma,
                     rngs[i],
                     seed=seed if k == 0 else None,
+                    omega=config.omega,
+                    counts=counts[i],
                 )
             done = k + 1
             if bar is not None:

@@ -62,3 +62,32 @@ def q_update(
     td_error = target - q[state, action]
     q[state, action] += alpha * td_error
     return float(td_error)
+
+
+def step_size(alpha: float, n: float, omega: float | None) -> float:
+    """The step size of the ``n``-th update of one state-action pair.
+
+    .. math:: \\alpha_n = \\alpha / n^{\\omega}
+
+    ``omega=None`` keeps the step constant at ``alpha``: recent targets
+    weigh most, so in a stochastic world the estimate keeps jittering around
+    the true value. With ``omega`` in (0.5, 1] the steps shrink: their sum
+    still diverges (every value can be reached) while the sum of their
+    squares converges (the noise averages out). These are the Robbins-Monro
+    conditions under which Q-learning converges (Sutton & Barto, section 2.5).
+
+    Args:
+        alpha: The first step, in (0, 1].
+        n: How many times the pair has been updated, this update included
+            (a float >= 1; the engines count in float64).
+        omega: The decay exponent, or None for a constant step.
+
+    Example:
+        >>> step_size(0.5, 4.0, None)  # constant
+        0.5
+        >>> step_size(1.0, 4.0, 1.0), step_size(1.0, 4.0, 0.5)  # 1/4, 1/sqrt(4)
+        (0.25, 0.5)
+    """
+    if omega is None:
+        return alpha
+    return alpha / n**omega

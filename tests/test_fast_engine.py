@@ -265,3 +265,24 @@ def test_ctrl_c_during_a_chunk_waits_for_it_and_keeps_it():
     )
     np.testing.assert_array_equal(run.q, full.q)
     np.testing.assert_array_equal(run.lengths, full.lengths)
+
+
+@pytest.mark.parametrize(
+    ("env_id", "config", "env_kwargs"),
+    [
+        ("CartPole-v1", dataclasses.replace(CARTPOLE, omega=0.8), None),
+        ("MountainCar-v0", dataclasses.replace(MOUNTAINCAR, omega=1.0), None),
+        (
+            "FrozenLake-v1",
+            QLearningConfig(episodes=400, alpha=1.0, gamma=0.95, omega=0.6),
+            {"is_slippery": True},
+        ),
+    ],
+    ids=["cartpole", "mountaincar", "slippery-lake"],
+)
+def test_a_shrinking_step_is_the_same_on_both_engines(env_id, config, env_kwargs):
+    kwargs = {"seeds": (0, 3), "env_kwargs": env_kwargs}
+    quick = train(env_id, config, engine="fast", **kwargs)
+    assert_same_training(quick, train(env_id, config, engine="gymnasium", **kwargs))
+    constant = train(env_id, dataclasses.replace(config, omega=None), **kwargs)
+    assert not np.array_equal(quick.q, constant.q)  # omega really is used

@@ -68,3 +68,23 @@ def test_repeated_updates_converge_to_the_fixed_point():
     for _ in range(2000):
         q_update(q, 0, 0, 1.0, 0, False, alpha=0.1, gamma=0.9)
     assert q[0, 0] == pytest.approx(10.0, rel=1e-6)
+
+
+def test_step_size_shrinks_with_visits_as_robbins_monro_asks():
+    from rlcourse.update import step_size
+
+    steps = [step_size(1.0, float(n), 0.8) for n in range(1, 6)]
+    assert steps[0] == 1.0 and all(
+        a > b for a, b in zip(steps, steps[1:], strict=False)
+    )
+    assert step_size(0.3, 7.0, None) == 0.3
+
+
+def test_alpha_one_omega_one_averages_the_targets():
+    from rlcourse.update import step_size
+
+    q = np.zeros((2, 1))
+    targets = [3.0, 5.0, 10.0]
+    for n, target in enumerate(targets, start=1):
+        q_update(q, 0, 0, target, 1, True, step_size(1.0, float(n), 1.0), 0.9)
+    assert q[0, 0] == pytest.approx(np.mean(targets))

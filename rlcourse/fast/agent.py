@@ -9,7 +9,9 @@ for bit:
 * :func:`epsilon_greedy` is :func:`rlcourse.exploration.epsilon_greedy`;
 * :func:`greedy_action` is ``int(np.argmax(q[state]))`` (first best action);
 * :func:`best_value` is ``q[state].max()``;
-* :func:`q_update` is :func:`rlcourse.update.q_update`.
+* :func:`q_update` is :func:`rlcourse.update.q_update`;
+* :func:`visit_step` counts a visit and returns
+  :func:`rlcourse.update.step_size`.
 
 numba wants arrays of one shape, so the per-dimension edges are packed into
 one table by :func:`pack_edges` (rows padded with ``+inf``, which no value
@@ -169,3 +171,19 @@ def q_update(
     td_error = target - q[state, action]
     q[state, action] += alpha * td_error
     return td_error
+
+
+@jit
+def visit_step(
+    counts: np.ndarray, state: int, action: int, alpha: float, omega: float
+) -> float:
+    """Count one more update of ``(state, action)`` and return its step size.
+
+    ``alpha / n**omega`` for the pair's ``n``-th update, as
+    :func:`rlcourse.update.step_size` computes it; ``omega == 0`` stands for
+    a constant step (``omega=None`` in the config) and counts nothing.
+    """
+    if omega == 0.0:
+        return alpha
+    counts[state, action] += 1.0
+    return alpha / counts[state, action] ** omega

@@ -19,7 +19,13 @@ import numpy as np
 
 from rlcourse.fast import cartpole, mountaincar
 from rlcourse.fast._jit import jit
-from rlcourse.fast.agent import epsilon_greedy, greedy_action, q_update, state_index
+from rlcourse.fast.agent import (
+    epsilon_greedy,
+    greedy_action,
+    q_update,
+    state_index,
+    visit_step,
+)
 from rlcourse.fast.support import CARTPOLE, PHYSICS
 
 #: Kept under its old name: the physics environments and their specs.
@@ -64,6 +70,8 @@ def train_episodes(
     stop: int,
     alpha: float,
     gamma: float,
+    omega: float,
+    counts: np.ndarray,
     edges: np.ndarray,
     n_edges: np.ndarray,
     strides: np.ndarray,
@@ -75,6 +83,8 @@ def train_episodes(
     Episode ``k`` explores with ``epsilons[k]`` and writes ``returns[k]`` and
     ``lengths[k]``. Calling it for ``0..10`` and then ``10..20`` is the same
     as calling it once for ``0..20``: all state lives in the arguments.
+    With ``omega > 0`` the ``n``-th update of a pair takes the step
+    ``alpha / n**omega``, counted in ``counts``; ``omega == 0`` keeps ``alpha``.
     """
     n_obs = edges.shape[0]
     state = np.empty(n_obs)  # the environment's float64 physics state
@@ -90,7 +100,8 @@ def train_episodes(
             reward, terminated = env_step(env, state, action)
             env_observe(env, state, obs)
             next_s = state_index(obs, edges, n_edges, strides)
-            q_update(q, s, action, reward, next_s, terminated, alpha, gamma)
+            size = visit_step(counts, s, action, alpha, omega)
+            q_update(q, s, action, reward, next_s, terminated, size, gamma)
             total += reward
             length += 1
             s = next_s

@@ -70,7 +70,7 @@ class _Problem(NamedTuple):
     n_actions: int
     train: Callable[..., None]
     """``train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma,
-    returns, lengths)`` for one seed."""
+    omega, counts, returns, lengths)`` for one seed."""
     evaluate: Callable[..., None]
     """``evaluate(q, env_rng, returns, lengths, terminated)`` for one table."""
 
@@ -107,10 +107,12 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
         )
     edges, n_edges, strides = pack_edges(discretizer.edges, discretizer.bins)
 
-    def train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma, *out):
+    def train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma, *rest):
+        omega, counts, returns, lengths = rest
         train_episodes(
             spec.code, spec.time_limit, q, env_rng, agent_rng, epsilons, first,
-            stop, alpha, gamma, edges, n_edges, strides, *out,
+            stop, alpha, gamma, omega, counts, edges, n_edges, strides, returns,
+            lengths,
         )  # fmt: skip
 
     def evaluate(q, env_rng, *out):
@@ -188,7 +190,8 @@ def train_seeds(
     Args:
         env_id: A Gymnasium id for which :func:`supports` is True.
         env_kwargs: Keyword arguments for ``gym.make``.
-        config: A ``QLearningConfig`` (``episodes``, ``alpha``, ``gamma`` used).
+        config: A ``QLearningConfig`` (``episodes``, ``alpha``, ``gamma`` and
+            ``omega`` used).
         seeds: One int per Q-table to train.
         discretizer: A ``Discretizer`` (its ``edges``, ``bins`` and
             ``n_states`` are used), or None for a toy-text environment.
@@ -216,9 +219,12 @@ def train_seeds(
             f"{epsilons.shape}"
         )
     alpha, gamma = float(config.alpha), float(config.gamma)
+    # The kernels read omega = 0 as "constant step" (alpha / n**0 = alpha).
+    omega = 0.0 if getattr(config, "omega", None) is None else float(config.omega)
 
     n = len(seeds)
     q = np.zeros((n, problem.n_states, problem.n_actions))
+    counts = np.zeros_like(q)  # updates of each pair, used when omega > 0
     returns = np.zeros((n, episodes))
     lengths = np.zeros((n, episodes), dtype=np.int64)
     env_rngs = [np.random.default_rng(s) for s in seeds]  # = reset(seed=s)
@@ -227,7 +233,7 @@ def train_seeds(
     def job(i: int, first: int, stop: int) -> Callable[[], None]:
         return functools.partial(
             problem.train, q[i], env_rngs[i], agent_rngs[i], epsilons, first,
-            stop, alpha, gamma, returns[i], lengths[i],
+            stop, alpha, gamma, omega, counts[i], returns[i], lengths[i],
         )  # fmt: skip
 
     done = 0

@@ -33,7 +33,12 @@ from typing import NamedTuple
 import numpy as np
 
 from rlcourse.fast._jit import jit
-from rlcourse.fast.agent import epsilon_greedy, greedy_action, q_update
+from rlcourse.fast.agent import (
+    epsilon_greedy,
+    greedy_action,
+    q_update,
+    visit_step,
+)
 
 
 class Tables(NamedTuple):
@@ -144,6 +149,8 @@ def train_episodes(
     stop: int,
     alpha: float,
     gamma: float,
+    omega: float,
+    counts: np.ndarray,
     returns: np.ndarray,
     lengths: np.ndarray,
 ) -> None:
@@ -157,7 +164,8 @@ def train_episodes(
             next_s, reward, terminated = step(
                 probs, next_states, rewards, terminals, n_outcomes, s, action, env_rng
             )
-            q_update(q, s, action, reward, next_s, terminated, alpha, gamma)
+            size = visit_step(counts, s, action, alpha, omega)
+            q_update(q, s, action, reward, next_s, terminated, size, gamma)
             total += reward
             length += 1
             s = next_s
