@@ -1,9 +1,16 @@
 """The exercise checks accept correct answers and name the case of wrong ones."""
 
+import re
+import signal
+import time
+from pathlib import Path
+
+import gymnasium as gym
 import numpy as np
 import pytest
 
 from rlcourse import checks, epsilon_greedy, evaluate, q_update
+from rlcourse.checks import _framework
 from rlcourse.checks.evaluation import _evaluation_cases, _result_for
 from rlcourse.discretization import Discretizer
 from rlcourse.environments import make_env
@@ -55,9 +62,110 @@ def test_not_implemented_prints_one_line_and_returns_false(check, capsys):
 
 
 @pytest.mark.parametrize("check", ALL_CHECKS, ids=lambda c: c.__name__)
-def test_a_non_function_is_refused(check):
-    with pytest.raises(TypeError, match="needs your function"):
+def test_a_non_function_is_refused_naming_the_check_to_call(check):
+    with pytest.raises(TypeError, match="needs your function") as info:
         check(42)
+    message = str(info.value)
+    named = re.findall(r"\bcheck_\w+", message)
+    assert named and set(named) == {check.__name__}, message
+    assert all(hasattr(checks, n) for n in named)
+
+
+@pytest.mark.parametrize("check", ALL_CHECKS, ids=lambda c: c.__name__)
+def test_under_nbgrader_a_stub_raises_so_that_it_scores_zero(check, monkeypatch):
+    monkeypatch.setenv("NBGRADER_EXECUTION", "autograde")
+    with pytest.raises(checks.ExerciseError, match="is not written yet"):
+        check(not_written)
+
+
+def test_nbgrader_sets_the_variable_the_checks_read():
+    nbgrader = pytest.importorskip("nbgrader", reason="nbgrader is not installed")
+    source = (
+        Path(nbgrader.__file__).parent / "converters" / "autograde.py"
+    ).read_text()
+    assert "NBGRADER_EXECUTION='autograde'" in source
+
+
+# ---------------------------------------------------------------------------
+# Nothing hangs: time limits and capped environments
+# ---------------------------------------------------------------------------
+
+
+def loops_forever(*args, **kwargs):
+    while True:
+        pass
+
+
+def swallows_everything(*args, **kwargs):
+    while True:
+        try:
+            while True:
+                pass
+        except Exception:  # a student's broad except cannot catch the time-out
+            pass
+
+
+@pytest.mark.parametrize("fn", [loops_forever, swallows_everything])
+@pytest.mark.parametrize("check", ALL_CHECKS, ids=lambda c: c.__name__)
+def test_a_function_that_never_returns_is_stopped(check, fn, monkeypatch):
+    monkeypatch.setattr(_framework, "CASE_TIME_LIMIT_S", 0.2)
+    start = time.perf_counter()
+    with pytest.raises(checks.ExerciseError) as info:
+        check(fn)
+    assert time.perf_counter() - start < 5
+    assert "your function did not return within 0.2 s on case 1" in str(info.value)
+    # The process goes on: no timer is left armed, the old handler is back.
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+    assert signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, signal.SIG_IGN, None)
+
+
+def test_the_time_out_names_the_case_that_hung(monkeypatch):
+    monkeypatch.setattr(_framework, "CASE_TIME_LIMIT_S", 0.2)
+
+    def hangs_on_long_episodes(env, policy, seed):
+        if isinstance(env, gym.Wrapper):  # the real CartPole case
+            while True:
+                pass
+        return run_episode(env, policy, seed)
+
+    with pytest.raises(checks.ExerciseError) as info:
+        checks.check_episode_return(hangs_on_long_episodes)
+    assert "on case 7 ('a real CartPole-v1 episode with seed 42')" in str(info.value)
+
+
+def test_a_loop_that_restarts_episodes_forever_is_stopped_by_the_env():
+    def restarts_forever(env, policy, seed):
+        while True:
+            obs, _ = env.reset(seed=seed)
+            terminated = truncated = False
+            while not (terminated or truncated):
+                obs, _, terminated, truncated, _ = env.step(policy(obs))
+
+    message = assert_rejected(checks.check_episode_return, restarts_forever)
+    assert "more than 100 env.reset calls" in message
+
+
+def test_an_evaluation_that_never_stops_resetting_is_stopped_by_the_env():
+    def resets_forever(q_table, env, encode, n_episodes=100, seed=10_000):
+        while True:
+            env.reset()
+
+    message = assert_rejected(checks.check_evaluate_agent, resets_forever)
+    assert "env.reset calls in this case" in message
+
+
+def test_another_timer_is_given_its_time_back(monkeypatch):
+    fired = []
+    previous = signal.signal(signal.SIGALRM, lambda *_: fired.append(True))
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 30)
+        assert checks.check_q_update(q_update) is True
+        remaining = signal.getitimer(signal.ITIMER_REAL)[0]
+        assert 20 < remaining <= 30
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert not fired
 
 
 # ---------------------------------------------------------------------------

@@ -117,7 +117,7 @@ def check_mountaincar_discretize(fn: Callable) -> bool:
     ]
     cases = [lambda s=script: _mc_case(fn, name, disc, *s) for script in scripts]
     cases.append(lambda: _mc_real_case(fn, name, disc))
-    return _run_check(name, fn, cases)
+    return _run_check(name, fn, cases, check="check_mountaincar_discretize")
 
 
 def _mc_case(fn, name, disc, case, observations, hint):

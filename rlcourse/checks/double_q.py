@@ -143,7 +143,7 @@ def check_double_q_update(fn: Callable) -> bool:
     cases.append(lambda: _coin_case(fn, name, q1, q2))
     cases.append(lambda: _seeded_case(fn, name, q1, q2))
     cases.append(lambda: _self_loop_case(fn, name))
-    return _run_check(name, fn, cases)
+    return _run_check(name, fn, cases, check="check_double_q_update")
 
 
 def _update_case(
@@ -384,7 +384,7 @@ def check_double_q_action(fn: Callable) -> bool:
             [0.05, 0.05, 0.85, 0.05],
         ),
     ]
-    return _run_check(name, fn, cases)
+    return _run_check(name, fn, cases, check="check_double_q_action")
 
 
 def _greedy_case(fn, name, case, q1, q2, state):

@@ -46,7 +46,21 @@ class _ScriptedEnv(gym.Env):
         self.t = 0
         self.over = True
 
+    #: More resets than this in one case means the loop restarts forever.
+    max_resets = 100
+
     def reset(self, *, seed=None, options=None):
+        if len(self.reset_seeds) >= self.max_resets:
+            _fail(
+                self._name,
+                self._case,
+                "the scripted test environment",
+                "one env.reset(seed=seed), then steps until the episode ends",
+                f"more than {self.max_resets} env.reset calls: the loop keeps "
+                f"starting new episodes",
+                "play ONE episode: reset once, then step until terminated or "
+                "truncated, and return",
+            )
         self.reset_seeds.append(seed)
         self.t, self.over = 0, False
         self.actions = []
@@ -164,7 +178,7 @@ def check_episode_return(fn: Callable) -> bool:
     ]
     cases = [lambda s=script: _episode_script_case(fn, name, *s) for script in scripts]
     cases.append(lambda: _episode_cartpole_case(fn, name))
-    return _run_check(name, fn, cases)
+    return _run_check(name, fn, cases, check="check_episode_return")
 
 
 def _episode_script_case(fn, name, case, rewards, terminated, truncated, seed):

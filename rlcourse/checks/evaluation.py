@@ -164,7 +164,7 @@ def check_evaluate_agent(fn: Callable) -> bool:
         lambda s=script: _evaluation_case(fn, name, *s)
         for script in _evaluation_cases()
     ]
-    return _run_check(name, fn, cases)
+    return _run_check(name, fn, cases, check="check_evaluate_agent")
 
 
 def _evaluation_case(fn, name, case, env_id, q, config, disc, n_episodes, seed):

@@ -85,7 +85,7 @@ def check_epsilon_greedy(fn: Callable) -> bool:
     ]
     cases.append(lambda: _epsilon_greedy_rng_case(fn, name))
     cases.append(lambda: _epsilon_greedy_array_case(fn, name))
-    return _run_check(name, fn, cases)
+    return _run_check(name, fn, cases, check="check_epsilon_greedy")
 
 
 def _epsilon_greedy_frequency_case(
@@ -240,7 +240,7 @@ def check_epsilon_schedule(fn: Callable) -> bool:
         ("fast decay onto a high floor", 3, 1.0, 0.3, 0.5),
     ]
     cases = [lambda s=script: _schedule_case(fn, name, *s) for script in scripts]
-    return _run_check(name, fn, cases)
+    return _run_check(name, fn, cases, check="check_epsilon_schedule")
 
 
 def _schedule_case(fn, name, case, episode, start, end, decay):

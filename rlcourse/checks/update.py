@@ -150,7 +150,7 @@ def check_q_update(fn: Callable) -> bool:
         ),
     ]
     cases = [lambda s=script: _q_update_case(fn, name, *s) for script in scripts]
-    return _run_check(name, fn, cases)
+    return _run_check(name, fn, cases, check="check_q_update")
 
 
 def _q_update_case(
