@@ -29,6 +29,11 @@ its check expects:
   ``run_episode(env, policy, seed)`` (notebook 01)
 * :mod:`rlcourse.checks.update` -- :func:`check_q_update`: ``q_update(q,
   state, action, reward, next_state, terminated, alpha, gamma)`` (notebook 02)
+* :mod:`rlcourse.checks.loop` -- :func:`check_q_learning`: ``q_learning(env,
+  config, rng)``, the whole loop, on scripted worlds (notebook 02)
+* :mod:`rlcourse.checks.sarsa` -- :func:`check_sarsa_update`: ``sarsa_update(q,
+  state, action, reward, next_state, next_action, terminated, alpha, gamma)``
+  (notebook 02)
 * :mod:`rlcourse.checks.exploration` -- :func:`check_epsilon_greedy`:
   ``epsilon_greedy(q_values, epsilon, rng)``; :func:`check_epsilon_schedule`:
   ``epsilon_at(episode, epsilon_start, epsilon_end, epsilon_decay)``
@@ -58,6 +63,8 @@ from rlcourse.checks.double_q import check_double_q_action, check_double_q_updat
 from rlcourse.checks.episode import check_episode_return
 from rlcourse.checks.evaluation import check_evaluate_agent
 from rlcourse.checks.exploration import check_epsilon_greedy, check_epsilon_schedule
+from rlcourse.checks.loop import check_q_learning
+from rlcourse.checks.sarsa import check_sarsa_update
 from rlcourse.checks.update import check_q_update
 
 __all__ = [
@@ -72,5 +79,7 @@ __all__ = [
     "check_epsilon_schedule",
     "check_evaluate_agent",
     "check_mountaincar_discretize",
+    "check_q_learning",
     "check_q_update",
+    "check_sarsa_update",
 ]

@@ -1,0 +1,217 @@
+"""Tiny scripted worlds for checking a whole learning loop.
+
+A student's loop draws random numbers in its own order, so its Q-table can
+never be compared with ours bit for bit. These environments are built so
+that the answer does not depend on that order: with a single action there is
+nothing to choose, so the table is known exactly; with several, the check
+asks for something every correct loop reaches (every pair tried, q* found),
+or measures a share of random actions against its expected value.
+
+Each one also watches how it is used, and stops the check with a hint when a
+loop steps before ``reset``, steps on after an episode has ended, sends an
+action outside the action space, or takes more steps than the case allows.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
+
+from rlcourse.checks._framework import _fail, _is_int
+
+
+class ScriptedEnv(gym.Env):
+    """A Discrete world with its own rules; subclasses write ``_start`` and ``_move``.
+
+    Attributes:
+        actions: The actions taken, one list per episode (one per reset).
+        endings: How each finished episode ended: ``"terminated"`` or
+            ``"truncated"``.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        case: str,
+        n_states: int,
+        n_actions: int,
+        max_episode_steps: int | None,
+        max_total_steps: int,
+    ):
+        self.observation_space = spaces.Discrete(n_states)
+        self.action_space = spaces.Discrete(n_actions)
+        self.action_space.seed(0)
+        self.spec = EnvSpec(
+            id=f"rlcourse-check/{type(self).__name__.lstrip('_')}-v0",
+            entry_point=None,
+            max_episode_steps=max_episode_steps,
+        )
+        self.max_episode_steps = max_episode_steps
+        self.actions: list[list[int]] = []
+        self.endings: list[str] = []
+        self._name, self._case = name, case
+        self._max_total_steps = max_total_steps
+        self._total_steps = 0
+        self._state = 0
+        self._ended: str | None = None
+
+    def _start(self) -> int:
+        raise NotImplementedError
+
+    def _move(self, state: int, action: int) -> tuple[int, float, bool]:
+        raise NotImplementedError
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.actions.append([])
+        self._ended = None
+        self._state = self._start()
+        return self._state, {}
+
+    def step(self, action):
+        if not self.actions:
+            self._stop(
+                "env.reset() before the first env.step()",
+                "env.step() with no reset",
+                "start every episode with `state, _ = env.reset()`",
+            )
+        if self._ended is not None:
+            self._stop_after_end()
+        if not _is_int(action) or not 0 <= action < self.action_space.n:
+            self._stop(
+                f"an action in range({self.action_space.n}), an int",
+                repr(action),
+                "an action is an int: a random one from rng.integers(n_actions), "
+                "the greedy one from int(np.argmax(q[state]))",
+            )
+        self._total_steps += 1
+        if self._total_steps > self._max_total_steps:
+            self._stop(
+                f"at most {self._max_total_steps} steps in this case",
+                "more steps than that",
+                "run exactly config.episodes episodes, each ending when "
+                "`terminated or truncated`",
+            )
+        episode = self.actions[-1]
+        episode.append(int(action))
+        next_state, reward, terminated = self._move(self._state, int(action))
+        limit = self.max_episode_steps
+        truncated = not terminated and limit is not None and len(episode) >= limit
+        if terminated or truncated:
+            self._ended = "terminated" if terminated else "truncated"
+            self.endings.append(self._ended)
+        self._state = next_state
+        return next_state, float(reward), terminated, truncated, {}
+
+    def _stop_after_end(self):
+        if self._ended == "truncated":
+            hint = (
+                "the episode went on after `truncated` was True. Reaching the "
+                "time limit ends the episode too: stop when `terminated or "
+                "truncated` (but bootstrap the update unless `terminated`)"
+            )
+        else:
+            hint = (
+                "never resetting between episodes? Every episode must start "
+                "with `state, _ = env.reset()` (and end when `terminated or "
+                "truncated`)"
+            )
+        self._stop(
+            "env.reset() before stepping again",
+            f"env.step() after the episode had {self._ended}, with no reset",
+            hint,
+        )
+
+    def _stop(self, expected, got, hint):
+        _fail(
+            self._name,
+            self._case,
+            f"{self.spec.id}, episode {len(self.actions)}",
+            expected,
+            got,
+            hint,
+        )
+
+
+class TableEnv(ScriptedEnv):
+    """A deterministic world given by tables, starting in state 0.
+
+    ``next_states[s][a]``, ``rewards[s][a]`` and ``terminal[s][a]`` say where
+    action ``a`` leads from ``s``, what it pays and whether it ends the
+    episode. ``unwrapped.P`` holds the same model in the toy-text format, for
+    :func:`rlcourse.planning.value_iteration`.
+    """
+
+    def __init__(
+        self,
+        name,
+        case,
+        next_states,
+        rewards,
+        terminal,
+        max_episode_steps=None,
+        max_total_steps=10_000,
+    ):
+        self._next = np.array(next_states, dtype=np.int64)
+        self._reward = np.array(rewards, dtype=np.float64)
+        self._terminal = np.array(terminal, dtype=bool)
+        n_states, n_actions = self._next.shape
+        super().__init__(
+            name, case, n_states, n_actions, max_episode_steps, max_total_steps
+        )
+        self.P = {
+            s: {
+                a: [
+                    (
+                        1.0,
+                        int(self._next[s, a]),
+                        float(self._reward[s, a]),
+                        bool(self._terminal[s, a]),
+                    )
+                ]
+                for a in range(n_actions)
+            }
+            for s in range(n_states)
+        }
+
+    def _start(self):
+        return 0
+
+    def _move(self, state, action):
+        return (
+            int(self._next[state, action]),
+            self._reward[state, action],
+            bool(self._terminal[state, action]),
+        )
+
+
+class ContextEnv(ScriptedEnv):
+    """One-step episodes: episode ``k`` starts in state ``k % n_states``.
+
+    Action ``a`` in state ``s`` pays ``10 * s + a`` and ends the episode.
+    """
+
+    def __init__(self, name, case, n_states, n_actions, max_total_steps=10_000):
+        super().__init__(name, case, n_states, n_actions, None, max_total_steps)
+
+    def _start(self):
+        return (len(self.actions) - 1) % self.observation_space.n
+
+    def _move(self, state, action):
+        return state, 10.0 * state + action, True
+
+
+class BanditEnv(ScriptedEnv):
+    """One state; action 0 pays 1, the others 0; episodes end after ``length`` steps."""
+
+    def __init__(self, name, case, n_actions, length, max_total_steps):
+        super().__init__(name, case, 1, n_actions, None, max_total_steps)
+        self.length = length
+
+    def _start(self):
+        return 0
+
+    def _move(self, state, action):
+        return 0, float(action == 0), len(self.actions[-1]) >= self.length

@@ -1,0 +1,116 @@
+"""check_sarsa_update accepts correct updates and names each classic mistake."""
+
+import numpy as np
+import pytest
+
+from rlcourse.checks import ExerciseError
+from rlcourse.checks.sarsa import MISTAKE_HINTS, check_sarsa_update, sarsa_target
+
+
+def with_if(
+    q, state, action, reward, next_state, next_action, terminated, alpha, gamma
+):
+    if terminated:
+        target = reward
+    else:
+        target = reward + gamma * q[next_state, next_action]
+    td_error = target - q[state, action]
+    q[state, action] += alpha * td_error
+    return td_error
+
+
+def with_mask(
+    q, state, action, reward, next_state, next_action, terminated, alpha, gamma
+):
+    old = q[state, action]
+    td = reward + gamma * (1 - terminated) * q[next_state, next_action] - old
+    q[state, action] = old + alpha * td
+    return np.float64(td)
+
+
+@pytest.mark.parametrize("update", [with_if, with_mask])
+def test_correct_updates_pass(update, capsys):
+    assert check_sarsa_update(update) is True
+    assert "passes all 7 checks" in capsys.readouterr().out
+
+
+def mistaken(mistake):
+    def update(
+        q, state, action, reward, next_state, next_action, terminated, alpha, gamma
+    ):
+        bootstrap_action = action if mistake == "same action" else next_action
+        future = gamma * q[next_state, bootstrap_action]
+        if mistake == "max":
+            future = gamma * q[next_state].max()
+        if terminated and mistake != "terminal bootstrap":
+            future = 0.0
+        s, a = (
+            (next_state, next_action)
+            if mistake == "next pair updated"
+            else (state, action)
+        )
+        td = reward + future - q[s, a]
+        q[s, a] += alpha * td
+        return td
+
+    return update
+
+
+@pytest.mark.parametrize("mistake", MISTAKE_HINTS)
+def test_each_classic_mistake_is_named(mistake):
+    with pytest.raises(ExerciseError) as caught:
+        check_sarsa_update(mistaken(mistake))
+    message = str(caught.value)
+    assert MISTAKE_HINTS[mistake] in message
+    for other, hint in MISTAKE_HINTS.items():
+        if other != mistake:
+            assert hint not in message
+
+
+def test_other_mistakes():
+    def on_a_copy(
+        q, state, action, reward, next_state, next_action, terminated, alpha, gamma
+    ):
+        return with_if(
+            q.copy(),
+            state,
+            action,
+            reward,
+            next_state,
+            next_action,
+            terminated,
+            alpha,
+            gamma,
+        )
+
+    def returns_the_table(q, *args):
+        with_if(q, *args)
+        return q
+
+    def td_after_the_update(q, state, action, *args):
+        with_if(q, state, action, *args)
+        return 0.0
+
+    expected = {
+        on_a_copy: "a copy does not reach the caller",
+        returns_the_table: "return td_error",
+        td_after_the_update: "the value BEFORE the update",
+    }
+    for update, text in expected.items():
+        with pytest.raises(ExerciseError, match="sarsa_update") as caught:
+            check_sarsa_update(update)
+        assert text in str(caught.value), (update.__name__, str(caught.value))
+
+
+def test_a_stub_is_reported_as_not_written(capsys):
+    def stub(*args):
+        raise NotImplementedError
+
+    assert check_sarsa_update(stub) is False
+    assert "not written yet" in capsys.readouterr().out
+
+
+def test_sarsa_target():
+    q = np.array([[0.0, 0.0], [1.0, 5.0]])
+    assert sarsa_target(q, 1.0, 1, 0, False, 0.5) == 1.5
+    assert sarsa_target(q, 1.0, 1, 1, True, 0.5) == 1.0
