@@ -1,8 +1,15 @@
 import dataclasses
 
+import numpy as np
 import pytest
 
-from rlcourse.config import PRESETS, QLearningConfig, config_for
+from rlcourse.config import (
+    CONSTRAINTS,
+    OPTIONAL,
+    PRESETS,
+    QLearningConfig,
+    config_for,
+)
 
 
 @pytest.mark.parametrize(
@@ -100,3 +107,102 @@ def test_taxi_v3_is_mapped_to_v4_with_a_warning():
 def test_unknown_ids_list_the_presets():
     with pytest.raises(ValueError, match="CartPole-v1"):
         config_for("Pong-v5")
+
+
+# ---------------------------------------------------------------------------
+# Bad inputs generated from the constraints table
+# ---------------------------------------------------------------------------
+
+
+def _outside(constraint):
+    """Values just outside ``constraint``'s interval (and its open ends)."""
+    values = []
+    if constraint.low is not None:
+        values.append(constraint.low - (1 if constraint.kind is int else 1e-9))
+        if constraint.low_open:
+            values.append(constraint.kind(constraint.low))
+    if constraint.high is not None:
+        values.append(constraint.high + (1 if constraint.kind is int else 1e-9))
+        if constraint.high_open:
+            values.append(constraint.kind(constraint.high))
+    if constraint.kind is float:
+        values += [float("nan"), float("inf"), -float("inf")]
+    return values
+
+
+def _inside(constraint):
+    """Values inside: each closed end, and a point between the ends."""
+    low = constraint.low if constraint.low is not None else -10
+    high = constraint.high if constraint.high is not None else low + 10
+    values = [(low + high) / 2 if constraint.kind is float else int(low) + 1]
+    if not constraint.low_open and constraint.low is not None:
+        values.append(constraint.kind(constraint.low))
+    if not constraint.high_open and constraint.high is not None:
+        values.append(constraint.kind(constraint.high))
+    return values
+
+
+BAD_VALUES = [(name, value) for name, c in CONSTRAINTS.items() for value in _outside(c)]
+GOOD_VALUES = [(name, value) for name, c in CONSTRAINTS.items() for value in _inside(c)]
+
+
+def test_the_table_covers_every_numeric_field():
+    numeric = {
+        f.name
+        for f in dataclasses.fields(QLearningConfig)
+        if f.name not in ("bins", "low", "high")
+    }
+    assert set(CONSTRAINTS) == numeric
+    for name, constraint in CONSTRAINTS.items():
+        assert constraint.name == name and constraint.doc
+
+
+@pytest.mark.parametrize(("field", "value"), BAD_VALUES)
+def test_values_outside_the_table_are_refused_with_the_field_and_range(field, value):
+    with pytest.raises(ValueError) as info:
+        QLearningConfig(**{field: value})
+    message = str(info.value)
+    assert f"`{field}`" in message and str(CONSTRAINTS[field]) in message
+    assert value not in CONSTRAINTS[field]
+
+
+@pytest.mark.parametrize(("field", "value"), GOOD_VALUES)
+def test_values_inside_the_table_are_accepted(field, value):
+    assert getattr(QLearningConfig(**{field: value}), field) == value
+    assert value in CONSTRAINTS[field]
+
+
+@pytest.mark.parametrize("field", list(CONSTRAINTS))
+@pytest.mark.parametrize("value", ["0.5", None, True, [1], 1j])
+def test_wrong_types_from_the_table_raise_type_error(field, value):
+    if value is None and field in OPTIONAL:
+        assert getattr(QLearningConfig(**{field: None}), field) is None
+        return
+    with pytest.raises(TypeError, match=f"`{field}`"):
+        QLearningConfig(**{field: value})
+
+
+@pytest.mark.parametrize(("field", "value"), GOOD_VALUES)
+def test_numpy_scalars_become_python_numbers(field, value):
+    kind = CONSTRAINTS[field].kind
+    numpy_value = np.int64(value) if kind is int else np.float64(value)
+    stored = getattr(QLearningConfig(**{field: numpy_value}), field)
+    assert type(stored) is kind and stored == value
+
+
+def test_numpy_bins_keep_their_meaning():
+    assert QLearningConfig(bins=np.int64(3)).bins == 3
+    assert type(QLearningConfig(bins=np.int64(3)).bins) is int
+    assert QLearningConfig(bins=np.array([3, 4])).bins == (3, 4)
+    assert all(type(b) is int for b in QLearningConfig(bins=np.arange(2, 5)).bins)
+
+
+def test_a_config_from_an_arange_sweep_saves_and_loads(tmp_path):
+    from rlcourse.storage import load, save
+    from rlcourse.training import train
+
+    for episodes in np.arange(2, 4):
+        config = QLearningConfig(episodes=episodes, alpha=np.float64(0.5))
+        result = train("FrozenLake-v1", config)
+        save(result, tmp_path / "sweep.npz")
+        assert load(tmp_path / "sweep.npz").config == config

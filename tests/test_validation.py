@@ -1,0 +1,126 @@
+"""Argument checks: intervals as data, the table-size limit, reproducible envs."""
+
+import re
+
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from rlcourse.config import QLearningConfig
+from rlcourse.training import train
+from rlcourse.validation import (
+    MAX_TABLE_BYTES,
+    Interval,
+    check_reproducible_env,
+    check_table_size,
+    table_bytes,
+)
+
+
+@pytest.mark.parametrize(
+    ("closed", "text", "inside", "outside"),
+    [
+        ("both", "[0, 1]", [0, 1, 0.5], [-0.1, 1.1]),
+        ("left", "[0, 1)", [0, 0.5], [1, -0.1]),
+        ("right", "(0, 1]", [1, 0.5], [0, 1.1]),
+        ("neither", "(0, 1)", [0.5], [0, 1]),
+    ],
+)
+def test_interval_ends(closed, text, inside, outside):
+    interval = Interval("x", float, 0, 1, closed=closed)
+    assert str(interval) == text
+    assert all(v in interval for v in inside)
+    assert not any(v in interval for v in outside)
+    with pytest.raises(ValueError, match=f"`x` must be in {re.escape(text)}"):
+        interval.check(outside[0])
+
+
+def test_interval_int_kind_and_unbounded_ends():
+    episodes = Interval("episodes", int, 1, None)
+    assert str(episodes) == "int >= 1" and episodes.check(np.int64(5)) == 5
+    assert type(episodes.check(np.int64(5))) is int
+    with pytest.raises(TypeError, match="`episodes` must be an int"):
+        episodes.check(2.0)
+    bounded = Interval("n", int, 1, 10)
+    assert bounded.check(np.int32(10)) == 10
+    with pytest.raises(TypeError, match="`n` must be an int in"):
+        bounded.check(2.5)
+    with pytest.raises(ValueError, match=r"`n` must be in \[1, 10\], got 11"):
+        bounded.check(11)
+
+
+def test_interval_refuses_a_bad_definition():
+    with pytest.raises(TypeError, match="kind"):
+        Interval("x", complex, 0, 1)
+    with pytest.raises(ValueError, match="closed"):
+        Interval("x", float, 0, 1, closed="open")
+
+
+# ---------------------------------------------------------------------------
+# The table-size limit
+# ---------------------------------------------------------------------------
+
+BOX4 = spaces.Box(-1, 1, shape=(4,))
+
+
+def test_table_bytes_counts_seeds_states_actions_and_eight_bytes():
+    assert table_bytes(BOX4, spaces.Discrete(2), (3, 3, 8, 12), 4) == 4 * 864 * 2 * 8
+    assert table_bytes(spaces.Discrete(48), spaces.Discrete(4), None, 2) == 2 * 192 * 8
+    assert table_bytes(BOX4, spaces.Box(-1, 1), 3, 1) is None  # not tabular
+
+
+def test_the_issue_case_is_refused_before_allocating():
+    config = QLearningConfig(bins=(100, 100, 100, 100), low=(-1,) * 4, high=(1,) * 4)
+    with pytest.raises(ValueError) as info:
+        train("CartPole-v1", config, seeds=range(8))
+    message = str(info.value)
+    assert "11.9 GiB" in message
+    assert "bins=(100, 100, 100, 100)" in message
+    assert "8 seeds (0, 1, 2, 3, 4, 5, 6, 7)" in message
+    assert "max_table_bytes=2147483648" in message
+    assert "max_table_bytes=None" in message  # how to override
+
+
+def test_the_limit_can_be_lowered_or_lifted():
+    config = QLearningConfig(episodes=2)
+    with pytest.raises(ValueError, match="max_table_bytes=1000"):
+        train("CliffWalking-v1", config, seeds=(0, 1), max_table_bytes=1000)
+    result = train("CliffWalking-v1", config, seeds=(0, 1), max_table_bytes=None)
+    assert result.q.nbytes == 2 * 48 * 4 * 8
+    check_table_size(BOX4, spaces.Discrete(2), 10**6, range(8), max_bytes=None)
+    with pytest.raises(ValueError, match="max_table_bytes"):
+        check_table_size(BOX4, spaces.Discrete(2), 3, (0,), max_bytes=0)
+
+
+def test_the_default_limit_is_two_gib():
+    assert MAX_TABLE_BYTES == 2 * 1024**3
+    fits = 2 * 1024**3 // (8 * 2)  # one seed, two actions: exactly the limit
+    check_table_size(spaces.Discrete(fits), spaces.Discrete(2), None, (0,))
+    with pytest.raises(ValueError, match="2.0 GiB"):
+        check_table_size(spaces.Discrete(fits + 1), spaces.Discrete(2), None, (0,))
+
+
+# ---------------------------------------------------------------------------
+# Environments that would draw a new world at every make
+# ---------------------------------------------------------------------------
+
+
+def test_frozen_lake_with_a_random_map_is_refused():
+    with pytest.raises(ValueError, match="new random map for every environment"):
+        train(
+            "FrozenLake-v1", QLearningConfig(episodes=2), env_kwargs={"map_name": None}
+        )
+
+
+def test_frozen_lake_with_a_fixed_map_is_fine():
+    from gymnasium.envs.toy_text.frozen_lake import generate_random_map
+
+    desc = generate_random_map(size=5, seed=3)
+    kwargs = {"map_name": None, "desc": desc}
+    check_reproducible_env("FrozenLake-v1", kwargs)
+    first = train("FrozenLake-v1", QLearningConfig(episodes=30), env_kwargs=kwargs)
+    again = train("FrozenLake-v1", QLearningConfig(episodes=30), env_kwargs=kwargs)
+    assert first.q.shape == (1, 25, 4)
+    np.testing.assert_array_equal(first.q, again.q)
+    check_reproducible_env("FrozenLake8x8-v1", {})
+    check_reproducible_env("CartPole-v1", {"map_name": None})
