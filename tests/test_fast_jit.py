@@ -7,6 +7,7 @@ import pytest
 from rlcourse import fast
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not fast.available(), reason="numba is not installed")
 def test_training_works_where_no_cache_folder_is_writable():
     # ZipCacheLocator only serves code inside zip files: numba then finds no

@@ -15,6 +15,7 @@ EIGHT_SEEDS = tuple(range(8))
 needs_numba = pytest.mark.skipif(not fast.available(), reason="numba is not installed")
 
 
+@pytest.mark.slow
 @needs_numba
 def test_the_cartpole_preset_solves_every_one_of_8_seeds():
     result = train("CartPole-v1", config_for("CartPole-v1"), seeds=EIGHT_SEEDS)
@@ -24,6 +25,7 @@ def test_the_cartpole_preset_solves_every_one_of_8_seeds():
     assert evaluation.solved.all(), evaluation.seed_means
 
 
+@pytest.mark.slow
 @needs_numba
 def test_the_mountaincar_preset_reaches_the_official_threshold_on_8_seeds():
     result = train("MountainCar-v0", config_for("MountainCar-v0"), seeds=EIGHT_SEEDS)

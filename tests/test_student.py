@@ -466,6 +466,7 @@ def _stream_text(cell) -> str:
     )
 
 
+@pytest.mark.slow
 @needs_notebooks
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda path: path.stem)
 def test_student_copy_runs_and_every_check_says_not_written_yet(notebook, tmp_path):

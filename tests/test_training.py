@@ -190,6 +190,7 @@ def test_taxi_v3_trains_as_taxi_v4():
     assert result.env_id == "Taxi-v4"
 
 
+@pytest.mark.slow
 def test_the_cartpole_preset_solves_on_the_reference_engine():
     result = train(
         "CartPole-v1", config_for("CartPole-v1"), seeds=(0,), engine="gymnasium"

@@ -410,6 +410,7 @@ def _screenshot(page, notebook: Path) -> Path:
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("notebook", _notebooks(), ids=lambda path: path.stem)
 def test_notebook_in_jupyterlab(jupyterlab, browser, notebook):
     data = json.loads(notebook.read_text(encoding="utf-8"))
