@@ -91,3 +91,53 @@ def step_size(alpha: float, n: float, omega: float | None) -> float:
     if omega is None:
         return alpha
     return alpha / n**omega
+
+
+def sarsa_update(
+    q: np.ndarray,
+    state: int,
+    action: int,
+    reward: float,
+    next_state: int,
+    next_action: int,
+    terminated: bool,
+    alpha: float,
+    gamma: float,
+) -> float:
+    """Apply one SARSA update to ``q[state, action]``, in place.
+
+    SARSA is Q-learning's on-policy twin: its target bootstraps from the
+    action the agent really takes next, ``r + gamma * Q(s', a')``, not from
+    the best one, so it learns the values of the policy it follows,
+    exploration included.
+
+    Args:
+        q: The Q-table, a float array of shape ``(n_states, n_actions)``.
+        state: The state ``s`` the action was taken in.
+        action: The action ``a``.
+        reward: The reward ``r`` received.
+        next_state: The state ``s'`` the environment moved to.
+        next_action: The action ``a'`` chosen in ``s'`` (by the same policy).
+        terminated: True if ``s'`` is terminal (no bootstrapping).
+        alpha: The learning rate, in (0, 1].
+        gamma: The discount factor, in [0, 1].
+
+    Returns:
+        The TD error ``target - Q(s, a)`` before the update.
+
+    Example:
+        >>> q = np.zeros((2, 2))
+        >>> q[1] = [1.0, 3.0]
+        >>> sarsa_update(q, state=0, action=1, reward=1.0, next_state=1,
+        ...              next_action=0, terminated=False, alpha=0.5, gamma=0.9)
+        1.9
+        >>> float(q[0, 1])  # 1 + 0.9 * Q(1, 0), not the max Q(1, 1) = 3
+        0.95
+    """
+    if terminated:
+        target = reward
+    else:
+        target = reward + gamma * q[next_state, next_action]
+    td_error = target - q[state, action]
+    q[state, action] += alpha * td_error
+    return float(td_error)

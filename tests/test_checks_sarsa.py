@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from rlcourse.checks import ExerciseError
-from rlcourse.checks.sarsa import MISTAKE_HINTS, check_sarsa_update, sarsa_target
+from rlcourse.checks.sarsa import MISTAKE_HINTS, check_sarsa_update
+from rlcourse.update import sarsa_update
 
 
 def with_if(
@@ -110,7 +111,5 @@ def test_a_stub_is_reported_as_not_written(capsys):
     assert "not written yet" in capsys.readouterr().out
 
 
-def test_sarsa_target():
-    q = np.array([[0.0, 0.0], [1.0, 5.0]])
-    assert sarsa_target(q, 1.0, 1, 0, False, 0.5) == 1.5
-    assert sarsa_target(q, 1.0, 1, 1, True, 0.5) == 1.0
+def test_the_package_update_passes_its_own_check():
+    assert check_sarsa_update(sarsa_update) is True

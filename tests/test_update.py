@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from rlcourse.update import q_update
+from rlcourse.update import q_update, sarsa_update
 
 
 def table():
@@ -88,3 +88,16 @@ def test_alpha_one_omega_one_averages_the_targets():
     for n, target in enumerate(targets, start=1):
         q_update(q, 0, 0, target, 1, True, step_size(1.0, float(n), 1.0), 0.9)
     assert q[0, 0] == pytest.approx(np.mean(targets))
+
+
+def test_sarsa_bootstraps_from_the_next_action_not_the_max():
+    q = table()  # q[1] = [2, 4]
+    td = sarsa_update(q, 0, 1, 1.0, 1, 0, terminated=False, alpha=0.5, gamma=0.9)
+    assert td == pytest.approx(1.0 + 0.9 * 2.0 - 1.0)
+    assert q[0, 1] == pytest.approx(1.0 + 0.5 * td)
+
+
+def test_sarsa_does_not_bootstrap_a_terminal_step():
+    q = table()
+    td = sarsa_update(q, 0, 1, 1.0, 1, 1, terminated=True, alpha=0.5, gamma=0.9)
+    assert td == pytest.approx(0.0)

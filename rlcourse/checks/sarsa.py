@@ -8,8 +8,9 @@ from the action the behaviour really chose next, not from the best one.
     Q(s, a) \\leftarrow Q(s, a) + \\alpha \\bigl[r + \\gamma Q(s', a')
     \\cdot (1 - \\text{terminated}) - Q(s, a)\\bigr]
 
-The cases are built so that each classic mistake gives a different number,
-and the check names the mistake whose number it got.
+The expected answers come from :func:`rlcourse.update.sarsa_update`. The
+cases are built so that each classic mistake gives a different number, and
+the check names the mistake whose number it got.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from collections.abc import Callable
 import numpy as np
 
 from rlcourse.checks._framework import _call, _close, _fail, _is_number, _run_check
+from rlcourse.update import sarsa_update
 
 NAME = "sarsa_update"
 
@@ -43,28 +45,14 @@ MISTAKE_HINTS = {
 }
 
 
-def sarsa_target(q, reward, next_state, next_action, terminated, gamma) -> float:
-    """SARSA's TD target: ``reward``, plus ``gamma * q[next_state, next_action]``
-    unless the transition terminated.
-
-    Example:
-        >>> q = np.array([[0.0, 0.0], [1.0, 5.0]])
-        >>> sarsa_target(q, 1.0, next_state=1, next_action=0, terminated=False,
-        ...              gamma=0.5)  # 1 + 0.5 * q[1, 0], not the max 5
-        1.5
-    """
-    if terminated:
-        return float(reward)
-    return float(reward + gamma * q[next_state, next_action])
-
-
 def check_sarsa_update(fn: Callable) -> bool:
     """Check the student's ``sarsa_update``.
 
     ``sarsa_update(q, state, action, reward, next_state, next_action,
     terminated, alpha, gamma)`` must change ``q[state, action]`` in place by
-    ``alpha * (target - q[state, action])``, with the target of
-    :func:`sarsa_target`, and return the TD error ``target - Q`` (the value
+    ``alpha * (target - q[state, action])``, with the target
+    ``reward + gamma * q[next_state, next_action]`` (just ``reward`` when
+    ``terminated``), and return the TD error ``target - Q`` (the value
     before the update). No other entry of ``q`` may change.
 
     Args:
@@ -198,18 +186,23 @@ def _replay(
 ):
     """The table and TD error after the update, done right or with one mistake."""
     q = start.copy()
+    if mistake is None:
+        td = sarsa_update(
+            q, state, action, reward, next_state, next_action, terminated, alpha, gamma
+        )
+        return q, td
     if mistake == "max":
-        target = reward if terminated else reward + gamma * q[next_state].max()
+        future = gamma * q[next_state].max()
     elif mistake == "same action":
-        target = sarsa_target(q, reward, next_state, action, terminated, gamma)
-    elif mistake == "terminal bootstrap":
-        target = sarsa_target(q, reward, next_state, next_action, False, gamma)
+        future = gamma * q[next_state, action]
     else:
-        target = sarsa_target(q, reward, next_state, next_action, terminated, gamma)
+        future = gamma * q[next_state, next_action]
+    if terminated and mistake != "terminal bootstrap":
+        future = 0.0
     s, a = (
         (next_state, next_action) if mistake == "next pair updated" else (state, action)
     )
-    td = target - q[s, a]
+    td = reward + future - q[s, a]
     q[s, a] += alpha * td
     return q, float(td)
 
