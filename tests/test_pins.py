@@ -4,12 +4,16 @@ The README's commands install with ``-c constraints.txt``, so a class gets the
 versions the course was tested with, and a newer Gymnasium or ipywidgets
 cannot silently break it. These tests keep that promise honest:
 
-* every dependency in pyproject.toml (extras included) has a pin, for every
-  supported Python version, and the pin satisfies pyproject's specifier;
-* the whole installed dependency tree of the package is pinned;
-* the installed versions are the pinned ones. Someone who deliberately tests
-  other versions (installed without ``-c constraints.txt``) sets
-  ``RLCOURSE_UNPINNED=1`` to skip only this last check.
+* always: every dependency in pyproject.toml (extras included) has a pin,
+  for every supported Python version its markers apply to, and the pin
+  satisfies pyproject's specifier;
+* after a pinned install only: the whole installed dependency tree is
+  pinned, and the installed versions are the pinned ones. These depend on
+  what was installed, not on the code, so they run only when
+  ``RLCOURSE_CHECK_PINS=1`` is set, as ``.ci/run`` does right after its
+  pinned install. A user who installs newer versions (a JupyterHub, a newer
+  laptop, ``pip install -e ".[test]"`` without ``-c``) gets a skip that says
+  so, not a failure, since nothing in the course is broken by that.
 """
 
 from __future__ import annotations
@@ -83,6 +87,8 @@ def python_environment(version: str) -> dict[str, str]:
 def test_every_dependency_has_a_pin_that_satisfies_pyproject(python):
     environment = python_environment(python)
     for requirement in project_requirements():
+        if requirement.marker and not requirement.marker.evaluate(environment):
+            continue  # e.g. nbgrader, for Python >= 3.11 only
         version = pin_for(requirement.name, environment)
         assert version is not None, (
             f"{requirement.name} (pyproject: {requirement}) has no pin in "
@@ -94,6 +100,16 @@ def test_every_dependency_has_a_pin_that_satisfies_pyproject(python):
         )
 
 
+def _required() -> list[Requirement]:
+    """The dependencies a test install must have: the package's and [test]'s."""
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    lines = project["dependencies"] + project["optional-dependencies"]["test"]
+    return [Requirement(line) for line in lines]
+
+
+REQUIRED = _required()
+
+
 def test_requires_python_covers_the_supported_versions():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     from packaging.specifiers import SpecifierSet
@@ -103,6 +119,16 @@ def test_requires_python_covers_the_supported_versions():
         assert requires.contains(python), (python, str(requires))
 
 
+CHECK_PINS = os.environ.get("RLCOURSE_CHECK_PINS") == "1"
+after_a_pinned_install = pytest.mark.skipif(
+    not CHECK_PINS,
+    reason="checks the installed versions against constraints.txt; run it after "
+    'a pinned install (pip install -c constraints.txt -e ".[test]") with '
+    "RLCOURSE_CHECK_PINS=1, as .ci/run does",
+)
+
+
+@after_a_pinned_install
 def test_extras_of_dependencies_are_pinned_too():
     # gymnasium[classic-control] brings pygame(-ce), the renderer: pin it.
     environment = python_environment(f"{sys.version_info[0]}.{sys.version_info[1]}")
@@ -147,6 +173,7 @@ def installed_tree() -> dict[str, str]:
     return {name: version for (name, _), version in seen.items()}
 
 
+@after_a_pinned_install
 @pytest.mark.skipif(
     not sys.platform.startswith("linux"),
     reason="the pins were made on Linux; packages that only Windows or macOS "
@@ -160,13 +187,10 @@ def test_the_whole_installed_dependency_tree_is_pinned():
     )
 
 
-@pytest.mark.skipif(
-    os.environ.get("RLCOURSE_UNPINNED") == "1",
-    reason="RLCOURSE_UNPINNED=1: testing versions other than the pins on purpose",
-)
+@after_a_pinned_install
 def test_installed_versions_equal_the_pins():
     wrong = []
-    for requirement in project_requirements():
+    for requirement in REQUIRED:
         try:
             metadata.version(requirement.name)
         except metadata.PackageNotFoundError:
@@ -187,5 +211,5 @@ def test_installed_versions_equal_the_pins():
         "this environment does not match constraints.txt:\n  "
         + "\n  ".join(wrong)
         + '\nInstall with: python -m pip install -c constraints.txt -e ".[test]"'
-        "\n(or set RLCOURSE_UNPINNED=1 to test other versions on purpose)"
+        "\n(or leave RLCOURSE_CHECK_PINS unset to test other versions on purpose)"
     )
