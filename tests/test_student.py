@@ -468,6 +468,12 @@ def _stream_text(cell) -> str:
 
 @pytest.mark.slow
 @needs_notebooks
+@pytest.mark.skipif(
+    os.environ.get("RLCOURSE_BROWSER_TEST") == "1"
+    and os.environ.get("RLCOURSE_BROWSER_STUDENT") == "1",
+    reason="the browser pass runs the student copies in JupyterLab and checks the "
+    "same 'not written yet' lines (tests/browser/test_jupyterlab.py)",
+)
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda path: path.stem)
 def test_student_copy_runs_and_every_check_says_not_written_yet(notebook, tmp_path):
     nbformat = pytest.importorskip("nbformat")

@@ -23,8 +23,16 @@ a free port, without a token, with its settings, runtime and workspace
 folders in a temporary directory and the notebooks copied there, so that
 nothing it saves can touch the repository. The server is always stopped.
 
+With ``RLCOURSE_BROWSER_STUDENT=1`` (``.ci/run`` sets it) the server holds
+the *student copies* (``rlcourse.student``) instead, and the test also asserts
+that every exercise check prints its "not written yet" line. That one run then
+does the work of ``tests/test_student.py``'s execution of the copies, which
+skips, so CI does not run every notebook twice for the same checks; nbval runs
+the instructor's notebooks, solutions included.
+
 Environment variables: ``RLCOURSE_CHROMIUM`` (default ``/usr/bin/chromium``),
-``RLCOURSE_BROWSER_NOTEBOOKS`` (another folder of notebooks, for development).
+``RLCOURSE_BROWSER_NOTEBOOKS`` (another folder of notebooks, for development),
+``RLCOURSE_BROWSER_STUDENT`` (serve the student copies).
 """
 
 from __future__ import annotations
@@ -58,6 +66,8 @@ CHROMIUM_ARGS = [
     "--no-first-run",
 ]
 ENABLED = os.environ.get("RLCOURSE_BROWSER_TEST") == "1"
+STUDENT = os.environ.get("RLCOURSE_BROWSER_STUDENT") == "1"
+NOT_WRITTEN = "is not written yet"
 RUN_ALL_TIMEOUT_S = 300
 REDRAW_TIMEOUT_S = 90
 
@@ -109,7 +119,12 @@ def jupyterlab(tmp_path_factory):
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(values))
     served = tmp / "root"
-    shutil.copytree(NOTEBOOK_DIR, served / "notebooks")
+    if STUDENT:
+        from rlcourse.student import write_student_copies
+
+        write_student_copies(NOTEBOOK_DIR, served / "notebooks")
+    else:
+        shutil.copytree(NOTEBOOK_DIR, served / "notebooks")
     port = _free_port()
     env = {
         **os.environ,
@@ -450,6 +465,18 @@ def test_notebook_in_jupyterlab(jupyterlab, browser, notebook):
 
         errors = _errors_on_page(page)
         assert not errors, f"{notebook.name} shows errors:\n" + "\n---\n".join(errors)
+        if STUDENT:
+            checks = [
+                cell
+                for cell in data["cells"]
+                if cell["cell_type"] == "code"
+                and re.search(r"\bchecks\.check_\w+\(", "".join(cell["source"]))
+            ]
+            said = page.locator(".jp-OutputArea-output", has_text=NOT_WRITTEN).count()
+            assert said >= len(checks), (
+                f"student copy of {notebook.name}: {len(checks)} exercise checks but "
+                f"only {said} outputs say '{NOT_WRITTEN}'"
+            )
 
         explorers = _explorers(page)
         assert len(explorers) >= len(expected), (
