@@ -18,34 +18,24 @@ Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import NamedTuple
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
-#: Names of each observation dimension, for axis labels.
-OBSERVATION_NAMES = {
-    "CartPole-v1": (
-        "cart position",
-        "cart velocity",
-        "pole angle",
-        "pole angular velocity",
-    ),
-    "MountainCar-v0": ("position", "velocity"),
-}
+# The environments' facts live with the environments; these names stay
+# importable from here, where the notebooks have always found them.
+from rlcourse.environments import (  # noqa: F401
+    ACTION_DELTAS,
+    ACTION_NAMES,
+    OBSERVATION_NAMES,
+)
 
-#: Names of each action, for legends.
-ACTION_NAMES = {
-    "CartPole-v1": ("push left", "push right"),
-    "MountainCar-v0": ("push left", "no push", "push right"),
-}
-
-#: Grid moves ``(d_row, d_col)`` of each action, for :func:`plot_grid_values`.
-ACTION_DELTAS = {
-    "FrozenLake-v1": ((0, -1), (1, 0), (0, 1), (-1, 0)),  # left, down, right, up
-    "CliffWalking-v1": ((-1, 0), (0, 1), (1, 0), (0, -1)),  # up, right, down, left
-}
+#: The most vertices a learning curve's layer gets: about one per pixel
+#: column of a wide figure, twice over. Longer runs are thinned by :func:`thin`.
+MAX_POINTS = 1000
 
 
 def smooth(values, window: int) -> np.ndarray:
@@ -75,12 +65,13 @@ def smooth(values, window: int) -> np.ndarray:
     values = np.asarray(values, dtype=np.float64)
     if values.ndim not in (1, 2):
         raise ValueError(f"`values` must be 1-D or 2-D, got shape {values.shape}")
-    zero = np.zeros(values.shape[:-1] + (1,))
-    cumsum = np.concatenate([zero, np.cumsum(values, axis=-1)], axis=-1)
-    n = values.shape[-1]
-    end = np.arange(1, n + 1)
-    start = np.maximum(0, end - window)
-    return (cumsum[..., end] - cumsum[..., start]) / (end - start)
+    # With S the running sum (S[0] = 0), entry t is (S[t+1] - S[start]) / count.
+    cumsum = np.cumsum(values, axis=-1)
+    out = np.empty_like(cumsum)
+    first = min(window, values.shape[-1])  # entries with a partial window
+    out[..., :first] = cumsum[..., :first] / np.arange(1, first + 1)
+    out[..., first:] = (cumsum[..., first:] - cumsum[..., :-first]) / window
+    return out
 
 
 def _axes(ax):
@@ -112,12 +103,15 @@ def plot_learning_curves(
     color=None,
     threshold: float | None = None,
     band: str = "minmax",
+    max_points: int = MAX_POINTS,
 ):
     """Training returns over episodes, summarised over seeds.
 
     Three layers: the per-episode mean over seeds (faint), its rolling mean
     (a line), and a band spanning the seeds' own rolling means (their min to
-    max, or the mean +/- one standard deviation).
+    max, or the mean +/- one standard deviation). A run longer than
+    ``max_points`` episodes is thinned to the pixels it covers first (see
+    :func:`thin`): 200,000 episodes draw as fast as 1,000 and look the same.
 
     Args:
         returns: An ``(n_seeds, episodes)`` array (1-D means one seed), or a
@@ -129,6 +123,7 @@ def plot_learning_curves(
         color: Colour of all three layers.
         threshold: Draws a dashed "solved" line at this return.
         band: ``"minmax"`` or ``"std"``.
+        max_points: The most vertices of each layer, an int >= 2.
 
     Returns:
         The Axes.
@@ -144,6 +139,53 @@ def plot_learning_curves(
 
             threshold = reward_threshold(returns.env_id)
         returns = returns.returns
+    layers = curve_layers(returns, window, band=band, max_points=max_points)
+    ax = _axes(ax)
+    (faint,) = ax.plot(*layers.faint, color=color, alpha=0.2, linewidth=0.8)
+    color = faint.get_color()
+    if label is None:
+        n_seeds = layers.n_seeds
+        label = f"mean of {n_seeds} seed{'s' * (n_seeds > 1)}"
+    ax.plot(*layers.mean, color=color, linewidth=2, label=label)
+    if layers.band is not None:
+        ax.fill_between(*layers.band, color=color, alpha=0.2, linewidth=0)
+    _threshold_line(ax, threshold)
+    ax.set_xlabel("episode")
+    ax.set_ylabel(f"return (rolling mean of {window})")
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+class CurveLayers(NamedTuple):
+    """The data of :func:`plot_learning_curves`' three layers, ready to draw.
+
+    Attributes:
+        faint: ``(x, y)`` of the per-episode mean over seeds.
+        mean: ``(x, y)`` of its rolling mean.
+        band: ``(x, lower, upper)`` of the band over seeds; None for one seed.
+        n_seeds: How many seeds were summarised.
+    """
+
+    faint: tuple[np.ndarray, np.ndarray]
+    mean: tuple[np.ndarray, np.ndarray]
+    band: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+    n_seeds: int
+
+
+def curve_layers(
+    returns, window: int, *, band: str = "minmax", max_points: int = MAX_POINTS
+) -> CurveLayers:
+    """Compute the layers of a learning-curve plot, thinned to ``max_points``.
+
+    Episodes are numbered from 1. The rolling means are computed on every
+    episode first and thinned afterwards, so thinning changes what is drawn,
+    never what is averaged.
+
+    Example:
+        >>> layers = curve_layers([[0.0, 2.0], [2.0, 4.0]], window=1)
+        >>> layers.mean[1].tolist(), layers.band[1].tolist()
+        ([1.0, 3.0], [0.0, 2.0])
+    """
     if band not in ("minmax", "std"):
         raise ValueError(f"`band` must be 'minmax' or 'std', got {band!r}")
     returns = np.atleast_2d(np.asarray(returns, dtype=np.float64))
@@ -151,28 +193,98 @@ def plot_learning_curves(
         raise ValueError(
             f"`returns` must have shape (n_seeds, episodes), got {returns.shape}"
         )
-    ax = _axes(ax)
     n_seeds, episodes = returns.shape
-    x = np.arange(1, episodes + 1)
+    x = np.arange(1, episodes + 1, dtype=np.float64)
     mean = returns.mean(axis=0)
-    (faint,) = ax.plot(x, mean, color=color, alpha=0.2, linewidth=0.8)
-    color = faint.get_color()
-    if label is None:
-        label = f"mean of {n_seeds} seed{'s' * (n_seeds > 1)}"
-    ax.plot(x, smooth(mean, window), color=color, linewidth=2, label=label)
+    rolling_mean = smooth(mean, window)
+    faint_keep = thin(mean, max_points)
+    mean_keep = thin(rolling_mean, max_points)
+    spread = None
     if n_seeds > 1:
         rolling = smooth(returns, window)
         if band == "minmax":
             lower, upper = rolling.min(axis=0), rolling.max(axis=0)
         else:
-            centre, spread = rolling.mean(axis=0), rolling.std(axis=0)
-            lower, upper = centre - spread, centre + spread
-        ax.fill_between(x, lower, upper, color=color, alpha=0.2, linewidth=0)
-    _threshold_line(ax, threshold)
-    ax.set_xlabel("episode")
-    ax.set_ylabel(f"return (rolling mean of {window})")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+            centre, deviation = rolling.mean(axis=0), rolling.std(axis=0)
+            lower, upper = centre - deviation, centre + deviation
+        spread = _envelope(x, lower, upper, max_points)
+    return CurveLayers(
+        faint=(x[faint_keep], mean[faint_keep]),
+        mean=(x[mean_keep], rolling_mean[mean_keep]),
+        band=spread,
+        n_seeds=n_seeds,
+    )
+
+
+def thin(values, max_points: int = MAX_POINTS) -> np.ndarray:
+    """Indices of the entries of ``values`` that a line of them needs on screen.
+
+    A line of 200,000 points on a figure 700 pixels wide puts hundreds of
+    points in every pixel column; what shows is each column's lowest and
+    highest point. So the entries are cut into ``max_points // 2``
+    consecutive buckets, and each bucket keeps the index of its lowest and of
+    its highest entry, in their order. Up to ``max_points`` entries are all
+    kept.
+
+    Args:
+        values: A 1-D sequence of numbers.
+        max_points: The most indices returned, an int >= 2.
+
+    Returns:
+        Increasing indices into ``values``.
+
+    Example:
+        >>> thin([0, 5, 1, 2, 9, 3], max_points=4).tolist()  # 2 buckets of 3
+        [0, 1, 3, 4]
+        >>> thin([3, 1, 2], max_points=4).tolist()
+        [0, 1, 2]
+    """
+    values = np.asarray(values, dtype=np.float64).reshape(-1)
+    size = _bucket_size(values.size, max_points)
+    if size == 1:
+        return np.arange(values.size)
+    blocks = _blocks(values, size)
+    start = np.arange(len(blocks))[:, None] * size
+    keep = np.column_stack([blocks.argmin(axis=1), blocks.argmax(axis=1)])
+    return np.unique(start + np.sort(keep, axis=1))
+
+
+def _bucket_size(n: int, max_points: int) -> int:
+    """Entries per bucket so that ``n`` entries make ``<= max_points // 2`` buckets."""
+    if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)):
+        raise TypeError(f"`max_points` must be an int >= 2, got {max_points!r}")
+    if max_points < 2:
+        raise ValueError(f"`max_points` must be an int >= 2, got {max_points!r}")
+    if n <= max_points:
+        return 1
+    return -(-n // (max_points // 2))  # ceil(n / buckets)
+
+
+def _blocks(values: np.ndarray, size: int) -> np.ndarray:
+    """``values`` as rows of ``size``, the last row padded with its last entry."""
+    rows = -(-values.size // size)
+    padded = np.pad(values, (0, rows * size - values.size), mode="edge")
+    return padded.reshape(rows, size)
+
+
+def _envelope(x, lower, upper, max_points: int):
+    """A band's ``(x, lower, upper)`` with at most ``max_points`` vertices a side.
+
+    Each bucket of episodes becomes a flat step from its first to its last
+    episode, spanning the lowest ``lower`` to the highest ``upper`` in it.
+    """
+    size = _bucket_size(len(x), max_points)
+    if size == 1:
+        return x, lower, upper
+    first = _blocks(x, size)[:, 0]
+    last = _blocks(x, size)[:, -1]
+    low = _blocks(lower, size).min(axis=1)
+    high = _blocks(upper, size).max(axis=1)
+    return (
+        np.column_stack([first, last]).reshape(-1),
+        np.repeat(low, 2),
+        np.repeat(high, 2),
+    )
 
 
 def plot_return_histogram(
@@ -592,3 +704,193 @@ def plot_td_errors(td_errors, ax=None, *, window: int = 100):
     ax.set_ylabel("|TD error|")
     ax.legend(loc="best", fontsize="small")
     return ax
+
+
+class ExperimentFigure:
+    """The explorer's figure: learning curves beside each seed's greedy mean.
+
+    Left, the training returns over seeds, as :func:`plot_learning_curves`
+    draws them. Right, each seed's greedy mean return (green where it
+    reaches the threshold), on its own scale with the threshold in view.
+
+    The first :meth:`draw` builds the axes, their artists and the layout.
+    Later draws of a similar experiment (same seeds, same environment) only
+    move the data of the existing lines, band and dots and rescale the axes,
+    as the explorer does at every slider change: building the axes and
+    their ticks again, and laying them out, cost more than the drawing.
+
+    Args:
+        figure: The Matplotlib figure to draw on (cleared at the first
+            draw); None makes one of ``figsize`` and ``dpi``.
+        figsize: Width and height in inches of a new figure.
+        dpi: Pixels per inch of a new figure; :meth:`png` uses the figure's.
+
+    Example:
+        >>> from rlcourse.config import QLearningConfig
+        >>> from rlcourse.experiment import run_experiment
+        >>> cfg = QLearningConfig(episodes=30, alpha=0.5, gamma=1.0,
+        ...                       epsilon_start=0.1, epsilon_decay=1.0)
+        >>> experiment = run_experiment("CliffWalking-v1", cfg, seeds=(0, 1),
+        ...                             eval_episodes=1)
+        >>> picture = ExperimentFigure()
+        >>> len(picture.draw(experiment, window=10).axes)
+        2
+        >>> picture.png()[:4]
+        b'\\x89PNG'
+    """
+
+    def __init__(
+        self,
+        figure=None,
+        *,
+        figsize: tuple[float, float] = (10.0, 3.6),
+        dpi: float = 90,
+    ) -> None:
+        if figure is None:
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            from matplotlib.figure import Figure
+
+            figure = Figure(figsize=figsize, dpi=dpi)
+            FigureCanvasAgg(figure)  # draws in memory, with no display
+        self.figure = figure
+        self._key = None  # what the axes were built for
+        self._layout = None  # the tick label widths the layout was made for
+
+    def draw(self, experiment, *, window: int = 100):
+        """Show ``experiment`` (an :class:`~rlcourse.experiment.Experiment`).
+
+        Returns:
+            The Matplotlib figure.
+        """
+        result, evaluation = experiment.result, experiment.evaluation
+        key = (result.env_id, result.seeds, evaluation.returns.shape[1], window)
+        if key != self._key:
+            self._build(experiment, window)
+            self._key = key
+        else:
+            self._update_curves(curve_layers(result.returns, window))
+        self._update_greedy(evaluation)
+        return self.figure
+
+    def png(self) -> bytes:
+        """The figure as PNG bytes, as the explorer shows it.
+
+        The layout (where the axes sit, leaving room for the tick labels)
+        is computed by Matplotlib's constrained layout at the first render,
+        and again only when the tick labels change width; in between it
+        stays fixed, which halves the time of a render.
+        """
+        import io
+
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from PIL import Image
+
+        fig = self.figure
+        if not isinstance(fig.canvas, FigureCanvasAgg):  # e.g. a plain Figure()
+            buffer = io.BytesIO()
+            fig.savefig(buffer, format="png", dpi=fig.dpi)
+            return buffer.getvalue()
+        widths = self._tick_label_widths()
+        if widths != self._layout:
+            fig.set_layout_engine("constrained")
+            fig.canvas.draw()
+            fig.set_layout_engine("none")  # keeps the axes where they are now
+            self._layout = widths
+        else:
+            fig.canvas.draw()
+        image = Image.frombuffer(
+            "RGBA", fig.canvas.get_width_height(), fig.canvas.buffer_rgba()
+        ).convert("RGB")
+        buffer = io.BytesIO()
+        # Level 1: a few percent larger than the default level 6, and quicker.
+        image.save(buffer, format="png", compress_level=1)
+        return buffer.getvalue()
+
+    def _tick_label_widths(self) -> tuple[int, ...]:
+        """The longest tick label of each axis, in characters (digits are
+        equally wide in Matplotlib's default font)."""
+        widths = []
+        for axis in (self.curves.xaxis, self.curves.yaxis, self.greedy.yaxis):
+            low, high = sorted(axis.get_view_interval())
+            locs = [x for x in axis.get_majorticklocs() if low <= x <= high]
+            labels = axis.get_major_formatter().format_ticks(locs)
+            widths.append(max(map(len, labels), default=0))
+        return tuple(widths)
+
+    def _build(self, experiment, window: int) -> None:
+        result, evaluation = experiment.result, experiment.evaluation
+        fig = self.figure
+        fig.clear()
+        fig.set_layout_engine("constrained")
+        self._layout = None
+        grid = fig.add_gridspec(1, 2, width_ratios=(3, 1))
+        self.curves = fig.add_subplot(grid[0])
+        self.greedy = fig.add_subplot(grid[1])
+        plot_learning_curves(
+            result.returns, self.curves, window=window, threshold=evaluation.threshold
+        )
+        self.curves.set_title(f"{result.env_id}: training returns", fontsize="medium")
+        greedy = self.greedy
+        self._dots = greedy.scatter([], [], s=60, zorder=3)
+        if evaluation.threshold is not None:
+            greedy.axhline(
+                evaluation.threshold,
+                color="green",
+                linestyle="--",
+                linewidth=1,
+                label=f"threshold {evaluation.threshold:g}",
+            )
+            greedy.legend(loc="best", fontsize="small")
+        n = len(result.seeds)
+        greedy.set_xticks(range(n), [str(s) for s in result.seeds])
+        greedy.set_xlim(-0.5, n - 0.5)
+        greedy.set_xlabel("seed")
+        episodes = evaluation.returns.shape[1]
+        greedy.set_title(
+            f"greedy mean\n{episodes} episode{'s' * (episodes > 1)} per seed",
+            fontsize="medium",
+        )
+
+    def _update_curves(self, layers: CurveLayers) -> None:
+        ax = self.curves
+        faint, mean = ax.lines[:2]
+        faint.set_data(*layers.faint)
+        mean.set_data(*layers.mean)
+        ax.relim()
+        if layers.band is not None:
+            x, lower, upper = layers.band
+            ax.collections[0].set_data(x, lower, upper)
+            ax.update_datalim(np.column_stack([x, lower]))
+            ax.update_datalim(np.column_stack([x, upper]))
+        ax.autoscale_view()
+
+    def _update_greedy(self, evaluation) -> None:
+        means = evaluation.seed_means
+        self._dots.set_offsets(np.column_stack([np.arange(len(means)), means]))
+        self._dots.set_facecolor(np.where(evaluation.solved, "tab:green", "tab:blue"))
+        # Its own y range (a grid world's -13 would vanish on a -2,500 scale),
+        # always with the threshold in view.
+        values = [means.min(), means.max()]
+        if evaluation.threshold is not None:
+            values.append(evaluation.threshold)
+        low, high = min(values), max(values)
+        pad = 0.1 * (high - low) or 1.0
+        self.greedy.set_ylim(low - pad, high + pad)
+
+
+def draw_experiment(experiment, fig=None, *, window: int = 100):
+    """Draw an experiment once, as the explorer shows it; return the figure.
+
+    A one-off :class:`ExperimentFigure`: for redrawing many experiments,
+    keep an :class:`ExperimentFigure` and call its ``draw``.
+
+    Args:
+        experiment: An :class:`~rlcourse.experiment.Experiment`.
+        fig: The Matplotlib figure to draw on (cleared first); None makes
+            a new one.
+        window: Episodes in the learning curves' rolling mean.
+
+    Returns:
+        The figure.
+    """
+    return ExperimentFigure(fig).draw(experiment, window=window)

@@ -243,3 +243,127 @@ def test_plots_leave_rcparams_alone():
     plots.plot_learning_curves(np.ones((2, 4)), window=2, threshold=1)
     plots.plot_value_map(np.ones((4, 2)), Discretizer([0, 0], [1, 1], 2))
     assert dict(matplotlib.rcParams) == before
+
+
+def test_thin_keeps_each_buckets_lowest_and_highest_entry_in_order():
+    values = np.random.default_rng(0).normal(size=10_000)
+    keep = plots.thin(values, max_points=100)
+    assert len(keep) <= 100 and np.all(np.diff(keep) > 0)
+    for bucket in np.array_split(np.arange(10_000), 50):  # buckets of 200
+        inside = keep[(keep >= bucket[0]) & (keep <= bucket[-1])]
+        assert values[inside].min() == values[bucket].min()
+        assert values[inside].max() == values[bucket].max()
+
+
+def test_thin_keeps_short_inputs_whole_and_refuses_bad_sizes():
+    np.testing.assert_array_equal(plots.thin([3.0, 1.0, 2.0], max_points=3), [0, 1, 2])
+    for bad in (1, 0, 2.5, True):
+        with pytest.raises((TypeError, ValueError), match="max_points"):
+            plots.thin([1.0, 2.0, 3.0], max_points=bad)
+
+
+def test_a_long_run_draws_thinned_layers_that_keep_their_extremes():
+    returns = np.random.default_rng(1).normal(size=(4, 200_000)).cumsum(axis=1)
+    ax = plots.plot_learning_curves(returns, window=500, max_points=1000)
+    faint, mean = ax.lines[:2]
+    assert len(faint.get_xdata()) <= 1000 and len(mean.get_xdata()) <= 1000
+    full_mean = plots.smooth(returns.mean(axis=0), 500)
+    # Thinning picks points of the full curves, including their extremes.
+    x = np.asarray(mean.get_xdata()).astype(int)
+    np.testing.assert_array_equal(mean.get_ydata(), full_mean[x - 1])
+    assert mean.get_ydata().min() == full_mean.min()
+    assert mean.get_ydata().max() == full_mean.max()
+    band = ax.collections[0].get_paths()[0].vertices
+    assert len(band) <= 2 * 1000 + 10
+    rolling = plots.smooth(returns, 500)
+    assert band[:, 1].min() == rolling.min() and band[:, 1].max() == rolling.max()
+    assert ax.get_xlim()[1] >= 200_000
+
+
+def test_curve_layers_average_every_episode_before_thinning():
+    returns = np.arange(20.0).reshape(2, 10)
+    layers = plots.curve_layers(returns, window=3, max_points=4)
+    full = plots.smooth(returns.mean(axis=0), 3)
+    x, y = layers.mean
+    np.testing.assert_array_equal(y, full[x.astype(int) - 1])
+    assert layers.n_seeds == 2 and len(x) <= 4
+
+
+def fake_experiment(returns, seed_means, env_id="CartPole-v1", threshold=475.0):
+    """What ExperimentFigure reads of an Experiment, without training."""
+    from types import SimpleNamespace
+
+    from rlcourse.evaluation import Evaluation
+
+    seeds = tuple(range(len(seed_means)))
+    evaluation_returns = np.repeat(np.asarray(seed_means, float)[:, None], 3, axis=1)
+    evaluation = Evaluation(
+        returns=evaluation_returns,
+        lengths=np.ones_like(evaluation_returns, dtype=np.int64),
+        terminated=np.zeros_like(evaluation_returns, dtype=bool),
+        seeds=seeds,
+        env_id=env_id,
+        threshold=threshold,
+    )
+    result = SimpleNamespace(
+        returns=np.asarray(returns, float), env_id=env_id, seeds=seeds
+    )
+    return SimpleNamespace(result=result, evaluation=evaluation)
+
+
+def test_experiment_figure_draws_curves_and_greedy_dots():
+    experiment = fake_experiment(np.ones((3, 50)) * [[10], [20], [30]], [500, 200, 480])
+    fig = plots.draw_experiment(experiment, window=5)
+    curves, greedy = fig.axes
+    assert "threshold 475" in [line.get_label() for line in curves.lines]
+    np.testing.assert_allclose(curves.lines[1].get_ydata(), np.full(50, 20.0))
+    dots = greedy.collections[0]
+    np.testing.assert_allclose(dots.get_offsets()[:, 1], [500, 200, 480])
+    green = matplotlib.colors.to_rgba("tab:green")
+    assert [tuple(c) == green for c in dots.get_facecolors()] == [True, False, True]
+    assert greedy.get_title() == "greedy mean\n3 episodes per seed"
+    low, high = greedy.get_ylim()
+    assert low < 200 and high > 500  # every dot and the threshold in view
+
+
+def test_experiment_figure_redraws_in_place_and_looks_like_a_fresh_drawing():
+    first = fake_experiment(np.linspace(0, 100, 300).reshape(3, 100), [50, 60, 70])
+    second = fake_experiment(np.linspace(0, 400, 600).reshape(3, 200), [400, 500, 20])
+    picture = plots.ExperimentFigure()
+    picture.draw(first, window=10)
+    picture.png()
+    axes, lines = list(picture.figure.axes), list(picture.figure.axes[0].lines)
+    picture.draw(second, window=10)
+    redrawn = picture.png()
+    assert picture.figure.axes == axes
+    assert list(picture.figure.axes[0].lines) == lines
+    assert picture.curves.get_xlim()[1] >= 200  # rescaled to the new run
+    fresh = plots.ExperimentFigure()
+    fresh.draw(second, window=10)
+    assert redrawn == fresh.png()  # pixel for pixel what a fresh drawing shows
+
+
+def test_experiment_figure_keeps_wider_tick_labels_inside_the_figure():
+    picture = plots.ExperimentFigure()
+    picture.draw(fake_experiment(np.zeros((2, 30)), [1, 2], "CliffWalking-v1", None))
+    picture.png()
+    wide = fake_experiment(
+        np.full((2, 30), -123456.0), [-123456, -2], "CliffWalking-v1", None
+    )
+    picture.draw(wide)
+    png = picture.png()
+    renderer = picture.figure.canvas.get_renderer()
+    for ax in picture.figure.axes:
+        box = ax.get_tightbbox(renderer)
+        assert box.x0 >= 0 and box.x1 <= picture.figure.bbox.width
+    assert png.startswith(b"\x89PNG")
+
+
+def test_experiment_figure_png_is_the_figure_at_its_dpi():
+    import io
+
+    from PIL import Image
+
+    picture = plots.ExperimentFigure(figsize=(5.0, 2.0), dpi=50)
+    picture.draw(fake_experiment(np.ones((1, 5)), [1.0]), window=2)
+    assert Image.open(io.BytesIO(picture.png())).size == (250, 100)

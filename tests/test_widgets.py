@@ -8,17 +8,19 @@ widget is only filled by a front end).
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import matplotlib
 
 matplotlib.use("Agg")
 
+import ipywidgets  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
 
 from rlcourse import widgets  # noqa: E402
 from rlcourse.config import QLearningConfig  # noqa: E402
+from rlcourse.plots import smooth  # noqa: E402
 
 CLIFF = QLearningConfig(
     episodes=40, alpha=0.5, gamma=1.0, epsilon_start=0.1, epsilon_decay=1.0
@@ -52,32 +54,6 @@ def cliff():
     )
 
 
-def test_run_experiment_trains_and_evaluates_every_seed():
-    experiment = widgets.run_experiment(
-        "CliffWalking-v1", CLIFF, seeds=(3, 4), engine="gymnasium", eval_episodes=2
-    )
-    assert experiment.result.seeds == (3, 4)
-    assert experiment.result.returns.shape == (2, 40)
-    assert experiment.evaluation.returns.shape == (2, 2)
-    assert experiment.summary().startswith("trained 2 seeds x 40 episodes in ")
-
-
-def test_draw_experiment_draws_curves_and_greedy_bars_on_a_figure():
-    experiment = widgets.run_experiment(
-        "CartPole-v1", CARTPOLE, seeds=(0, 1, 2), engine="gymnasium", eval_episodes=2
-    )
-    fig = widgets.draw_experiment(experiment, Figure(), window=5)
-    curves, greedy = fig.axes[:2]
-    assert "threshold 475" in [line.get_label() for line in curves.lines]
-    dots = greedy.collections[0].get_offsets()
-    np.testing.assert_allclose(dots[:, 1], experiment.evaluation.seed_means)
-    assert greedy.get_title() == "greedy mean\n2 real episodes"
-    low, high = greedy.get_ylim()
-    assert low < experiment.evaluation.seed_means.min() and high > 475
-    widgets.draw_experiment(experiment, fig)  # drawing again replaces, not adds
-    assert len(fig.axes) == 2
-
-
 def test_explorer_trains_once_when_built(cliff):
     assert cliff.runs == 1
     assert cliff.last_error is None
@@ -86,6 +62,7 @@ def test_explorer_trains_once_when_built(cliff):
     assert set(cliff.sliders) == {"alpha", "gamma"}
     assert cliff.config == CLIFF
     assert "trained 2 seeds x 40 episodes" in cliff.status.value
+    assert cliff.experiment.summary() in cliff.status.value
 
 
 def test_moving_a_slider_retrains_and_redraws(cliff):
@@ -193,7 +170,7 @@ def test_discrete_spaces_have_no_bins_and_unknown_controls_fail():
     }
     explorer.sliders["episodes"].value = 20
     assert explorer.result.returns.shape == (1, 20)
-    with pytest.raises(ValueError, match="Unknown controls"):
+    with pytest.raises(ValueError, match="Unknown controls \\['beta'\\]"):
         widgets.explorer("CliffWalking-v1", CLIFF, controls=("beta",))
 
 
@@ -208,16 +185,90 @@ def test_logic_modules_do_not_need_ipywidgets():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-def test_evaluation_is_on_the_real_env_whatever_the_training_engine():
-    from rlcourse import fast
+def test_the_status_line_splits_the_wall_time_of_the_update(cliff):
+    cliff.sliders["alpha"].value = 0.3
+    timing = cliff.status.value.split("<br>")[1]
+    match = re.fullmatch(
+        r"(\d+\.\d\d) s: train (\d+\.\d\d), evaluate (\d+\.\d\d), "
+        r"draw (\d+\.\d\d)",
+        timing,
+    )
+    assert match, timing
+    total, *parts = map(float, match.groups())
+    assert sum(parts) <= total + 0.015  # the parts fit in the whole (rounding)
+    assert float(parts[0]) == round(cliff.experiment.train_seconds, 2)
 
-    experiment = widgets.run_experiment(
-        "CartPole-v1", CARTPOLE, seeds=(0, 1), engine="auto", eval_episodes=3
+
+def test_a_redraw_updates_the_figure_in_place(cliff):
+    axes = list(cliff.figure.axes)
+    mean_line = axes[0].lines[1]
+    cliff.sliders["alpha"].value = 0.2
+    assert cliff.figure.axes == axes and axes[0].lines[1] is mean_line
+    np.testing.assert_allclose(
+        mean_line.get_ydata(), smooth(cliff.result.returns.mean(axis=0), 10)
     )
-    assert experiment.result.engine == ("fast" if fast.available() else "gymnasium")
-    reference = widgets.run_experiment(
-        "CartPole-v1", CARTPOLE, seeds=(0, 1), engine="gymnasium", eval_episodes=3
+    dots = axes[1].collections[0].get_offsets()[:, 1]
+    np.testing.assert_allclose(dots, cliff.evaluation.seed_means)
+
+
+def test_a_value_outside_the_usual_range_is_kept_not_clamped():
+    small = dataclasses.replace(CLIFF, alpha=0.001, gamma=0.9995)
+    explorer = widgets.explorer(
+        "CliffWalking-v1", small, seeds=(0,), controls=("alpha", "gamma")
     )
-    np.testing.assert_array_equal(
-        experiment.evaluation.returns, reference.evaluation.returns
+    alpha, gamma = explorer.sliders["alpha"], explorer.sliders["gamma"]
+    assert alpha.value == 0.001 and alpha.min <= 0.001 and alpha.max == 1.0
+    assert alpha.readout_format == ".3f"  # 0.001 does not read as 0.00
+    assert gamma.value == 0.9995 and gamma.readout_format == ".4f"
+    assert explorer.config == small == explorer.defaults
+    assert explorer.result.config.alpha == 0.001
+    alpha.value = 0.5  # the usual values are still on the slider's grid
+    assert round((0.5 - alpha.min) / alpha.step, 9) % 1 == 0
+
+
+def test_episodes_and_bins_sliders_hold_their_starting_values():
+    odd = dataclasses.replace(CARTPOLE, episodes=43, bins=(1, 1, 4, 40))
+    explorer = widgets.explorer(
+        "CartPole-v1", odd, seeds=0, controls=("episodes", "bins"), eval_episodes=1
     )
+    episodes = explorer.sliders["episodes"]
+    assert episodes.value == 43 and episodes.min >= 1 and episodes.max == 4 * 43
+    assert (43 - episodes.min) % episodes.step == 0  # on the slider's grid
+    assert explorer.sliders["bins[3]"].value == 40
+    assert explorer.sliders["bins[3]"].max >= 40
+    assert explorer.config == odd
+
+
+def test_every_row_of_the_controls_table_makes_its_slider():
+    for name, control in widgets.CONTROLS.items():
+        value = 10 if control.kind is ipywidgets.IntSlider else 0.95
+        slider = control.make(name, value)
+        assert isinstance(slider, control.kind)
+        assert slider.value == value and slider.min <= value <= slider.max
+        assert f"rlcourse-{name}" in slider._dom_classes
+
+
+def test_one_int_seed_is_one_seed():
+    explorer = widgets.explorer("CliffWalking-v1", CLIFF, seeds=5, eval_episodes=1)
+    assert explorer.seeds == (5,) and explorer.result.seeds == (5,)
+    with pytest.raises(ValueError, match="seeds"):
+        widgets.explorer("CliffWalking-v1", CLIFF, seeds=(1, 1))
+
+
+def test_one_control_name_is_one_control_not_its_letters():
+    explorer = widgets.explorer(
+        "CliffWalking-v1", CLIFF, seeds=0, controls="alpha", eval_episodes=1
+    )
+    assert list(explorer.sliders) == ["alpha"]
+    with pytest.raises(ValueError, match="Unknown controls \\['alfa'\\]"):
+        widgets.explorer("CliffWalking-v1", CLIFF, controls="alfa")
+
+
+@pytest.mark.parametrize("config", [CLIFF, None])
+def test_an_unknown_environment_is_shown_in_the_panel(config):
+    explorer = widgets.explorer("NoSuchWorld-v0", config, eval_episodes=1)
+    assert explorer.runs == 0 and explorer.result is None
+    assert explorer.last_error is not None
+    assert "NoSuchWorld" in str(explorer.last_error)
+    assert explorer.status.value.startswith("<b style='color:#b00'>Error:</b>")
+    assert "NoSuchWorld" in explorer.status.value

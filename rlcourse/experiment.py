@@ -1,0 +1,101 @@
+"""One experiment: train a configuration on several seeds, then evaluate it.
+
+This is what an explorer runs at every slider change, as a plain function
+that needs no widgets: :func:`run_experiment` trains one Q-table per seed
+with :func:`~rlcourse.training.train` and plays each table's greedy policy
+with :func:`~rlcourse.evaluation.evaluate`, timing both parts.
+
+Example:
+    >>> from rlcourse.config import QLearningConfig
+    >>> cfg = QLearningConfig(episodes=30, alpha=0.5, gamma=1.0,
+    ...                       epsilon_start=0.1, epsilon_decay=1.0)
+    >>> experiment = run_experiment("CliffWalking-v1", cfg, seeds=(0, 1),
+    ...                             eval_episodes=1)
+    >>> experiment.evaluation.returns.shape
+    (2, 1)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Sequence
+
+from rlcourse.config import QLearningConfig
+from rlcourse.evaluation import Evaluation, evaluate
+from rlcourse.training import TrainingResult, train
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Experiment:
+    """One training run over several seeds, and its greedy evaluation.
+
+    Attributes:
+        result: What :func:`~rlcourse.training.train` returned.
+        evaluation: What :func:`~rlcourse.evaluation.evaluate` returned.
+        train_seconds: Wall time of the training call.
+        evaluate_seconds: Wall time of the evaluation call.
+    """
+
+    result: TrainingResult
+    evaluation: Evaluation
+    train_seconds: float = 0.0
+    evaluate_seconds: float = 0.0
+
+    def summary(self) -> str:
+        """One line: what was trained, the greedy result, and who played it.
+
+        For example ``trained 4 seeds x 2000 episodes (fast engine); greedy mean
+        500.0 over 20 episodes per seed, 4/4 seeds >= 475 (fast engine; 1 of
+        20 episodes per seed replayed on gym.make: identical)``.
+        """
+        result, evaluation = self.result, self.evaluation
+        n = len(result.seeds)
+        episodes = evaluation.returns.shape[1]
+        line = (
+            f"trained {n} seed{'s' * (n > 1)} x {result.episodes} episodes "
+            f"({result.engine} engine); greedy mean {evaluation.mean:.1f} over "
+            f"{episodes} episode{'s' * (episodes > 1)} per seed"
+        )
+        if evaluation.threshold is not None:
+            line += (
+                f", {int(evaluation.solved.sum())}/{n} seeds >= "
+                f"{evaluation.threshold:g}"
+            )
+        return f"{line} ({evaluation.referee})"
+
+
+def run_experiment(
+    env_id: str,
+    config: QLearningConfig,
+    seeds: int | Sequence[int] = (0, 1, 2, 3),
+    engine: str = "auto",
+    eval_episodes: int = 20,
+    *,
+    env_kwargs: dict | None = None,
+) -> Experiment:
+    """Train ``config`` on every seed, then evaluate each table greedily.
+
+    Args:
+        env_id: The Gymnasium environment.
+        config: The hyperparameters.
+        seeds: One seed, or a sequence of distinct seeds.
+        engine: The training engine, passed to :func:`~rlcourse.training.train`.
+        eval_episodes: Greedy evaluation episodes per seed.
+        env_kwargs: Extra keyword arguments for ``gymnasium.make``.
+
+    Returns:
+        An :class:`Experiment`. The evaluation runs on
+        :func:`~rlcourse.evaluation.evaluate`'s default engine, which has the
+        real Gymnasium environment referee what it plays.
+    """
+    start = time.perf_counter()
+    result = train(env_id, config, seeds, env_kwargs=env_kwargs, engine=engine)
+    trained = time.perf_counter()
+    evaluation = evaluate(result, episodes=eval_episodes)
+    return Experiment(
+        result=result,
+        evaluation=evaluation,
+        train_seconds=trained - start,
+        evaluate_seconds=time.perf_counter() - trained,
+    )
