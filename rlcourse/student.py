@@ -438,7 +438,7 @@ def nbgrader_metadata(notebook: dict) -> dict[str, dict]:
       answer is also graded by hand (:data:`POINTS_PER_CHECK` points).
     * A code cell that calls a ``check_...(name)`` is an autograded test cell
       (``grade: true``, locked, :data:`POINTS_PER_CHECK` points), with the grade
-      id ``check_<name>``.
+      id ``test_<name>``.
 
     Other cells get no nbgrader metadata. Apply it with
     :func:`add_nbgrader_metadata`; the test suite checks that the committed
@@ -485,7 +485,7 @@ def nbgrader_metadata(notebook: dict) -> dict[str, dict]:
         elif cell_type == "code" and (match := _CHECK_CALL.search(source)):
             found[key] = {
                 "grade": True,
-                "grade_id": unique(f"check_{match.group(1)}"),
+                "grade_id": unique(f"test_{match.group(1)}"),
                 "locked": True,
                 "points": POINTS_PER_CHECK,
                 "schema_version": 3,

@@ -19,10 +19,12 @@ import pytest
 
 from rlcourse.student import (
     BEGIN_SOLUTION,
+    add_nbgrader_metadata,
     count_exercises,
     main,
     make_student_notebook,
     make_student_source,
+    nbgrader_metadata,
     write_student_copies,
 )
 
@@ -550,3 +552,49 @@ def _exercise_functions(notebook: dict) -> list[str]:
                 if any(node.lineno < m <= node.end_lineno for m in markers):
                     names.append(node.name)
     return names
+
+
+# ---------------------------------------------------------------------------
+# nbgrader metadata
+# ---------------------------------------------------------------------------
+
+
+def test_nbgrader_metadata_marks_solutions_and_checks():
+    notebook = _notebook(
+        "def f():\n    ### BEGIN SOLUTION\n    return 1\n    ### END SOLUTION\n",
+        "checks.check_f(f)\n",
+        "print('no metadata here')\n",
+        "def f():\n    ### BEGIN SOLUTION\n    return 2\n    ### END SOLUTION\n",
+    )
+    notebook["cells"][2]["metadata"]["nbgrader"] = {"grade": True}  # stale
+    meta = nbgrader_metadata(notebook)
+    assert meta["cell-0"]["solution"] and not meta["cell-0"]["grade"]
+    assert meta["cell-0"]["grade_id"] == "f" and meta["cell-3"]["grade_id"] == "f_2"
+    check = meta["cell-1"]
+    assert check["grade"] and check["locked"] and check["points"] == 1
+    assert check["grade_id"] == "test_f" and not check["solution"]
+    assert "cell-2" not in meta
+    marked = add_nbgrader_metadata(notebook)
+    assert "nbgrader" not in marked["cells"][2]["metadata"]
+    assert [c["source"] for c in marked["cells"]] == [
+        c["source"] for c in notebook["cells"]
+    ]
+
+
+@needs_notebooks
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda path: path.stem)
+def test_committed_notebooks_carry_the_derived_nbgrader_metadata(notebook):
+    source = json.loads(notebook.read_text(encoding="utf-8"))
+    wanted = nbgrader_metadata(source)
+    found = {
+        cell.get("id"): cell["metadata"]["nbgrader"]
+        for cell in source["cells"]
+        if "nbgrader" in cell.get("metadata", {})
+    }
+    assert found == wanted, (
+        f"{notebook.name}: the nbgrader metadata is not what the markers and "
+        f"checks give; run: flock /tmp/team/nb.lock .venv/bin/python -m "
+        f"rlcourse.student --nbgrader-metadata {notebook.relative_to(ROOT)}"
+    )
+    assert any(m["solution"] for m in wanted.values())
+    assert any(m["grade"] and not m["solution"] for m in wanted.values())

@@ -1,0 +1,227 @@
+"""Real nbgrader: rlcourse.student agrees with it, and its round trip grades right.
+
+Skipped, with the reason, where nbgrader is not installed; install it with
+``pip install -c constraints.txt -e ".[instructor]"`` (``.ci/run`` does).
+
+* nbgrader's own ClearSolutions and ClearHiddenTests preprocessors remove
+  exactly the lines that :func:`rlcourse.student.make_student_source`
+  removes, on every cell of the course notebooks and on marker variants.
+* In a temporary course directory, ``nbgrader generate_assignment`` makes the
+  release of two course notebooks; ``nbgrader autograde`` gives the unchanged
+  solutions full marks, and both the unchanged release and the copy written
+  by ``python -m rlcourse.student`` zero.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rlcourse.student import (
+    BEGIN_SOLUTION,
+    add_nbgrader_metadata,
+    make_student_source,
+    write_student_copies,
+)
+
+nbgrader = pytest.importorskip(
+    "nbgrader",
+    reason="nbgrader is not installed "
+    '(pip install -c constraints.txt -e ".[instructor]")',
+)
+nbformat = pytest.importorskip("nbformat")
+
+from nbgrader.preprocessors import ClearHiddenTests, ClearSolutions  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+#: The two notebooks of the round trip: short to run, three exercises.
+ROUND_TRIP = ["02_q_learning_update", "03_exploration_and_epsilon_decay"]
+STUB = "<<STUB>>"
+_OUR_STUB = re.compile(r'^(\s*)raise NotImplementedError\("Exercise: .*"\)$')
+
+
+def nbgrader_student_source(source: str, cell_type: str = "code") -> str:
+    """What nbgrader's preprocessors make of one cell, with STUB as the stub."""
+    cell = nbformat.v4.new_code_cell(source)
+    if cell_type != "code":
+        cell = nbformat.v4.new_markdown_cell(source)
+    ClearHiddenTests()._remove_hidden_test_region(cell)
+    ClearSolutions(code_stub={"python": STUB}, text_stub=STUB)._replace_solution_region(
+        cell, "python"
+    )
+    return cell.source
+
+
+def our_student_source(source: str, cell_type: str = "code") -> str:
+    """rlcourse.student's copy of one cell, its stub lines written as STUB."""
+    lines = make_student_source(source, cell_type=cell_type).split("\n")
+    out = []
+    for line in lines:
+        match = _OUR_STUB.match(line)
+        if match:
+            line = match.group(1) + STUB
+        elif cell_type != "code" and line.strip() == "YOUR ANSWER HERE":
+            line = line.replace("YOUR ANSWER HERE", STUB)
+        out.append(line)
+    return "\n".join(out)
+
+
+VARIANTS = [
+    "def f():\n    ### BEGIN SOLUTION\n    # Hint.\n    return 1\n"
+    "    ### END SOLUTION\n",
+    "def f():\n    #### BEGIN SOLUTION\n    return 1\n    #### END SOLUTION",
+    "def f():\n    # BEGIN SOLUTION\n    return 1\n    # END SOLUTION\nprint(f())\n",
+    "x = 0\n### BEGIN SOLUTIONS\nx = 1\n### END SOLUTIONS\n\n",
+    "a = 1  # BEGIN SOLUTION, inline\nb = 2\nc = 3  # END SOLUTION\nd = 4\n",
+    "def f():\r\n    ### BEGIN SOLUTION\r\n    return 1\r\n"
+    "    ### END SOLUTION\r\nf()\r\n",
+    "x = 1\n### BEGIN SOLUTION\u2028still the marker line\ny = 2\n### END SOLUTION\n",
+    "def a():\n    ### BEGIN SOLUTION\n    return 1\n    ### END SOLUTION\n\n"
+    "def b():\n        ### BEGIN SOLUTION\n        return 2\n"
+    "        ### END SOLUTION\n",
+    "check(f)\n### BEGIN HIDDEN TESTS\nassert f(2) == 4\n### END HIDDEN TESTS\nok()\n",
+    "",
+    "no markers at all\n",
+]
+
+
+@pytest.mark.parametrize("source", VARIANTS)
+def test_the_same_lines_are_removed_as_by_nbgrader(source):
+    assert our_student_source(source) == nbgrader_student_source(source)
+
+
+def test_markdown_regions_are_removed_as_by_nbgrader():
+    source = "**Why?**\n\n  ### BEGIN SOLUTION\n  Because.\n  ### END SOLUTION\nEnd.\n"
+    assert our_student_source(source, "markdown") == nbgrader_student_source(
+        source, "markdown"
+    )
+
+
+@pytest.mark.parametrize("line", ["### Begin Solution", "### BEGIN  SOLUTION"])
+def test_near_misses_would_leak_through_nbgrader_so_they_are_refused(line):
+    source = f"def f():\n    {line}\n    secret = 42\n    ### END SOLUTION\n"
+    # nbgrader sees no begin marker here and keeps the solution line.
+    assert "secret = 42" in nbgrader_student_source(source.replace("### END", "#"))
+    with pytest.raises(ValueError, match="looks like a solution marker"):
+        make_student_source(source)
+
+
+@pytest.mark.skipif(not NOTEBOOKS, reason="notebooks/ has no notebooks yet")
+@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda path: path.stem)
+def test_every_course_cell_is_cut_as_by_nbgrader(notebook):
+    cells = json.loads(notebook.read_text(encoding="utf-8"))["cells"]
+    n_regions = 0
+    for cell in cells:
+        if cell["cell_type"] not in ("code", "markdown"):
+            continue
+        source = "".join(cell["source"])
+        n_regions += source.count(BEGIN_SOLUTION)
+        assert our_student_source(source, cell["cell_type"]) == (
+            nbgrader_student_source(source, cell["cell_type"])
+        ), f"{notebook.name}, cell {cell.get('id')}"
+    assert n_regions >= 1
+
+
+# ---------------------------------------------------------------------------
+# The round trip: generate_assignment, then autograde
+# ---------------------------------------------------------------------------
+
+
+def _nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
+    """Run ``nbgrader ARGS`` in ``course``; its venv's bin first on PATH
+    (nbgrader shells out to alembic)."""
+    env = dict(os.environ)
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    env.pop("NBGRADER_EXECUTION", None)
+    done = subprocess.run(
+        [sys.executable, "-m", "nbgrader", *args, "--force"],
+        cwd=course,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=1200,
+    )
+    assert done.returncode == 0, f"nbgrader {' '.join(args)} failed:\n{done.stderr}"
+    return done
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    """A course with one assignment, three submissions, autograded."""
+    if not all((ROOT / "notebooks" / f"{name}.ipynb").exists() for name in ROUND_TRIP):
+        pytest.skip(f"the round trip's notebooks {ROUND_TRIP} are missing")
+    course = tmp_path_factory.mktemp("course")
+    (course / "nbgrader_config.py").write_text(
+        "c = get_config()\n"
+        f"c.CourseDirectory.root = {str(course)!r}\n"
+        "c.CourseDirectory.course_id = 'rlcourse'\n"
+        "c.ExecutePreprocessor.timeout = 600\n"
+    )
+    source = course / "source" / "ps1"
+    source.mkdir(parents=True)
+    for name in ROUND_TRIP:
+        shutil.copy(ROOT / "notebooks" / f"{name}.ipynb", source)
+    _nbgrader(course, "generate_assignment", "ps1")
+    release = course / "release" / "ps1"
+    ours = course / "rlcourse-student"
+    write_student_copies(source, ours)
+    for student, folder in [("solved", source), ("blank", release), ("ours", ours)]:
+        submitted = course / "submitted" / student / "ps1"
+        submitted.mkdir(parents=True)
+        for name in ROUND_TRIP:
+            shutil.copy(folder / f"{name}.ipynb", submitted)
+    _nbgrader(course, "autograde", "ps1")
+    from nbgrader.api import Gradebook
+
+    scores = {}
+    with Gradebook(f"sqlite:///{course / 'gradebook.db'}", "rlcourse") as gradebook:
+        for student in ("solved", "blank", "ours"):
+            submission = gradebook.find_submission("ps1", student)
+            scores[student] = {
+                nb.name: (nb.score, nb.max_score) for nb in submission.notebooks
+            }
+    return course, scores
+
+
+def test_the_release_has_no_solutions_and_keeps_the_checks(graded):
+    course, _ = graded
+    for name in ROUND_TRIP:
+        release = json.loads((course / "release" / "ps1" / f"{name}.ipynb").read_text())
+        text = json.dumps(release)
+        assert "BEGIN SOLUTION" not in text and "END SOLUTION" not in text
+        assert "checks.check_" in text
+
+
+def test_the_unchanged_solutions_score_full_marks(graded):
+    _, scores = graded
+    for name in ROUND_TRIP:
+        score, max_score = scores["solved"][name]
+        assert max_score >= 1 and score == max_score, (name, scores["solved"])
+
+
+@pytest.mark.parametrize("student", ["blank", "ours"])
+def test_a_blank_release_scores_zero(graded, student):
+    """Both nbgrader's release and rlcourse.student's copy, unchanged."""
+    _, scores = graded
+    for name in ROUND_TRIP:
+        score, max_score = scores[student][name]
+        assert max_score >= 1 and score == 0, (student, name, scores[student])
+
+
+@pytest.mark.skipif(not NOTEBOOKS, reason="notebooks/ has no notebooks yet")
+def test_the_metadata_is_what_nbgrader_validates():
+    from nbgrader.nbgraderformat import MetadataValidator
+
+    for path in NOTEBOOKS:
+        notebook = nbformat.from_dict(
+            add_nbgrader_metadata(json.loads(path.read_text(encoding="utf-8")))
+        )
+        MetadataValidator().validate_nb(notebook)
