@@ -12,6 +12,7 @@ EXPECTED = [
     "03_exploration_and_epsilon_decay.ipynb",
     "04_discretization_and_bin_tuning.ipynb",
     "05_mountaincar.ipynb",
+    "06_stochastic_worlds.ipynb",
 ]
 
 
