@@ -53,6 +53,7 @@ What every check shares (the verdict, the error messages) is in
 """
 
 from rlcourse.checks._framework import ExerciseError
+from rlcourse.checks.budget import check_decay_for_budget
 from rlcourse.checks.discretization import (
     MOUNTAINCAR_BINS,
     MOUNTAINCAR_HIGH,
@@ -72,6 +73,7 @@ __all__ = [
     "MOUNTAINCAR_HIGH",
     "MOUNTAINCAR_LOW",
     "ExerciseError",
+    "check_decay_for_budget",
     "check_double_q_action",
     "check_double_q_update",
     "check_episode_return",
