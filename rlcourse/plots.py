@@ -829,7 +829,10 @@ class ExperimentFigure:
         plot_learning_curves(
             result.returns, self.curves, window=window, threshold=evaluation.threshold
         )
-        self.curves.set_title(f"{result.env_id}: training returns", fontsize="medium")
+        # y=1.0, where Matplotlib would put them anyway: a title given its place
+        # is not placed again at every draw (which measures every tick label).
+        title = {"fontsize": "medium", "y": 1.0}
+        self.curves.set_title(f"{result.env_id}: training returns", **title)
         greedy = self.greedy
         self._dots = greedy.scatter([], [], s=60, zorder=3)
         if evaluation.threshold is not None:
@@ -847,8 +850,7 @@ class ExperimentFigure:
         greedy.set_xlabel("seed")
         episodes = evaluation.returns.shape[1]
         greedy.set_title(
-            f"greedy mean\n{episodes} episode{'s' * (episodes > 1)} per seed",
-            fontsize="medium",
+            f"greedy mean\n{episodes} episode{'s' * (episodes > 1)} per seed", **title
         )
 
     def _update_curves(self, layers: CurveLayers) -> None:

@@ -164,6 +164,8 @@ class Explorer(widgets.VBox):
         status: The run's summary and where its time went, or the error.
         figure: The Matplotlib figure, redrawn in place by every run.
         runs: How many trainings have completed.
+        seconds: Where the latest update's wall time went: ``"total"``,
+            ``"train"``, ``"evaluate"`` and ``"draw"`` (with the PNG).
         result, evaluation, experiment: The latest run's
             :class:`~rlcourse.experiment.Experiment` and its two parts.
         last_error: The exception of the latest failed run, else None.
@@ -186,6 +188,7 @@ class Explorer(widgets.VBox):
         self.seeds, self.eval_episodes = check_seeds(seeds), eval_episodes
         self.engine, self.window, self.env_kwargs = engine, window, env_kwargs
         self.runs, self.result, self.evaluation, self.experiment = 0, None, None, None
+        self.seconds: dict[str, float] = {}
         self.last_error = self._setup_error = None
         controls, self.sliders = _check_controls(controls), {}
         try:  # an unknown environment is shown in the panel, like later errors
@@ -270,10 +273,15 @@ class Explorer(widgets.VBox):
         self.experiment, self.last_error, self.runs = experiment, None, self.runs + 1
         self.result, self.evaluation = experiment.result, experiment.evaluation
         end = time.perf_counter()
-        self.status.value = (
-            f"{html.escape(experiment.summary())}<br>{end - start:.2f} s: "
-            f"train {experiment.train_seconds:.2f}, "
-            f"evaluate {experiment.evaluate_seconds:.2f}, draw {end - drawing:.2f}"
+        self.seconds = {
+            "total": end - start,
+            "train": experiment.train_seconds,
+            "evaluate": experiment.evaluate_seconds,
+            "draw": end - drawing,
+        }
+        self.status.value = html.escape(experiment.summary()) + (
+            "<br>{total:.2f} s: train {train:.2f}, evaluate {evaluate:.2f}, "
+            "draw {draw:.2f}".format(**self.seconds)
         )
 
     def reset(self) -> None:

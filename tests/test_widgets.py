@@ -194,9 +194,12 @@ def test_the_status_line_splits_the_wall_time_of_the_update(cliff):
         timing,
     )
     assert match, timing
-    total, *parts = map(float, match.groups())
-    assert sum(parts) <= total + 0.015  # the parts fit in the whole (rounding)
-    assert float(parts[0]) == round(cliff.experiment.train_seconds, 2)
+    names = ("total", "train", "evaluate", "draw")
+    shown = dict(zip(names, match.groups(), strict=True))
+    assert shown == {part: f"{cliff.seconds[part]:.2f}" for part in shown}
+    assert cliff.seconds["train"] == cliff.experiment.train_seconds
+    parts = sum(cliff.seconds[part] for part in ("train", "evaluate", "draw"))
+    assert parts <= cliff.seconds["total"]  # the parts fit in the whole
 
 
 def test_a_redraw_updates_the_figure_in_place(cliff):
