@@ -32,6 +32,7 @@ import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
+from gymnasium import spaces
 
 from rlcourse.config import QLearningConfig, config_or_preset
 from rlcourse.environments import make_env, n_actions
@@ -170,7 +171,7 @@ def train_double_q(
     (seed,) = check_seeds(seed)
     env = make_env(env_id, check_env_kwargs(env_kwargs))
     space = env.observation_space
-    if not hasattr(space, "n") or int(getattr(space, "start", 0)) != 0:
+    if not isinstance(space, spaces.Discrete) or int(space.start) != 0:
         env.close()
         raise TypeError(
             f"train_double_q needs a Discrete observation space starting at 0, "

@@ -63,6 +63,14 @@ def test_not_written_is_one_quiet_line(capsys):
     assert "not written yet" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize(
+    "check", [checks.check_double_q_update, checks.check_double_q_action]
+)
+def test_a_non_function_is_refused(check):
+    with pytest.raises(TypeError, match="needs your function"):
+        check(42)
+
+
 def test_updating_both_tables_is_rejected():
     def both(q1, q2, state, action, reward, next_state, terminated, alpha, gamma, rng):
         for update, other in ((q1, q2), (q2, q1)):
