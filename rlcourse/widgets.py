@@ -25,13 +25,9 @@ import ipywidgets as widgets
 
 from rlcourse.config import QLearningConfig, config_or_preset
 from rlcourse.environments import make_env
-from rlcourse.experiment import Experiment, run_experiment
-from rlcourse.plots import ExperimentFigure, draw_experiment
+from rlcourse.experiment import run_experiment
+from rlcourse.plots import ExperimentFigure
 from rlcourse.training import check_seeds
-
-# Experiment, run_experiment and draw_experiment stay importable from here.
-__all__ = ["CONTROLS", "Experiment", "Explorer", "draw_experiment", "explorer"]
-__all__ += ["run_experiment"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,9 +53,9 @@ class Control:
         low, high, readout = min(low, value), max(high, value), self.format
         if self.kind is widgets.IntSlider:
             low = value - step * ((value - low) // step)  # the value is on the grid
-        elif _decimals(value) > _decimals(step):
-            step = 10.0 ** -_decimals(value)
-            readout = f".{_decimals(value)}f"
+        elif _decimals(value) > _decimals(step) or not _on_grid(value, low, step):
+            decimals = max(_decimals(value), _decimals(step))
+            step, readout = 10.0**-decimals, f".{decimals}f"  # a grid with the value
         slider = self.kind(
             value=value,
             min=low,
@@ -91,6 +87,12 @@ CONTROLS: dict[str, Control] = {
 def _decimals(x: float) -> int:
     """The decimals that write ``x`` exactly, at most 6: 0.005 -> 3."""
     return next((d for d in range(6) if abs(round(x, d) - x) < 1e-12), 6)
+
+
+def _on_grid(value: float, low: float, step: float) -> bool:
+    """Is ``value`` one of ``low``, ``low + step``, ``low + 2 * step``, ...?"""
+    steps = (value - low) / step
+    return abs(steps - round(steps)) < 1e-9
 
 
 def _named(widget: widgets.Widget, name: str) -> widgets.Widget:
@@ -242,10 +244,10 @@ class Explorer(widgets.VBox):
         from IPython.display import Image, clear_output, display
 
         start = time.perf_counter()
+        if self._setup_error is not None:  # e.g. an unknown environment
+            return self._show_error(self._setup_error)
         self.status.value = "<i>training...</i>"
         try:
-            if self._setup_error is not None:
-                raise self._setup_error
             experiment = run_experiment(
                 self.env_id,
                 self.config,
@@ -258,15 +260,7 @@ class Explorer(widgets.VBox):
             self.picture.draw(experiment, window=self.window)
             png = self.picture.png()
         except Exception as error:  # shown to the user, never swallowed
-            self.last_error = error
-            self.status.value = (
-                f"<b style='color:#b00'>Error:</b> {type(error).__name__}: "
-                f"{html.escape(str(error))}"
-            )
-            with self.output:
-                clear_output(wait=True)
-                print("".join(traceback.format_exception(error)))
-            return
+            return self._show_error(error)
         with self.output:
             clear_output(wait=True)
             display(Image(data=png, format="png"))
@@ -297,6 +291,19 @@ class Explorer(widgets.VBox):
     def _on_change(self, _change) -> None:
         if not self._resetting:
             self.update()
+
+    def _show_error(self, error: Exception) -> None:
+        """The error in the status line, its traceback in the output area."""
+        from IPython.display import clear_output
+
+        self.last_error = error
+        self.status.value = (
+            f"<b style='color:#b00'>Error:</b> {type(error).__name__}: "
+            f"{html.escape(str(error))}"
+        )
+        with self.output:
+            clear_output(wait=True)
+            print("".join(traceback.format_exception(error)))
 
 
 def explorer(env_id: str, config: QLearningConfig | None = None, **options) -> Explorer:

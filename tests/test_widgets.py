@@ -225,8 +225,11 @@ def test_a_value_outside_the_usual_range_is_kept_not_clamped():
     assert gamma.value == 0.9995 and gamma.readout_format == ".4f"
     assert explorer.config == small == explorer.defaults
     assert explorer.result.config.alpha == 0.001
-    alpha.value = 0.5  # the usual values are still on the slider's grid
+    # The usual values stay on the slider's grid.
     assert round((0.5 - alpha.min) / alpha.step, 9) % 1 == 0
+    decay = widgets.CONTROLS["epsilon_decay"].make("epsilon_decay", 0.9993)
+    assert decay.value == 0.9993 and decay.step == 0.0001  # 0.0005 would skip it
+    assert decay.readout_format == ".4f"
 
 
 def test_episodes_and_bins_sliders_hold_their_starting_values():
