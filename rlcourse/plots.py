@@ -681,8 +681,12 @@ def plot_sweep(
     return ax
 
 
-def plot_td_errors(td_errors, ax=None, *, window: int = 100):
+def plot_td_errors(
+    td_errors, ax=None, *, window: int = 100, max_points: int = MAX_POINTS
+):
     """The size of the TD error over updates: each one faintly, and its rolling mean.
+
+    Both lines are thinned to ``max_points`` vertices (see :func:`thin`).
 
     Example:
         >>> ax = plot_td_errors([1.0, -1.0, 0.5, -0.5], window=2)
@@ -690,12 +694,15 @@ def plot_td_errors(td_errors, ax=None, *, window: int = 100):
         [1.0, 1.0, 0.75, 0.5]
     """
     size = np.abs(np.asarray(td_errors, dtype=np.float64).reshape(-1))
+    rolling = smooth(size, window)
     ax = _axes(ax)
     x = np.arange(1, size.size + 1)
-    ax.plot(x, size, color="tab:orange", alpha=0.25, linewidth=0.6)
+    keep = thin(size, max_points)
+    ax.plot(x[keep], size[keep], color="tab:orange", alpha=0.25, linewidth=0.6)
+    keep = thin(rolling, max_points)
     ax.plot(
-        x,
-        smooth(size, window),
+        x[keep],
+        rolling[keep],
         color="tab:orange",
         linewidth=2,
         label=f"rolling mean of {window}",

@@ -367,3 +367,12 @@ def test_experiment_figure_png_is_the_figure_at_its_dpi():
     picture = plots.ExperimentFigure(figsize=(5.0, 2.0), dpi=50)
     picture.draw(fake_experiment(np.ones((1, 5)), [1.0]), window=2)
     assert Image.open(io.BytesIO(picture.png())).size == (250, 100)
+
+
+def test_td_errors_of_a_long_run_are_thinned_to_their_extremes():
+    errors = np.random.default_rng(2).normal(size=50_000)
+    ax = plots.plot_td_errors(errors, window=100, max_points=500)
+    faint, mean = ax.lines
+    assert len(faint.get_ydata()) <= 500 and len(mean.get_ydata()) <= 500
+    assert faint.get_ydata().max() == np.abs(errors).max()
+    assert faint.get_ydata().min() == np.abs(errors).min()
