@@ -87,7 +87,30 @@ def action_space_sample(env, config, rng):
     return q
 
 
+def reads_the_time_limit(env, config, rng):
+    """Bounds each episode by env.spec.max_episode_steps; no epsilon helper."""
+    q = zeros(env)
+    epsilons = epsilon_schedule(config)
+    for k in range(config.episodes):
+        state, _ = env.reset()
+        for _ in range(env.spec.max_episode_steps):
+            greedy = rng.random() >= epsilons[k]
+            action = (
+                int(np.argmax(q[state])) if greedy else int(rng.integers(q.shape[1]))
+            )
+            next_state, reward, terminated, truncated, _ = env.step(action)
+            future = 0.0 if terminated else np.max(q[next_state])
+            q[state, action] += config.alpha * (
+                reward + config.gamma * future - q[state, action]
+            )
+            state = next_state
+            if terminated or truncated:
+                break
+    return q
+
+
 CORRECT = [
+    reads_the_time_limit,
     package_style,
     choice_and_first_index_ties,
     both_draws_every_step,

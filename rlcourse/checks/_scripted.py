@@ -194,7 +194,8 @@ class ContextEnv(ScriptedEnv):
     """
 
     def __init__(self, name, case, n_states, n_actions, max_total_steps=10_000):
-        super().__init__(name, case, n_states, n_actions, None, max_total_steps)
+        # A time limit it never reaches, for loops that read env.spec.
+        super().__init__(name, case, n_states, n_actions, 10, max_total_steps)
 
     def _start(self):
         return (len(self.actions) - 1) % self.observation_space.n
@@ -207,7 +208,7 @@ class BanditEnv(ScriptedEnv):
     """One state; action 0 pays 1, the others 0; episodes end after ``length`` steps."""
 
     def __init__(self, name, case, n_actions, length, max_total_steps):
-        super().__init__(name, case, 1, n_actions, None, max_total_steps)
+        super().__init__(name, case, 1, n_actions, 2 * length, max_total_steps)
         self.length = length
 
     def _start(self):

@@ -160,8 +160,14 @@ def _terminating_chain():
     case = "a chain that terminates (one action)"
 
     def make():
+        # A time limit it never reaches, for loops that read env.spec.
         return TableEnv(
-            NAME, case, [[1], [2], [0]], [[1.0], [2.0], [3.0]], [[0], [0], [1]]
+            NAME,
+            case,
+            [[1], [2], [0]],
+            [[1.0], [2.0], [3.0]],
+            [[0], [0], [1]],
+            max_episode_steps=50,
         )
 
     config = QLearningConfig(
