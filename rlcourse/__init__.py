@@ -4,7 +4,8 @@ The course notebooks call these names; each lives in a module named for its
 concept, short enough to read in one sitting:
 
 * :mod:`rlcourse.discretization` -- :class:`Discretizer`
-* :mod:`rlcourse.update` -- :func:`q_update`
+* :mod:`rlcourse.update` -- :func:`q_update` (and SARSA's ``sarsa_update``)
+* :mod:`rlcourse.planning` -- ``value_iteration``: the exact q* of a toy-text world
 * :mod:`rlcourse.exploration` -- :func:`epsilon_greedy`, the epsilon schedule
 * :mod:`rlcourse.config` -- :class:`QLearningConfig`, :func:`config_for`
 * :mod:`rlcourse.training` -- :func:`train`, :class:`TrainingResult`
