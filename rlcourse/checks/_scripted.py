@@ -142,6 +142,16 @@ class TableEnv(ScriptedEnv):
     action ``a`` leads from ``s``, what it pays and whether it ends the
     episode. ``unwrapped.P`` holds the same model in the toy-text format, for
     :func:`rlcourse.planning.value_iteration`.
+
+    Example:
+        >>> env = TableEnv("demo", "a two-step chain", [[1], [0]], [[1.0], [2.0]],
+        ...                [[False], [True]])
+        >>> env.reset()
+        (0, {})
+        >>> env.step(0)[:3], env.step(0)[:3]  # (next state, reward, terminated)
+        ((1, 1.0, False), (0, 2.0, True))
+        >>> env.actions, env.endings
+        ([[0, 0]], ['terminated'])
     """
 
     def __init__(
