@@ -723,3 +723,29 @@ def test_mountaincar_rejects_20_bins():
     coarse = Discretizer((-1.2, -0.07), (0.6, 0.07), bins=20)
 
     assert_rejected(checks.check_mountaincar_discretize, coarse, "bin centres")
+
+
+def test_in_a_real_kernel_the_time_out_is_an_error_and_the_kernel_lives_on():
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    from tests.test_student import _current_env_kernel
+
+    cells = [
+        "from rlcourse import checks\n"
+        "from rlcourse.checks import _framework\n"
+        "_framework.CASE_TIME_LIMIT_S = 0.5",
+        "def q_update(*args):\n    while True:\n        pass",
+        "checks.check_q_update(q_update)",
+        "print('the kernel lives on')",
+    ]
+    notebook = nbformat.v4.new_notebook(
+        cells=[nbformat.v4.new_code_cell(source) for source in cells]
+    )
+    client = nbclient.NotebookClient(
+        notebook, km=_current_env_kernel(), timeout=60, allow_errors=True
+    )
+    client.execute()
+    (error,) = notebook.cells[2].outputs
+    assert error["output_type"] == "error" and error["ename"] == "ExerciseError"
+    assert "did not return within 0.5 s on case 1" in error["evalue"]
+    assert notebook.cells[3].outputs[0]["text"] == "the kernel lives on\n"
