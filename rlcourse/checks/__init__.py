@@ -17,7 +17,13 @@ answers are known, and then either
   hint about the usual cause;
 * or, when the function still raises ``NotImplementedError`` (the stub in a
   student copy of a notebook), prints one friendly line and returns False,
-  with no traceback.
+  with no traceback. Under nbgrader (which sets ``NBGRADER_EXECUTION``) it
+  raises :class:`ExerciseError` instead, so that the graded cell scores zero.
+
+Every case runs under a time limit (10 s, see
+:data:`rlcourse.checks._framework.CASE_TIME_LIMIT_S`): a function that never
+returns is stopped with an :class:`ExerciseError` that names the case, and
+the kernel goes on.
 
 The expected answers come from the package itself (:func:`rlcourse.q_update`,
 :func:`rlcourse.epsilon_greedy`, :func:`rlcourse.evaluate`,
