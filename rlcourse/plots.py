@@ -762,6 +762,7 @@ class ExperimentFigure:
         self.figure = figure
         self._key = None  # what the axes were built for
         self._layout = None  # the tick label widths the layout was made for
+        self._background = self._background_view = None  # see png()
 
     def draw(self, experiment, *, window: int = 100):
         """Show ``experiment`` (an :class:`~rlcourse.experiment.Experiment`).
@@ -782,10 +783,15 @@ class ExperimentFigure:
     def png(self) -> bytes:
         """The figure as PNG bytes, as the explorer shows it.
 
-        The layout (where the axes sit, leaving room for the tick labels)
-        is computed by Matplotlib's constrained layout at the first render,
-        and again only when the tick labels change width; in between it
-        stays fixed, which halves the time of a render.
+        Two savings make a redraw quick, and neither changes a pixel:
+
+        * The layout (where the axes sit, leaving room for the tick labels)
+          is computed by Matplotlib's constrained layout at the first
+          render, and again only when the tick labels change width.
+        * Everything but the data (axes, ticks, labels, titles) is rendered
+          once and kept as a background image, reused until the axes' limits
+          change. A redraw copies it back and draws the lines, band, dots
+          and legends over it: Matplotlib's "blitting".
         """
         import io
 
@@ -800,11 +806,16 @@ class ExperimentFigure:
         widths = self._tick_label_widths()
         if widths != self._layout:
             fig.set_layout_engine("constrained")
-            fig.canvas.draw()
+            self._draw_background()
             fig.set_layout_engine("none")  # keeps the axes where they are now
             self._layout = widths
+        elif self._view() != self._background_view:
+            self._draw_background()
         else:
-            fig.canvas.draw()
+            fig.canvas.restore_region(self._background)
+        for ax, artists in self._data_artists():
+            for artist in artists:
+                ax.draw_artist(artist)
         image = Image.frombuffer(
             "RGBA", fig.canvas.get_width_height(), fig.canvas.buffer_rgba()
         ).convert("RGB")
@@ -812,6 +823,46 @@ class ExperimentFigure:
         # Level 1: a few percent larger than the default level 6, and quicker.
         image.save(buffer, format="png", compress_level=1)
         return buffer.getvalue()
+
+    def _data_artists(self):
+        """Per Axes, what a redraw changes, in the order Matplotlib draws it.
+
+        The spines are included: a full draw puts them over the lines that
+        touch them (the threshold line does), and so must a redraw.
+        """
+        from matplotlib.collections import Collection
+        from matplotlib.legend import Legend
+        from matplotlib.lines import Line2D
+        from matplotlib.spines import Spine
+
+        kinds = (Collection, Legend, Line2D, Spine)
+        for ax in self.figure.axes:
+            artists = [a for a in ax.get_children() if isinstance(a, kinds)]
+            yield ax, sorted(artists, key=lambda artist: artist.get_zorder())
+
+    def _draw_background(self) -> None:
+        """Render the figure without its data, and keep that image."""
+        artists = [a for _, group in self._data_artists() for a in group]
+        for artist in artists:
+            artist.set_animated(True)  # a draw of the canvas leaves these out
+        try:
+            self.figure.canvas.draw()
+        finally:
+            for artist in artists:
+                artist.set_animated(False)
+        self._background = self.figure.canvas.copy_from_bbox(self.figure.bbox)
+        self._background_view = self._view()
+
+    def _view(self) -> tuple:
+        """Where each Axes sits and what it shows: the background depends on it.
+
+        Rounded to 10 digits: limits that differ in the 16th do not move a pixel.
+        """
+        return tuple(
+            float(f"{x:.10g}")
+            for ax in self.figure.axes
+            for x in (*ax.get_position().bounds, *ax.get_xlim(), *ax.get_ylim())
+        )
 
     def _tick_label_widths(self) -> tuple[int, ...]:
         """The longest tick label of each axis, in characters (digits are

@@ -376,3 +376,25 @@ def test_td_errors_of_a_long_run_are_thinned_to_their_extremes():
     assert len(faint.get_ydata()) <= 500 and len(mean.get_ydata()) <= 500
     assert faint.get_ydata().max() == np.abs(errors).max()
     assert faint.get_ydata().min() == np.abs(errors).min()
+
+
+def test_a_redraw_within_the_same_limits_reuses_the_background_pixel_for_pixel():
+    rng = np.random.default_rng(3)
+    rows = []
+    for _ in range(2):  # two runs with the same extremes, so the same axes limits
+        row = rng.uniform(10, 90, size=60)
+        row[rng.choice(60, size=2, replace=False)] = (0.0, 100.0)
+        rows.append(np.tile(row, (3, 1)))
+    first = fake_experiment(rows[0], [50, 60, 70])
+    second = fake_experiment(rows[1], [70, 50, 60])
+    picture = plots.ExperimentFigure()
+    picture.draw(first, window=1)
+    shown_first = picture.png()
+    background = picture._background
+    picture.draw(second, window=1)
+    redrawn = picture.png()
+    assert picture._background is background  # the axes were not drawn again
+    assert redrawn != shown_first
+    fresh = plots.ExperimentFigure()
+    fresh.draw(second, window=1)
+    assert redrawn == fresh.png()
