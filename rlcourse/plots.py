@@ -3,7 +3,9 @@
 Every function draws on the Matplotlib ``Axes`` it is given (or on a new one
 when ``ax`` is None) and returns that ``Axes``, so that plots can be combined
 in one figure. None of them calls ``plt.show()`` or changes ``rcParams``.
-Smoothing is a separate pure function, :func:`smooth`.
+Smoothing is a separate pure function, :func:`smooth`, and so is thinning a
+long curve to the pixels it covers, :func:`thin`. The explorer's figure,
+redrawn at every slider change, is an :class:`ExperimentFigure`.
 
 Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
     >>> import matplotlib
@@ -725,6 +727,7 @@ class ExperimentFigure:
     move the data of the existing lines, band and dots and rescale the axes,
     as the explorer does at every slider change: building the axes and
     their ticks again, and laying them out, cost more than the drawing.
+    :meth:`png` then renders only what changed (see there).
 
     Args:
         figure: The Matplotlib figure to draw on (cleared at the first
