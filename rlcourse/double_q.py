@@ -168,6 +168,7 @@ def train_double_q(
         ((2, 10), (300,))
     """
     env_id, config = config_or_preset(env_id, config)
+    _refuse_omega(config)
     (seed,) = check_seeds(seed)
     env = make_env(env_id, check_env_kwargs(env_kwargs))
     space = env.observation_space
@@ -296,6 +297,7 @@ def maximization_bias_runs(
         raise TypeError(
             f"`config` must be a QLearningConfig, got {type(config).__name__}"
         )
+    _refuse_omega(config)
     seeds = check_seeds(seeds)
     chunk = check_int("chunk", chunk, minimum=1)
     world = MaximizationBiasEnv()
@@ -333,6 +335,16 @@ def maximization_bias_runs(
             terminal = np.ones(at_b.size, dtype=bool)
             _update(q, at_b, B, action, reward, B, terminal, u[at_b, 1, 2], config)
     return BiasRuns(method=method, left=left, q=q, seeds=seeds, config=config)
+
+
+def _refuse_omega(config: QLearningConfig) -> None:
+    """Double Q-learning here uses a constant step: refuse a step-size schedule."""
+    omega = getattr(config, "omega", None)
+    if omega is not None:
+        raise ValueError(
+            f"`config.omega`={omega!r}: the Double Q-learning of this module uses "
+            f"the constant step `alpha`; pass a config with omega=None"
+        )
 
 
 def _choose(values: np.ndarray, epsilon: float, u: np.ndarray) -> np.ndarray:

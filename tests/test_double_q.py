@@ -167,6 +167,11 @@ def test_bad_arguments_are_refused():
         maximization_bias_runs("double_q", chunk=0)
     with pytest.raises(ValueError, match="seeds"):
         maximization_bias_runs("double_q", seeds=(1, 1))
+    with_schedule = dataclasses.replace(BOOK_CONFIG, omega=0.8)
+    with pytest.raises(ValueError, match="omega"):
+        maximization_bias_runs("q_learning", with_schedule)
+    with pytest.raises(ValueError, match="omega"):
+        train_double_q(ENV_ID, with_schedule)
 
 
 def test_many_seed_runs_agree_with_the_reference_loops_in_distribution():
