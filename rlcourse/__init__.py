@@ -9,17 +9,23 @@ concept, short enough to read in one sitting:
 * :mod:`rlcourse.exploration` -- :func:`epsilon_greedy`, the epsilon schedule
 * :mod:`rlcourse.config` -- :class:`QLearningConfig`, :func:`config_for`
 * :mod:`rlcourse.training` -- :func:`train`, :class:`TrainingResult`
-* :mod:`rlcourse.evaluation` -- :func:`evaluate`, :class:`Evaluation`
+* :mod:`rlcourse.evaluation` -- :func:`evaluate`, :func:`evaluate_tables`,
+  :class:`Evaluation`: greedy play, refereed by the real environment
 * :mod:`rlcourse.storage` -- :func:`save`, :func:`load`
+* :mod:`rlcourse.double_q` -- Double Q-learning (notebook 06)
+* :mod:`rlcourse.maximization_bias` -- Sutton & Barto's Example 6.7 as a
+  Gymnasium env, registered here as ``rlcourse/MaximizationBias-v0``
 
-Plots, animations, exercise checks and widgets live in their own modules
-(:mod:`rlcourse.plots`, :mod:`rlcourse.animation`, :mod:`rlcourse.checks`,
-:mod:`rlcourse.widgets`) and are imported only when used.
+The fast engine is the subpackage :mod:`rlcourse.fast`. Plots, animations,
+experiments, exercise checks and widgets live in their own modules
+(:mod:`rlcourse.plots`, :mod:`rlcourse.animation`, :mod:`rlcourse.experiment`,
+:mod:`rlcourse.checks`, :mod:`rlcourse.widgets`) and are imported only when
+used.
 """
 
 from rlcourse.config import QLearningConfig, config_for
 from rlcourse.discretization import Discretizer
-from rlcourse.evaluation import Evaluation, evaluate
+from rlcourse.evaluation import Evaluation, evaluate, evaluate_tables
 from rlcourse.exploration import epsilon_greedy, epsilon_schedule
 from rlcourse.maximization_bias import register as _register_envs
 from rlcourse.storage import load, save
@@ -35,6 +41,7 @@ __all__ = [
     "epsilon_greedy",
     "epsilon_schedule",
     "evaluate",
+    "evaluate_tables",
     "load",
     "q_update",
     "save",

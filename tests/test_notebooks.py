@@ -20,7 +20,7 @@ def cells(path):
     return json.loads(path.read_text(encoding="utf-8"))["cells"]
 
 
-def test_the_five_notebooks_are_there_in_order():
+def test_the_six_notebooks_are_there_in_order():
     assert [p.name for p in NOTEBOOKS] == EXPECTED
 
 
