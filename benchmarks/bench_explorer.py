@@ -208,7 +208,7 @@ def main(argv: list[str] | None = None) -> dict:
         # Without a kernel, display() prints the image's repr: keep it quiet.
         with contextlib.redirect_stdout(io.StringIO()):
             figures = measure(args.changes, args.tutorial_episodes)
-        where = "in this process, no kernel"
+        where = "in this process, with no kernel"
     else:
         code = KERNEL_CODE.format(
             root=str(ROOT),
@@ -217,11 +217,11 @@ def main(argv: list[str] | None = None) -> dict:
             tutorial_episodes=args.tutorial_episodes,
         )
         figures = run_in_kernel(code, timeout=600)
-        where = "in a python3 Jupyter kernel"
+        where = "kernel side, in a python3 Jupyter kernel"
     figures["cpu_count"] = os.cpu_count()
     where += f", {os.cpu_count()} CPUs"
     rate = figures["tutorial_transitions_per_s"]
-    print(f"Slider change -> new figure in the output, kernel side ({where})")
+    print(f"Slider change -> new figure in the output ({where})")
     print(f"tutorial loop (CartPole-v1): {rate:,.0f} transitions/s\n")
     for name, target in TARGETS.items():
         f = figures[name]
