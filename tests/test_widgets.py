@@ -251,6 +251,8 @@ def test_every_row_of_the_controls_table_makes_its_slider():
         slider = control.make(name, value)
         assert isinstance(slider, control.kind)
         assert slider.value == value and slider.min <= value <= slider.max
+        assert slider.readout_format == control.format  # 0.95 is on every grid
+        assert slider.continuous_update is False
         assert f"rlcourse-{name}" in slider._dom_classes
 
 
