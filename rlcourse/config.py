@@ -183,7 +183,8 @@ PRESETS: dict[str, QLearningConfig] = {
     # Few bins on cart position/velocity, more on the pole; bounds at the
     # termination limits (x 2.4, theta 0.2095 rad) and at velocities that
     # cover what an episode visits. Epsilon decays towards 0 with no floor.
-    # Measured on seeds 0-31: gamma 0.99 solved 30 of 32, gamma 0.995 all 32.
+    # Tuned on training seeds 0-31: gamma 0.99 solved 30 of 32, gamma 0.995 all
+    # 32. Notebook 04 judges it on seeds 100-107, never used for tuning.
     "CartPole-v1": QLearningConfig(
         episodes=2000,
         alpha=0.1,
@@ -197,7 +198,9 @@ PRESETS: dict[str, QLearningConfig] = {
     ),
     # Every reward is -1, so a zero table is optimistic: epsilon = 0 explores
     # by itself. A fine 80 x 80 grid and many (cheap, compiled) episodes:
-    # 100k episodes put 6 of 8 seeds at -110 or better, 200k all 8.
+    # Tuned on training seeds 0-7: 100k episodes put 6 of 8 seeds at -110 or
+    # better, 200k all 8. Notebook 05 judges it on seeds 100-107, never used
+    # for tuning.
     "MountainCar-v0": QLearningConfig(
         episodes=200_000,
         alpha=0.2,

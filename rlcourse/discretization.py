@@ -6,11 +6,14 @@ real numbers. A :class:`Discretizer` cuts each dimension of the box
 ``0 .. n_states - 1`` in row-major order, so that each observation maps to one
 row of a 2-D ``(n_states, n_actions)`` table.
 
-Two details matter, and the seed tutorial gets both wrong:
+Two details matter:
 
 * Values below ``low`` or above ``high`` belong in the *edge* bins. The common
   idiom ``np.digitize(x, np.linspace(low, high, n)) - 1`` returns ``-1`` below
-  the range, and ``-1`` silently indexes the *last* bin.
+  the range, and ``-1`` silently indexes the *last* bin. The seed tutorial
+  clips the result to ``0 .. n - 1``, which avoids that, but its ``n`` edges
+  make only ``n - 1`` bins across the range: its last index holds nothing but
+  values at or above ``high`` (notebook 04 checks this).
 * A dimension with a single bin carries no information and is ignored.
 """
 
