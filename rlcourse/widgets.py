@@ -1,62 +1,45 @@
 """Sliders that retrain and redraw: the explorer.
 
-A thin layer of ipywidgets over two pieces that work without them:
-:func:`~rlcourse.experiment.run_experiment` trains and evaluates, and
-:class:`~rlcourse.plots.ExperimentFigure` draws. The controls are built from
-the table :data:`CONTROLS`. Each slider uses ``continuous_update=False``:
-training re-runs when the slider is released, not at every pixel of a drag.
+A thin layer of ipywidgets over pieces that work without them: the table
+:data:`~rlcourse.controls.CONTROLS` says what each control sets and its
+range, :func:`~rlcourse.experiment.run_experiment` trains and evaluates, and
+:class:`~rlcourse.experiment_figure.ExperimentFigure` draws. Sliders use
+``continuous_update=False``: training re-runs when a slider is released, not
+at every pixel of a drag.
 
 Example (a slider widens to hold a value outside its usual range):
-    >>> slider = CONTROLS["alpha"].make("alpha", 0.001)
+    >>> slider = make_control("alpha", 0.001)
     >>> slider.value, slider.min, slider.max, slider.readout_format
     (0.001, 0.001, 1.0, '.3f')
 """
 
 from __future__ import annotations
 
-import dataclasses
 import html
-import math
 import time
 import traceback
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import ipywidgets as widgets
 
 from rlcourse.config import QLearningConfig, config_or_preset
-from rlcourse.environments import make_env
+from rlcourse.controls import CONTROLS, apply, check_controls, starting_values
 from rlcourse.experiment import run_experiment
-from rlcourse.plots import ExperimentFigure
+from rlcourse.experiment_figure import ExperimentFigure
 from rlcourse.training import check_seeds
 
+SLIDERS = {"float": widgets.FloatSlider, "int": widgets.IntSlider}
 
-@dataclasses.dataclass(frozen=True)
-class Control:
-    """One row of :data:`CONTROLS`: a slider's kind, range, step and readout.
 
-    A bound or the step may be a function of the starting value. The range
-    widens to hold the starting value, and step and readout get as fine as
-    its decimals: a slider never changes the value it was given.
-    """
-
-    kind: type  # widgets.FloatSlider or widgets.IntSlider
-    low: float | Callable[[float], float]
-    high: float | Callable[[float], float]
-    step: float | Callable[[float], float]
-    format: str  # the readout's format, as in format(value, "...")
-
-    def make(self, name: str, value) -> widgets.Widget:
-        """A slider named ``name`` that starts at ``value``."""
-        low, high, step = (
-            f(value) if callable(f) else f for f in (self.low, self.high, self.step)
-        )
-        low, high, readout = min(low, value), max(high, value), self.format
-        if self.kind is widgets.IntSlider:
-            low = value - step * ((value - low) // step)  # the value is on the grid
-        elif _decimals(value) > _decimals(step) or not _on_grid(value, low, step):
-            decimals = max(_decimals(value), _decimals(step))
-            step, readout = 10.0**-decimals, f".{decimals}f"  # a grid with the value
-        slider = self.kind(
+def make_control(name: str, value) -> widgets.Widget:
+    """The widget of :data:`CONTROLS`' row ``name`` (or ``"bins[i]"``), at ``value``."""
+    control = CONTROLS[name.split("[")[0]]
+    style = {"description_width": "initial"}
+    if control.kind == "bool":
+        widget = widgets.Checkbox(value=value, description=name, style=style)
+    else:
+        low, high, step, readout = control.fit(value)
+        widget = SLIDERS[control.kind](
             value=value,
             min=low,
             max=high,
@@ -64,35 +47,10 @@ class Control:
             readout_format=readout,
             description=name,
             continuous_update=False,
-            style={"description_width": "initial"},
+            style=style,
             layout={"width": "320px"},
         )
-        return _named(slider, name)
-
-
-#: Every control the explorer knows, in the order they are laid out. ``bins``
-#: gives one slider per observation dimension, ``bins[0]``, ``bins[1]``, ...
-CONTROLS: dict[str, Control] = {
-    "alpha": Control(widgets.FloatSlider, 0.01, 1.0, 0.01, ".2f"),
-    "gamma": Control(widgets.FloatSlider, 0.5, 1.0, 0.001, ".3f"),
-    "epsilon_decay": Control(widgets.FloatSlider, 0.9, 1.0, 0.0005, ".4f"),
-    "epsilon_end": Control(widgets.FloatSlider, 0.0, 0.5, 0.005, ".3f"),
-    "episodes": Control(
-        widgets.IntSlider, 1, lambda n: 4 * n, lambda n: max(1, n // 20), "d"
-    ),
-    "bins": Control(widgets.IntSlider, 1, lambda n: max(30, 2 * n), 1, "d"),
-}
-
-
-def _decimals(x: float) -> int:
-    """The decimals that write ``x`` exactly, at most 6: 0.005 -> 3."""
-    return next((d for d in range(6) if abs(round(x, d) - x) < 1e-12), 6)
-
-
-def _on_grid(value: float, low: float, step: float) -> bool:
-    """Is ``value`` one of ``low``, ``low + step``, ``low + 2 * step``, ...?"""
-    steps = (value - low) / step
-    return abs(steps - round(steps)) < 1e-9
+    return _named(widget, name)
 
 
 def _named(widget: widgets.Widget, name: str) -> widgets.Widget:
@@ -102,58 +60,43 @@ def _named(widget: widgets.Widget, name: str) -> widgets.Widget:
     return widget
 
 
-def _check_controls(controls) -> tuple[str, ...]:
-    """``controls`` as a tuple of names: one string is one name."""
-    controls = (controls,) if isinstance(controls, str) else tuple(controls)
-    unknown = [name for name in controls if name not in CONTROLS]
-    if unknown:
-        raise ValueError(
-            f"Unknown controls {unknown}; `controls` may hold any of {tuple(CONTROLS)}"
+def _make_controls(values: dict, bin_choices) -> dict[str, widgets.Widget]:
+    """One widget per value; bins as a slider per dimension, or a dropdown."""
+    made = {n: make_control(n, v) for n, v in values.items() if n != "bins"}
+    bins = values.get("bins")
+    if bins is not None and bin_choices is None:
+        made |= {
+            f"bins[{i}]": make_control(f"bins[{i}]", n) for i, n in enumerate(bins)
+        }
+    elif bins is not None:
+        options = {label: tuple(choice) for label, choice in bin_choices.items()}
+        if bins not in options.values():
+            options = {f"default {bins}": bins, **options}
+        dropdown = widgets.Dropdown(
+            options=list(options.items()), value=bins, description="bins"
         )
-    return controls
-
-
-def _make_controls(config, names, env_id, env_kwargs, bin_choices) -> dict:
-    """The widgets for ``names``, in the table's order."""
-    made = {
-        name: CONTROLS[name].make(name, getattr(config, name))
-        for name in CONTROLS
-        if name in names and name != "bins"
-    }
-    if "bins" not in names or config.bins is None:
-        return made
-    with make_env(env_id, env_kwargs) as env:
-        n_dims = math.prod(env.observation_space.shape)
-    bins = config.bins
-    bins = (bins,) * n_dims if isinstance(bins, int) else tuple(bins)
-    if bin_choices is None:
-        for i, n in enumerate(bins):
-            made[f"bins[{i}]"] = CONTROLS["bins"].make(f"bins[{i}]", n)
-        return made
-    options = {label: tuple(choice) for label, choice in bin_choices.items()}
-    if bins not in options.values():
-        options = {f"default {bins}": bins, **options}
-    dropdown = widgets.Dropdown(
-        options=list(options.items()), value=bins, description="bins"
-    )
-    made["bins"] = _named(dropdown, "bins")
+        made["bins"] = _named(dropdown, "bins")
     return made
 
 
 class Explorer(widgets.VBox):
-    """A panel of sliders that retrains and redraws whenever one is released.
+    """A panel of controls that retrains and redraws whenever one is released.
 
     Args:
         env_id: The Gymnasium environment.
         config: The starting (and "reset") values; None uses
             :func:`~rlcourse.config.config_for`.
         seeds: The seeds trained at every change: one int, or several.
-        controls: One name from :data:`CONTROLS`, or several. ``"bins"`` is
-            ignored for a discrete observation space.
+        controls: One name from :data:`~rlcourse.controls.CONTROLS`, or
+            several: config fields (``"alpha"``, ``"gamma"``, ``"omega"``
+            when the config sets it, ...; ``"bins"``, ignored for a discrete
+            observation space) and the environment's keyword arguments
+            (``"is_slippery"``, a checkbox that changes ``env_kwargs``).
         eval_episodes: Greedy evaluation episodes per seed.
         engine: The training engine, passed to :func:`~rlcourse.training.train`.
         window: Episodes in the learning curves' rolling mean.
-        env_kwargs: Extra keyword arguments for ``gymnasium.make``.
+        env_kwargs: Keyword arguments for ``gymnasium.make``; the controls of
+            keyword arguments start at these values (else at the defaults).
         bin_choices: Instead of one slider per dimension, a dropdown of named
             bin tuples, e.g. ``{"tutorial 20^4": (20, 20, 20, 20)}``.
         figsize: The figure's width and height in inches.
@@ -161,6 +104,7 @@ class Explorer(widgets.VBox):
     Attributes:
         sliders: Control name -> widget (``"alpha"``, ``"bins[0]"``, ...;
             ``"bins"`` for a dropdown of bin tuples).
+        config, env_kwargs: What the controls describe now.
         reset_button: Puts every control back to its default and retrains.
         output: The Output widget where the figure (or an error) is shown.
         status: The run's summary and where its time went, or the error.
@@ -188,16 +132,15 @@ class Explorer(widgets.VBox):
         figsize: tuple[float, float] = (10.0, 3.6),
     ) -> None:
         self.seeds, self.eval_episodes = check_seeds(seeds), eval_episodes
-        self.engine, self.window, self.env_kwargs = engine, window, env_kwargs
+        self.engine, self.window, self._env_kwargs = engine, window, env_kwargs
         self.runs, self.result, self.evaluation, self.experiment = 0, None, None, None
         self.seconds: dict[str, float] = {}
         self.last_error = self._setup_error = None
-        controls, self.sliders = _check_controls(controls), {}
+        controls, self.sliders = check_controls(controls), {}
         try:  # an unknown environment is shown in the panel, like later errors
             env_id, config = config_or_preset(env_id, config)
-            self.sliders = _make_controls(
-                config, controls, env_id, env_kwargs, bin_choices
-            )
+            values = starting_values(controls, env_id, config, env_kwargs)
+            self.sliders = _make_controls(values, bin_choices)
         except Exception as error:
             self._setup_error = error
         self.env_id, self.defaults = env_id, config
@@ -232,12 +175,16 @@ class Explorer(widgets.VBox):
     @property
     def config(self) -> QLearningConfig:
         """The configuration the controls describe (defaults for the rest)."""
+        return self._described()[0]
+
+    @property
+    def env_kwargs(self) -> dict:
+        """The keyword arguments for ``gymnasium.make`` the controls describe."""
+        return self._described()[1]
+
+    def _described(self) -> tuple[QLearningConfig, dict]:
         values = {name: w.value for name, w in self.sliders.items()}
-        changes = {n: v for n, v in values.items() if not n.startswith("bins")}
-        per_dim = [v for n, v in values.items() if n.startswith("bins[")]
-        if "bins" in values or per_dim:
-            changes["bins"] = tuple(values.get("bins", per_dim))
-        return dataclasses.replace(self.defaults, **changes)
+        return apply(values, self.defaults, self._env_kwargs)
 
     def update(self) -> None:
         """Train with the current controls and redraw; show any error."""
@@ -248,13 +195,14 @@ class Explorer(widgets.VBox):
             return self._show_error(self._setup_error)
         self.status.value = "<i>training...</i>"
         try:
+            config, env_kwargs = self._described()
             experiment = run_experiment(
                 self.env_id,
-                self.config,
+                config,
                 self.seeds,
                 self.engine,
                 self.eval_episodes,
-                env_kwargs=self.env_kwargs,
+                env_kwargs=env_kwargs,
             )
             drawing = time.perf_counter()
             self.picture.draw(experiment, window=self.window)
@@ -307,11 +255,15 @@ class Explorer(widgets.VBox):
 
 
 def explorer(env_id: str, config: QLearningConfig | None = None, **options) -> Explorer:
-    """Sliders for ``config``'s hyperparameters; each change retrains and redraws.
+    """Controls for ``config``'s hyperparameters; each change retrains and redraws.
 
     The arguments are :class:`Explorer`'s. It returns an :class:`Explorer` (an
     ``ipywidgets.VBox``) that has trained once already: display it as a
     cell's last expression. An error, such as an unknown environment, is
     shown in its status line rather than raised.
+
+    Example (slippery ice or not, as a checkbox)::
+
+        widgets.explorer("FrozenLake-v1", controls=("alpha", "gamma", "is_slippery"))
     """
     return Explorer(env_id, config, **options)

@@ -20,6 +20,7 @@ import pytest  # noqa: E402
 
 from rlcourse import widgets  # noqa: E402
 from rlcourse.config import QLearningConfig  # noqa: E402
+from rlcourse.controls import CONTROLS  # noqa: E402
 from rlcourse.plots import smooth  # noqa: E402
 
 CLIFF = QLearningConfig(
@@ -180,7 +181,8 @@ def test_logic_modules_do_not_need_ipywidgets():
 
     code = (
         "import sys; sys.modules['ipywidgets'] = None\n"
-        "import rlcourse, rlcourse.plots, rlcourse.animation\n"
+        "import rlcourse, rlcourse.plots, rlcourse.animation, rlcourse.controls\n"
+        "import rlcourse.experiment, rlcourse.experiment_figure\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
 
@@ -227,7 +229,7 @@ def test_a_value_outside_the_usual_range_is_kept_not_clamped():
     assert explorer.result.config.alpha == 0.001
     # The usual values stay on the slider's grid.
     assert round((0.5 - alpha.min) / alpha.step, 9) % 1 == 0
-    decay = widgets.CONTROLS["epsilon_decay"].make("epsilon_decay", 0.9993)
+    decay = widgets.make_control("epsilon_decay", 0.9993)
     assert decay.value == 0.9993 and decay.step == 0.0001  # 0.0005 would skip it
     assert decay.readout_format == ".4f"
 
@@ -245,15 +247,86 @@ def test_episodes_and_bins_sliders_hold_their_starting_values():
     assert explorer.config == odd
 
 
-def test_every_row_of_the_controls_table_makes_its_slider():
-    for name, control in widgets.CONTROLS.items():
-        value = 10 if control.kind is ipywidgets.IntSlider else 0.95
-        slider = control.make(name, value)
-        assert isinstance(slider, control.kind)
-        assert slider.value == value and slider.min <= value <= slider.max
-        assert slider.readout_format == control.format  # 0.95 is on every grid
-        assert slider.continuous_update is False
-        assert f"rlcourse-{name}" in slider._dom_classes
+def test_every_row_of_the_controls_table_makes_its_widget():
+    for name, control in CONTROLS.items():
+        widget = widgets.make_control(name, STARTS[control.kind])
+        assert widget.value == STARTS[control.kind] and widget.description == name
+        assert {"rlcourse-control", f"rlcourse-{name}"} <= set(widget._dom_classes)
+        if control.kind == "bool":
+            assert isinstance(widget, ipywidgets.Checkbox)
+            continue
+        assert isinstance(widget, widgets.SLIDERS[control.kind])
+        assert widget.min <= widget.value <= widget.max
+        assert widget.readout_format == control.format  # 0.95 is on every grid
+        assert widget.continuous_update is False
+
+
+STARTS = {"int": 10, "float": 0.95, "bool": False}
+
+
+LAKE = QLearningConfig(episodes=300, alpha=0.5, gamma=0.99, epsilon_decay=0.99)
+
+
+def lake_explorer(**options):
+    return widgets.explorer(
+        "FrozenLake-v1", LAKE, seeds=(0, 1), eval_episodes=5, window=20, **options
+    )
+
+
+def test_the_is_slippery_checkbox_retrains_on_the_other_lake():
+    explorer = lake_explorer(controls=("alpha", "is_slippery"))
+    box = explorer.sliders["is_slippery"]
+    assert isinstance(box, ipywidgets.Checkbox) and box.value is True  # the default
+    assert {"rlcourse-control", "rlcourse-is_slippery"} <= set(box._dom_classes)
+    assert explorer.result.env_kwargs == {"is_slippery": True}
+    slippery = curve(explorer)
+    box.value = False
+    assert explorer.runs == 2 and explorer.last_error is None
+    assert explorer.result.env_kwargs == explorer.env_kwargs == {"is_slippery": False}
+    assert explorer.result.config == LAKE  # the ice changed, not the config
+    assert not np.array_equal(curve(explorer), slippery)
+    explorer.reset()
+    assert box.value is True and explorer.result.env_kwargs == {"is_slippery": True}
+    np.testing.assert_array_equal(curve(explorer), slippery)  # seeded
+
+
+def test_an_env_control_starts_at_the_given_env_kwargs_and_keeps_the_rest():
+    kwargs = {"is_slippery": False, "map_name": "8x8"}
+    explorer = lake_explorer(controls="is_slippery", env_kwargs=kwargs)
+    assert explorer.sliders["is_slippery"].value is False
+    assert explorer.result.env_kwargs == kwargs
+    explorer.sliders["is_slippery"].value = True
+    assert explorer.result.env_kwargs == {"is_slippery": True, "map_name": "8x8"}
+    assert kwargs == {"is_slippery": False, "map_name": "8x8"}  # not changed
+
+
+def test_an_env_control_the_environment_does_not_take_is_shown_as_an_error():
+    explorer = widgets.explorer(
+        "CartPole-v1", CARTPOLE, seeds=0, controls="is_slippery", eval_episodes=1
+    )
+    assert explorer.runs == 0 and isinstance(explorer.last_error, ValueError)
+    assert (
+        "is_slippery" in explorer.status.value and "CartPole" in explorer.status.value
+    )
+
+
+def test_the_omega_slider_needs_a_config_with_omega_and_retrains():
+    explorer = lake_explorer(controls=("alpha", "omega"))
+    assert explorer.runs == 0 and "omega" in str(explorer.last_error)
+    explorer = widgets.explorer(
+        "FrozenLake-v1",
+        dataclasses.replace(LAKE, alpha=1.0, omega=0.8),
+        seeds=(0, 1),
+        controls=("alpha", "omega"),
+        eval_episodes=5,
+        window=20,
+    )
+    omega = explorer.sliders["omega"]
+    assert omega.value == 0.8 and 0.5 < omega.min and omega.max == 1.0
+    before = curve(explorer)
+    omega.value = 0.6
+    assert explorer.runs == 2 and explorer.result.config.omega == 0.6
+    assert not np.array_equal(curve(explorer), before)
 
 
 def test_one_int_seed_is_one_seed():

@@ -1,0 +1,214 @@
+"""The explorer's controls as data: what each one sets, and its slider's range.
+
+A row of :data:`CONTROLS` says whether a control sets a field of the
+:class:`~rlcourse.config.QLearningConfig` or a keyword argument of the
+environment, and how its slider is laid out. Everything here is plain
+Python, tested without widgets; :mod:`rlcourse.widgets` only turns each row
+into an ipywidget.
+
+Example (a range widens to hold a value outside its usual span):
+    >>> CONTROLS["alpha"].fit(0.001)
+    SliderRange(low=0.001, high=1.0, step=0.001, format='.3f')
+    >>> from rlcourse.config import config_for
+    >>> lake = config_for("FrozenLake-v1")
+    >>> starting_values(("gamma", "is_slippery"), "FrozenLake-v1", lake)
+    {'gamma': 0.99, 'is_slippery': True}
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import math
+from collections.abc import Callable, Mapping, Sequence
+from typing import NamedTuple
+
+from rlcourse.config import CONSTRAINTS, QLearningConfig
+
+Bound = float | Callable[[float], float] | None
+
+
+class SliderRange(NamedTuple):
+    """Where a slider starts and ends, its step and its readout's format."""
+
+    low: float
+    high: float
+    step: float
+    format: str
+
+
+@dataclasses.dataclass(frozen=True)
+class Control:
+    """One row of :data:`CONTROLS`.
+
+    Attributes:
+        name: The config field, or the environment's keyword argument.
+        kind: ``"float"`` or ``"int"`` (a slider), or ``"bool"`` (a checkbox).
+        low: The slider's usual lower end; None takes the field's own end
+            from :data:`~rlcourse.config.CONSTRAINTS` (one step inside it
+            when the end is excluded). A bound or the step may be a
+            function of the starting value.
+        high: The usual upper end, likewise.
+        step: The slider's step.
+        format: The readout's format, as in ``format(value, "...")``.
+        sets: ``"config"`` for a field of the config, ``"env"`` for a keyword
+            argument of ``gymnasium.make``.
+    """
+
+    name: str
+    kind: str
+    low: Bound = None
+    high: Bound = None
+    step: Bound = None
+    format: str = ""
+    sets: str = "config"
+
+    def fit(self, value: float) -> SliderRange:
+        """The slider's range for the starting ``value``, which it never changes.
+
+        The range widens to hold ``value``, and the step and readout get as
+        fine as its decimals, so that ``value`` is on the slider's grid.
+        """
+        bounds = (self.low, self.high, self.step)
+        low, high, step = (f(value) if callable(f) else f for f in bounds)
+        interval = CONSTRAINTS.get(self.name)
+        if low is None:
+            low = interval.low + step * interval.low_open
+        if high is None:
+            high = interval.high - step * interval.high_open
+        low, high, readout = min(low, value), max(high, value), self.format
+        if self.kind == "int":
+            low = value - step * ((value - low) // step)  # the value is on the grid
+        elif _decimals(value) > _decimals(step) or not _on_grid(value, low, step):
+            decimals = max(_decimals(value), _decimals(step))
+            step, readout = 10.0**-decimals, f".{decimals}f"  # a grid with the value
+        return SliderRange(low, high, step, readout)
+
+
+#: Every control the explorer knows, in the order they are laid out. ``bins``
+#: gives one slider per observation dimension, ``bins[0]``, ``bins[1]``, ...
+CONTROLS: dict[str, Control] = {
+    c.name: c
+    for c in (
+        Control("alpha", "float", low=0.01, step=0.01, format=".2f"),
+        Control("omega", "float", step=0.01, format=".2f"),
+        Control("gamma", "float", low=0.5, step=0.001, format=".3f"),
+        Control("epsilon_decay", "float", low=0.9, step=0.0005, format=".4f"),
+        Control("epsilon_end", "float", high=0.5, step=0.005, format=".3f"),
+        Control(
+            "episodes", "int", high=lambda n: 4 * n, step=lambda n: max(1, n // 20)
+        ),
+        Control("bins", "int", 1, lambda n: max(30, 2 * n), 1, "d"),
+        Control("is_slippery", "bool", sets="env"),
+    )
+}
+
+
+def check_controls(controls: str | Sequence[str]) -> tuple[str, ...]:
+    """``controls`` as a tuple of names from :data:`CONTROLS` (one string is one)."""
+    controls = (controls,) if isinstance(controls, str) else tuple(controls)
+    unknown = [name for name in controls if name not in CONTROLS]
+    if unknown:
+        raise ValueError(
+            f"Unknown controls {unknown}; `controls` may hold any of {tuple(CONTROLS)}"
+        )
+    return controls
+
+
+def starting_values(
+    names: Sequence[str],
+    env_id: str,
+    config: QLearningConfig,
+    env_kwargs: Mapping | None = None,
+) -> dict:
+    """Each control's starting value, in the order of :data:`CONTROLS`.
+
+    A config field starts at ``config``'s value; ``bins`` as one entry per
+    observation dimension, and it is left out for a discrete observation
+    space. An environment's keyword argument starts at ``env_kwargs``' value,
+    else at the environment's own default.
+
+    Raises:
+        ValueError: For ``omega`` when ``config.omega`` is None, or a keyword
+            argument that the environment does not take.
+    """
+    values = {}
+    for control in (CONTROLS[name] for name in CONTROLS if name in names):
+        name = control.name
+        if control.sets == "env":
+            values[name] = _env_default(env_id, name, env_kwargs or {})
+        elif name == "omega" and config.omega is None:
+            raise ValueError(
+                "The `omega` control needs a config with `omega` set (a number "
+                f"in {CONSTRAINTS['omega']}), got omega=None"
+            )
+        elif name == "bins" and config.bins is not None:
+            from rlcourse.environments import make_env
+
+            with make_env(env_id, env_kwargs) as env:
+                n_dims = math.prod(env.observation_space.shape)
+            bins = config.bins
+            values[name] = (bins,) * n_dims if isinstance(bins, int) else bins
+        elif name != "bins":
+            values[name] = getattr(config, name)
+    return values
+
+
+def apply(
+    values: Mapping, config: QLearningConfig, env_kwargs: Mapping | None = None
+) -> tuple[QLearningConfig, dict]:
+    """The config and env kwargs that the controls' ``values`` describe.
+
+    ``values`` maps control names to values, with bins either as ``"bins"``
+    (a tuple) or as ``"bins[0]"``, ``"bins[1]"``, ...; the rest comes from
+    ``config`` and ``env_kwargs``.
+
+    Example:
+        >>> from rlcourse.config import config_for
+        >>> config, kwargs = apply({"alpha": 0.5, "is_slippery": False},
+        ...                        config_for("FrozenLake-v1"))
+        >>> config.alpha, kwargs
+        (0.5, {'is_slippery': False})
+    """
+    changes, env = {}, dict(env_kwargs or {})
+    per_dim = [v for name, v in values.items() if name.startswith("bins[")]
+    for name, value in values.items():
+        if name.startswith("bins"):
+            continue
+        target = env if CONTROLS[name].sets == "env" else changes
+        target[name] = value
+    if "bins" in values or per_dim:
+        changes["bins"] = tuple(values.get("bins", per_dim))
+    return dataclasses.replace(config, **changes), env
+
+
+def _env_default(env_id: str, name: str, env_kwargs: Mapping):
+    """``env_kwargs[name]``, else the default of ``gymnasium.make(env_id)``."""
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    if name in env_kwargs:
+        return env_kwargs[name]
+    spec = gym.spec(env_id)
+    if name in spec.kwargs:
+        return spec.kwargs[name]
+    creator = spec.entry_point
+    creator = load_env_creator(creator) if isinstance(creator, str) else creator
+    parameters = inspect.signature(creator).parameters
+    if name not in parameters or parameters[name].default is inspect.Parameter.empty:
+        raise ValueError(
+            f"The `{name}` control needs an environment that takes `{name}`; "
+            f"{env_id} does not (it takes {sorted(parameters)})"
+        )
+    return parameters[name].default
+
+
+def _decimals(x: float) -> int:
+    """The decimals that write ``x`` exactly, at most 6: 0.005 -> 3."""
+    return next((d for d in range(6) if abs(round(x, d) - x) < 1e-12), 6)
+
+
+def _on_grid(value: float, low: float, step: float) -> bool:
+    """Is ``value`` one of ``low``, ``low + step``, ``low + 2 * step``, ...?"""
+    steps = (value - low) / step
+    return abs(steps - round(steps)) < 1e-9

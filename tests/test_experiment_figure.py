@@ -1,0 +1,120 @@
+"""Tests for rlcourse.experiment_figure: the explorer's figure, drawn and redrawn."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from rlcourse.evaluation import Evaluation  # noqa: E402
+from rlcourse.experiment_figure import ExperimentFigure, draw_experiment  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def close_figures():
+    yield
+    plt.close("all")
+
+
+def fake_experiment(returns, seed_means, env_id="CartPole-v1", threshold=475.0):
+    """What ExperimentFigure reads of an Experiment, without training."""
+    seeds = tuple(range(len(seed_means)))
+    evaluation_returns = np.repeat(np.asarray(seed_means, float)[:, None], 3, axis=1)
+    evaluation = Evaluation(
+        returns=evaluation_returns,
+        lengths=np.ones_like(evaluation_returns, dtype=np.int64),
+        terminated=np.zeros_like(evaluation_returns, dtype=bool),
+        seeds=seeds,
+        env_id=env_id,
+        threshold=threshold,
+    )
+    result = SimpleNamespace(
+        returns=np.asarray(returns, float), env_id=env_id, seeds=seeds
+    )
+    return SimpleNamespace(result=result, evaluation=evaluation)
+
+
+def test_experiment_figure_draws_curves_and_greedy_dots():
+    experiment = fake_experiment(np.ones((3, 50)) * [[10], [20], [30]], [500, 200, 480])
+    fig = draw_experiment(experiment, window=5)
+    curves, greedy = fig.axes
+    assert "threshold 475" in [line.get_label() for line in curves.lines]
+    np.testing.assert_allclose(curves.lines[1].get_ydata(), np.full(50, 20.0))
+    dots = greedy.collections[0]
+    np.testing.assert_allclose(dots.get_offsets()[:, 1], [500, 200, 480])
+    green = matplotlib.colors.to_rgba("tab:green")
+    assert [tuple(c) == green for c in dots.get_facecolors()] == [True, False, True]
+    assert greedy.get_title() == "greedy mean\n3 episodes per seed"
+    low, high = greedy.get_ylim()
+    assert low < 200 and high > 500  # every dot and the threshold in view
+
+
+def test_experiment_figure_redraws_in_place_and_looks_like_a_fresh_drawing():
+    first = fake_experiment(np.linspace(0, 100, 300).reshape(3, 100), [50, 60, 70])
+    second = fake_experiment(np.linspace(0, 400, 600).reshape(3, 200), [400, 500, 20])
+    picture = ExperimentFigure()
+    picture.draw(first, window=10)
+    picture.png()
+    axes, lines = list(picture.figure.axes), list(picture.figure.axes[0].lines)
+    picture.draw(second, window=10)
+    redrawn = picture.png()
+    assert picture.figure.axes == axes
+    assert list(picture.figure.axes[0].lines) == lines
+    assert picture.curves.get_xlim()[1] >= 200  # rescaled to the new run
+    fresh = ExperimentFigure()
+    fresh.draw(second, window=10)
+    assert redrawn == fresh.png()  # pixel for pixel what a fresh drawing shows
+
+
+def test_experiment_figure_keeps_wider_tick_labels_inside_the_figure():
+    picture = ExperimentFigure()
+    picture.draw(fake_experiment(np.zeros((2, 30)), [1, 2], "CliffWalking-v1", None))
+    picture.png()
+    wide = fake_experiment(
+        np.full((2, 30), -123456.0), [-123456, -2], "CliffWalking-v1", None
+    )
+    picture.draw(wide)
+    png = picture.png()
+    renderer = picture.figure.canvas.get_renderer()
+    for ax in picture.figure.axes:
+        box = ax.get_tightbbox(renderer)
+        assert box.x0 >= 0 and box.x1 <= picture.figure.bbox.width
+    assert png.startswith(b"\x89PNG")
+
+
+def test_experiment_figure_png_is_the_figure_at_its_dpi():
+    import io
+
+    from PIL import Image
+
+    picture = ExperimentFigure(figsize=(5.0, 2.0), dpi=50)
+    picture.draw(fake_experiment(np.ones((1, 5)), [1.0]), window=2)
+    assert Image.open(io.BytesIO(picture.png())).size == (250, 100)
+
+
+def test_a_redraw_within_the_same_limits_reuses_the_background_pixel_for_pixel():
+    rng = np.random.default_rng(3)
+    rows = []
+    for _ in range(2):  # two runs with the same extremes, so the same axes limits
+        row = rng.uniform(10, 90, size=60)
+        row[rng.choice(60, size=2, replace=False)] = (0.0, 100.0)
+        rows.append(np.tile(row, (3, 1)))
+    first = fake_experiment(rows[0], [50, 60, 70])
+    second = fake_experiment(rows[1], [70, 50, 60])
+    picture = ExperimentFigure()
+    picture.draw(first, window=1)
+    shown_first = picture.png()
+    background = picture._background
+    picture.draw(second, window=1)
+    redrawn = picture.png()
+    assert picture._background is background  # the axes were not drawn again
+    assert redrawn != shown_first
+    fresh = ExperimentFigure()
+    fresh.draw(second, window=1)
+    assert redrawn == fresh.png()
