@@ -42,8 +42,11 @@ its check expects:
   (notebook 02)
 * :mod:`rlcourse.checks.exploration` -- :func:`check_epsilon_greedy`:
   ``epsilon_greedy(q_values, epsilon, rng)``; :func:`check_epsilon_schedule`:
-  ``epsilon_at(episode, epsilon_start, epsilon_end, epsilon_decay)``
-  (notebook 03)
+  ``epsilon_at(episode, epsilon_start, epsilon_end, epsilon_decay)`` (kept
+  for reuse; notebook 03 no longer asks for it)
+* :mod:`rlcourse.checks.budget` -- :func:`check_decay_for_budget`:
+  ``decay_for_budget(budget, episodes, epsilon_start=1.0)``, the decay whose
+  schedule spends a given exploration budget (notebook 03)
 * :mod:`rlcourse.checks.evaluation` -- :func:`check_evaluate_agent`:
   ``evaluate_agent(q_table, env, encode, n_episodes=100, seed=10_000)``
   (notebook 04)
