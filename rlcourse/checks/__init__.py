@@ -42,8 +42,8 @@ its check expects:
   (notebook 02)
 * :mod:`rlcourse.checks.exploration` -- :func:`check_epsilon_greedy`:
   ``epsilon_greedy(q_values, epsilon, rng)``; :func:`check_epsilon_schedule`:
-  ``epsilon_at(episode, epsilon_start, epsilon_end, epsilon_decay)`` (kept
-  for reuse; notebook 03 no longer asks for it)
+  ``epsilon_at(episode, epsilon_start, epsilon_end, epsilon_decay)``
+  (notebook 03 asks for ``epsilon_greedy``; the schedule check is kept for reuse)
 * :mod:`rlcourse.checks.budget` -- :func:`check_decay_for_budget`:
   ``decay_for_budget(budget, episodes, epsilon_start=1.0)``, the decay whose
   schedule spends a given exploration budget (notebook 03)
