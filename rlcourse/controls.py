@@ -50,7 +50,7 @@ class Control:
             function of the starting value.
         high: The usual upper end, likewise.
         step: The slider's step.
-        format: The readout's format, as in ``format(value, "...")``.
+        format: The readout's format, as in ``format(value, "d")``.
         sets: ``"config"`` for a field of the config, ``"env"`` for a keyword
             argument of ``gymnasium.make``.
     """
@@ -60,7 +60,7 @@ class Control:
     low: Bound = None
     high: Bound = None
     step: Bound = None
-    format: str = ""
+    format: str = "d"
     sets: str = "config"
 
     def fit(self, value: float) -> SliderRange:
@@ -98,7 +98,7 @@ CONTROLS: dict[str, Control] = {
         Control(
             "episodes", "int", high=lambda n: 4 * n, step=lambda n: max(1, n // 20)
         ),
-        Control("bins", "int", 1, lambda n: max(30, 2 * n), 1, "d"),
+        Control("bins", "int", low=1, high=lambda n: max(30, 2 * n), step=1),
         Control("is_slippery", "bool", sets="env"),
     )
 }
@@ -180,6 +180,19 @@ def apply(
     if "bins" in values or per_dim:
         changes["bins"] = tuple(values.get("bins", per_dim))
     return dataclasses.replace(config, **changes), env
+
+
+def bin_options(bins: tuple[int, ...], choices: Mapping) -> dict[str, tuple]:
+    """A dropdown's label -> bins: the named ``choices``, and ``bins`` if missing.
+
+    Example:
+        >>> bin_options((3, 3), {"fine": (9, 9)})
+        {'default (3, 3)': (3, 3), 'fine': (9, 9)}
+    """
+    options = {label: tuple(choice) for label, choice in choices.items()}
+    if tuple(bins) not in options.values():
+        options = {f"default {tuple(bins)}": tuple(bins), **options}
+    return options
 
 
 def _env_default(env_id: str, name: str, env_kwargs: Mapping):

@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rlcourse.plots import CurveLayers, curve_layers, plot_learning_curves
+from rlcourse.curves import CurveLayers, curve_layers
+from rlcourse.plots import plot_learning_curves
 
 
 class ExperimentFigure:

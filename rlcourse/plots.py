@@ -3,8 +3,9 @@
 Every function draws on the Matplotlib ``Axes`` it is given (or on a new one
 when ``ax`` is None) and returns that ``Axes``, so that plots can be combined
 in one figure. None of them calls ``plt.show()`` or changes ``rcParams``.
-Smoothing is a separate pure function, :func:`smooth`, and so is thinning a
-long curve to the pixels it covers, :func:`thin`. The explorer's figure,
+The numbers behind a learning curve, its rolling means and its thinning to
+the pixels it covers, are pure functions in :mod:`rlcourse.curves`
+(``plots.smooth`` is the same function). The explorer's figure,
 redrawn at every slider change, has its own module,
 :mod:`rlcourse.experiment_figure`.
 
@@ -21,12 +22,13 @@ Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import NamedTuple
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
+
+from rlcourse.curves import MAX_POINTS, curve_layers, smooth, thin
 
 # The environments' facts live with the environments; these names stay
 # importable from here, where the notebooks have always found them.
@@ -35,46 +37,6 @@ from rlcourse.environments import (  # noqa: F401
     ACTION_NAMES,
     OBSERVATION_NAMES,
 )
-
-#: The most vertices a learning curve's layer gets: about one per pixel
-#: column of a wide figure, twice over. Longer runs are thinned by :func:`thin`.
-MAX_POINTS = 1000
-
-
-def smooth(values, window: int) -> np.ndarray:
-    """Trailing rolling mean, with the same length as ``values``.
-
-    Entry ``t`` is the mean of ``values[max(0, t - window + 1) : t + 1]``, so
-    the first entries average the shorter windows available so far. A 2-D
-    array is smoothed along its last axis (one row per seed).
-
-    Args:
-        values: A 1-D sequence, or a 2-D array of rows.
-        window: The number of entries averaged, an int >= 1.
-
-    Returns:
-        A float array of the same shape.
-
-    Example:
-        >>> smooth([1, 2, 3, 4], window=2).tolist()
-        [1.0, 1.5, 2.5, 3.5]
-        >>> smooth([[0, 2], [4, 4]], window=5).tolist()
-        [[0.0, 1.0], [4.0, 4.0]]
-    """
-    if isinstance(window, bool) or not isinstance(window, (int, np.integer)):
-        raise TypeError(f"`window` must be an int >= 1, got {window!r}")
-    if window < 1:
-        raise ValueError(f"`window` must be an int >= 1, got {window!r}")
-    values = np.asarray(values, dtype=np.float64)
-    if values.ndim not in (1, 2):
-        raise ValueError(f"`values` must be 1-D or 2-D, got shape {values.shape}")
-    # With S the running sum (S[0] = 0), entry t is (S[t+1] - S[start]) / count.
-    cumsum = np.cumsum(values, axis=-1)
-    out = np.empty_like(cumsum)
-    first = min(window, values.shape[-1])  # entries with a partial window
-    out[..., :first] = cumsum[..., :first] / np.arange(1, first + 1)
-    out[..., first:] = (cumsum[..., first:] - cumsum[..., :-first]) / window
-    return out
 
 
 def _axes(ax):
@@ -157,137 +119,6 @@ def plot_learning_curves(
     ax.set_ylabel(f"return (rolling mean of {window})")
     ax.legend(loc="best", fontsize="small")
     return ax
-
-
-class CurveLayers(NamedTuple):
-    """The data of :func:`plot_learning_curves`' three layers, ready to draw.
-
-    Attributes:
-        faint: ``(x, y)`` of the per-episode mean over seeds.
-        mean: ``(x, y)`` of its rolling mean.
-        band: ``(x, lower, upper)`` of the band over seeds; None for one seed.
-        n_seeds: How many seeds were summarised.
-    """
-
-    faint: tuple[np.ndarray, np.ndarray]
-    mean: tuple[np.ndarray, np.ndarray]
-    band: tuple[np.ndarray, np.ndarray, np.ndarray] | None
-    n_seeds: int
-
-
-def curve_layers(
-    returns, window: int, *, band: str = "minmax", max_points: int = MAX_POINTS
-) -> CurveLayers:
-    """Compute the layers of a learning-curve plot, thinned to ``max_points``.
-
-    Episodes are numbered from 1. The rolling means are computed on every
-    episode first and thinned afterwards, so thinning changes what is drawn,
-    never what is averaged.
-
-    Example:
-        >>> layers = curve_layers([[0.0, 2.0], [2.0, 4.0]], window=1)
-        >>> layers.mean[1].tolist(), layers.band[1].tolist()
-        ([1.0, 3.0], [0.0, 2.0])
-    """
-    if band not in ("minmax", "std"):
-        raise ValueError(f"`band` must be 'minmax' or 'std', got {band!r}")
-    returns = np.atleast_2d(np.asarray(returns, dtype=np.float64))
-    if returns.ndim != 2 or returns.shape[1] == 0:
-        raise ValueError(
-            f"`returns` must have shape (n_seeds, episodes), got {returns.shape}"
-        )
-    n_seeds, episodes = returns.shape
-    x = np.arange(1, episodes + 1, dtype=np.float64)
-    mean = returns.mean(axis=0)
-    rolling_mean = smooth(mean, window)
-    faint_keep = thin(mean, max_points)
-    mean_keep = thin(rolling_mean, max_points)
-    spread = None
-    if n_seeds > 1:
-        rolling = smooth(returns, window)
-        if band == "minmax":
-            lower, upper = rolling.min(axis=0), rolling.max(axis=0)
-        else:
-            centre, deviation = rolling.mean(axis=0), rolling.std(axis=0)
-            lower, upper = centre - deviation, centre + deviation
-        spread = _envelope(x, lower, upper, max_points)
-    return CurveLayers(
-        faint=(x[faint_keep], mean[faint_keep]),
-        mean=(x[mean_keep], rolling_mean[mean_keep]),
-        band=spread,
-        n_seeds=n_seeds,
-    )
-
-
-def thin(values, max_points: int = MAX_POINTS) -> np.ndarray:
-    """Indices of the entries of ``values`` that a line of them needs on screen.
-
-    A line of 200,000 points on a figure 700 pixels wide puts hundreds of
-    points in every pixel column; what shows is each column's lowest and
-    highest point. So the entries are cut into ``max_points // 2``
-    consecutive buckets, and each bucket keeps the index of its lowest and of
-    its highest entry, in their order. Up to ``max_points`` entries are all
-    kept.
-
-    Args:
-        values: A 1-D sequence of numbers.
-        max_points: The most indices returned, an int >= 2.
-
-    Returns:
-        Increasing indices into ``values``.
-
-    Example:
-        >>> thin([0, 5, 1, 2, 9, 3], max_points=4).tolist()  # 2 buckets of 3
-        [0, 1, 3, 4]
-        >>> thin([3, 1, 2], max_points=4).tolist()
-        [0, 1, 2]
-    """
-    values = np.asarray(values, dtype=np.float64).reshape(-1)
-    size = _bucket_size(values.size, max_points)
-    if size == 1:
-        return np.arange(values.size)
-    blocks = _blocks(values, size)
-    start = np.arange(len(blocks))[:, None] * size
-    keep = np.column_stack([blocks.argmin(axis=1), blocks.argmax(axis=1)])
-    return np.unique(start + np.sort(keep, axis=1))
-
-
-def _bucket_size(n: int, max_points: int) -> int:
-    """Entries per bucket so that ``n`` entries make ``<= max_points // 2`` buckets."""
-    if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)):
-        raise TypeError(f"`max_points` must be an int >= 2, got {max_points!r}")
-    if max_points < 2:
-        raise ValueError(f"`max_points` must be an int >= 2, got {max_points!r}")
-    if n <= max_points:
-        return 1
-    return -(-n // (max_points // 2))  # ceil(n / buckets)
-
-
-def _blocks(values: np.ndarray, size: int) -> np.ndarray:
-    """``values`` as rows of ``size``, the last row padded with its last entry."""
-    rows = -(-values.size // size)
-    padded = np.pad(values, (0, rows * size - values.size), mode="edge")
-    return padded.reshape(rows, size)
-
-
-def _envelope(x, lower, upper, max_points: int):
-    """A band's ``(x, lower, upper)`` with at most ``max_points`` vertices a side.
-
-    Each bucket of episodes becomes a flat step from its first to its last
-    episode, spanning the lowest ``lower`` to the highest ``upper`` in it.
-    """
-    size = _bucket_size(len(x), max_points)
-    if size == 1:
-        return x, lower, upper
-    first = _blocks(x, size)[:, 0]
-    last = _blocks(x, size)[:, -1]
-    low = _blocks(lower, size).min(axis=1)
-    high = _blocks(upper, size).max(axis=1)
-    return (
-        np.column_stack([first, last]).reshape(-1),
-        np.repeat(low, 2),
-        np.repeat(high, 2),
-    )
 
 
 def plot_return_histogram(

@@ -1,11 +1,9 @@
 """Sliders that retrain and redraw: the explorer.
 
-A thin layer of ipywidgets over pieces that work without them: the table
-:data:`~rlcourse.controls.CONTROLS` says what each control sets and its
-range, :func:`~rlcourse.experiment.run_experiment` trains and evaluates, and
-:class:`~rlcourse.experiment_figure.ExperimentFigure` draws. Sliders use
-``continuous_update=False``: training re-runs when a slider is released, not
-at every pixel of a drag.
+A thin layer of ipywidgets over :mod:`rlcourse.controls` (what each control
+sets, and its range), :func:`~rlcourse.experiment.run_experiment` and
+:class:`~rlcourse.experiment_figure.ExperimentFigure`. Training re-runs when
+a slider is released, not at every pixel of a drag.
 
 Example (a slider widens to hold a value outside its usual range):
     >>> slider = make_control("alpha", 0.001)
@@ -23,34 +21,40 @@ from collections.abc import Mapping, Sequence
 import ipywidgets as widgets
 
 from rlcourse.config import QLearningConfig, config_or_preset
-from rlcourse.controls import CONTROLS, apply, check_controls, starting_values
+from rlcourse.controls import (
+    CONTROLS,
+    apply,
+    bin_options,
+    check_controls,
+    starting_values,
+)
 from rlcourse.experiment import run_experiment
 from rlcourse.experiment_figure import ExperimentFigure
 from rlcourse.training import check_seeds
 
-SLIDERS = {"float": widgets.FloatSlider, "int": widgets.IntSlider}
+#: The slider of each kind of :data:`CONTROLS`' rows ("bool" is a checkbox).
+WIDGETS = {"float": widgets.FloatSlider, "int": widgets.IntSlider}
 
 
 def make_control(name: str, value) -> widgets.Widget:
     """The widget of :data:`CONTROLS`' row ``name`` (or ``"bins[i]"``), at ``value``."""
-    control = CONTROLS[name.split("[")[0]]
+    control = CONTROLS[name.split("[")[0]]  # "bins[2]" is a row of "bins"
     style = {"description_width": "initial"}
     if control.kind == "bool":
-        widget = widgets.Checkbox(value=value, description=name, style=style)
-    else:
-        low, high, step, readout = control.fit(value)
-        widget = SLIDERS[control.kind](
-            value=value,
-            min=low,
-            max=high,
-            step=step,
-            readout_format=readout,
-            description=name,
-            continuous_update=False,
-            style=style,
-            layout={"width": "320px"},
-        )
-    return _named(widget, name)
+        return _named(widgets.Checkbox(value, description=name, style=style), name)
+    low, high, step, readout = control.fit(value)
+    slider = WIDGETS[control.kind](
+        value,
+        min=low,
+        max=high,
+        step=step,
+        readout_format=readout,
+        description=name,
+        continuous_update=False,
+        style=style,
+        layout={"width": "320px"},
+    )
+    return _named(slider, name)
 
 
 def _named(widget: widgets.Widget, name: str) -> widgets.Widget:
@@ -65,16 +69,11 @@ def _make_controls(values: dict, bin_choices) -> dict[str, widgets.Widget]:
     made = {n: make_control(n, v) for n, v in values.items() if n != "bins"}
     bins = values.get("bins")
     if bins is not None and bin_choices is None:
-        made |= {
-            f"bins[{i}]": make_control(f"bins[{i}]", n) for i, n in enumerate(bins)
-        }
+        for i, n in enumerate(bins):
+            made[f"bins[{i}]"] = make_control(f"bins[{i}]", n)
     elif bins is not None:
-        options = {label: tuple(choice) for label, choice in bin_choices.items()}
-        if bins not in options.values():
-            options = {f"default {bins}": bins, **options}
-        dropdown = widgets.Dropdown(
-            options=list(options.items()), value=bins, description="bins"
-        )
+        options = list(bin_options(bins, bin_choices).items())
+        dropdown = widgets.Dropdown(options=options, value=bins, description="bins")
         made["bins"] = _named(dropdown, "bins")
     return made
 
@@ -84,37 +83,34 @@ class Explorer(widgets.VBox):
 
     Args:
         env_id: The Gymnasium environment.
-        config: The starting (and "reset") values; None uses
-            :func:`~rlcourse.config.config_for`.
+        config: The starting (and "reset") values; None takes the preset.
         seeds: The seeds trained at every change: one int, or several.
-        controls: One name from :data:`~rlcourse.controls.CONTROLS`, or
-            several: config fields (``"alpha"``, ``"gamma"``, ``"omega"``
-            when the config sets it, ...; ``"bins"``, ignored for a discrete
-            observation space) and the environment's keyword arguments
-            (``"is_slippery"``, a checkbox that changes ``env_kwargs``).
+        controls: Names from :data:`~rlcourse.controls.CONTROLS`: config
+            fields (``"alpha"``, ``"omega"`` if the config sets it, ...,
+            ``"bins"``, ignored for a discrete observation space) and
+            keyword arguments of the environment (``"is_slippery"``, a
+            checkbox that changes ``env_kwargs``).
         eval_episodes: Greedy evaluation episodes per seed.
         engine: The training engine, passed to :func:`~rlcourse.training.train`.
         window: Episodes in the learning curves' rolling mean.
-        env_kwargs: Keyword arguments for ``gymnasium.make``; the controls of
-            keyword arguments start at these values (else at the defaults).
-        bin_choices: Instead of one slider per dimension, a dropdown of named
-            bin tuples, e.g. ``{"tutorial 20^4": (20, 20, 20, 20)}``.
+        env_kwargs: Keyword arguments for ``gymnasium.make`` (where the
+            checkboxes start; else at the environment's defaults).
+        bin_choices: A dropdown of named bin tuples instead of one slider per
+            dimension, e.g. ``{"tutorial 20^4": (20, 20, 20, 20)}``.
         figsize: The figure's width and height in inches.
 
     Attributes:
-        sliders: Control name -> widget (``"alpha"``, ``"bins[0]"``, ...;
-            ``"bins"`` for a dropdown of bin tuples).
+        sliders: Control name -> widget: ``"alpha"``, ``"bins[0]"``, ...,
+            ``"is_slippery"``; ``"bins"`` for a dropdown of bin tuples.
         config, env_kwargs: What the controls describe now.
-        reset_button: Puts every control back to its default and retrains.
-        output: The Output widget where the figure (or an error) is shown.
-        status: The run's summary and where its time went, or the error.
-        figure: The Matplotlib figure, redrawn in place by every run.
-        runs: How many trainings have completed.
-        seconds: Where the latest update's wall time went: ``"total"``,
-            ``"train"``, ``"evaluate"`` and ``"draw"`` (with the PNG).
-        result, evaluation, experiment: The latest run's
-            :class:`~rlcourse.experiment.Experiment` and its two parts.
-        last_error: The exception of the latest failed run, else None.
+        reset_button, status, output: The reset button; the run's summary
+            and where its time went, or the error; the figure's output area.
+        figure, runs: The figure, redrawn in place; the completed trainings.
+        seconds: The latest update's wall time: ``"total"``, ``"train"``,
+            ``"evaluate"`` and ``"draw"`` (with the PNG).
+        result, evaluation, experiment, last_error: The latest run's
+            :class:`~rlcourse.experiment.Experiment` and its two parts; the
+            latest failed run's exception, else None.
     """
 
     def __init__(
@@ -154,12 +150,12 @@ class Explorer(widgets.VBox):
             layout={"width": "170px", "min_width": "170px"},
         )
         self.reset_button.add_class("rlcourse-reset")
+        self.reset_button.on_click(lambda _button: self.reset())
         self.status, self.output = widgets.HTML(), widgets.Output()
         self.picture = ExperimentFigure(figsize=figsize)
         self.figure = self.picture.figure
         for slider in self.sliders.values():
             slider.observe(self._on_change, names="value")
-        self.reset_button.on_click(lambda _button: self.reset())
         bins = [w for n, w in self.sliders.items() if n.startswith("bins")]
         hyper = [w for w in self.sliders.values() if w not in bins]
         super().__init__(
@@ -255,15 +251,10 @@ class Explorer(widgets.VBox):
 
 
 def explorer(env_id: str, config: QLearningConfig | None = None, **options) -> Explorer:
-    """Controls for ``config``'s hyperparameters; each change retrains and redraws.
+    """An :class:`Explorer` (same arguments), trained once: show it as a cell's value.
 
-    The arguments are :class:`Explorer`'s. It returns an :class:`Explorer` (an
-    ``ipywidgets.VBox``) that has trained once already: display it as a
-    cell's last expression. An error, such as an unknown environment, is
-    shown in its status line rather than raised.
-
-    Example (slippery ice or not, as a checkbox)::
-
-        widgets.explorer("FrozenLake-v1", controls=("alpha", "gamma", "is_slippery"))
+    ``explorer("FrozenLake-v1", controls=("alpha", "is_slippery"))`` gives a
+    slider for alpha and a checkbox for slippery ice. An error, such as an
+    unknown environment, is shown in its status line rather than raised.
     """
     return Explorer(env_id, config, **options)

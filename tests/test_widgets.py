@@ -255,7 +255,7 @@ def test_every_row_of_the_controls_table_makes_its_widget():
         if control.kind == "bool":
             assert isinstance(widget, ipywidgets.Checkbox)
             continue
-        assert isinstance(widget, widgets.SLIDERS[control.kind])
+        assert isinstance(widget, widgets.WIDGETS[control.kind])
         assert widget.min <= widget.value <= widget.max
         assert widget.readout_format == control.format  # 0.95 is on every grid
         assert widget.continuous_update is False
