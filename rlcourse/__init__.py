@@ -18,9 +18,10 @@ concept, short enough to read in one sitting:
 
 The fast engine is the subpackage :mod:`rlcourse.fast`. Plots, animations,
 experiments, exercise checks and widgets live in their own modules
-(:mod:`rlcourse.plots`, :mod:`rlcourse.animation`, :mod:`rlcourse.experiment`,
-:mod:`rlcourse.checks`, :mod:`rlcourse.widgets`) and are imported only when
-used.
+(:mod:`rlcourse.plots` with :mod:`rlcourse.curves`, :mod:`rlcourse.animation`,
+:mod:`rlcourse.experiment`, :mod:`rlcourse.checks`, and :mod:`rlcourse.widgets`
+with :mod:`rlcourse.controls` and :mod:`rlcourse.experiment_figure`) and are
+imported only when used.
 """
 
 from rlcourse.config import QLearningConfig, config_for
