@@ -64,7 +64,7 @@ class Control:
     sets: str = "config"
 
     def fit(self, value: float) -> SliderRange:
-        """The slider's range for the starting ``value``, which it never changes.
+        """The slider's range for the starting ``value`` (a number), which it keeps.
 
         The range widens to hold ``value``, and the step and readout get as
         fine as its decimals, so that ``value`` is on the slider's grid.
@@ -133,9 +133,8 @@ def starting_values(
             argument that the environment does not take.
     """
     values = {}
-    for control in (CONTROLS[name] for name in CONTROLS if name in names):
-        name = control.name
-        if control.sets == "env":
+    for name in [name for name in CONTROLS if name in names]:
+        if CONTROLS[name].sets == "env":
             values[name] = _env_default(env_id, name, env_kwargs or {})
         elif name == "omega" and config.omega is None:
             raise ValueError(

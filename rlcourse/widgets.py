@@ -158,13 +158,9 @@ class Explorer(widgets.VBox):
             slider.observe(self._on_change, names="value")
         bins = [w for n, w in self.sliders.items() if n.startswith("bins")]
         hyper = [w for w in self.sliders.values() if w not in bins]
-        super().__init__(
-            [
-                widgets.HBox([widgets.VBox(hyper), widgets.VBox(bins)]),
-                widgets.HBox([self.reset_button, self.status]),
-                self.output,
-            ]
-        )
+        panel = widgets.HBox([widgets.VBox(hyper), widgets.VBox(bins)])
+        footer = widgets.HBox([self.reset_button, self.status])
+        super().__init__([panel, footer, self.output])
         self.add_class("rlcourse-explorer")
         self.update()
 
