@@ -219,7 +219,8 @@ PRESETS: dict[str, QLearningConfig] = {
         epsilon_end=0.01,
         epsilon_decay=0.9995,
     ),
-    # Sutton & Barto, Example 6.6: constant epsilon 0.1, alpha 0.5, no discount.
+    # Sutton & Barto, Example 6.6 states a constant epsilon 0.1 and no
+    # discounting; alpha 0.5 and 500 episodes are our choice (notebook 02).
     "CliffWalking-v1": QLearningConfig(
         episodes=500,
         alpha=0.5,
