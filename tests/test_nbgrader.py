@@ -164,7 +164,7 @@ def graded(tmp_path_factory):
         "c = get_config()\n"
         f"c.CourseDirectory.root = {str(course)!r}\n"
         "c.CourseDirectory.course_id = 'rlcourse'\n"
-        "c.ExecutePreprocessor.timeout = 600\n"
+        "c.Execute.timeout = 120\n"
     )
     source = course / "source" / "ps1"
     source.mkdir(parents=True)
