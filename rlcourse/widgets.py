@@ -104,7 +104,9 @@ class Explorer(widgets.VBox):
             ``"is_slippery"``; ``"bins"`` for a dropdown of bin tuples.
         config, env_kwargs: What the controls describe now.
         reset_button, status, output: The reset button; the run's summary
-            and where its time went, or the error; the figure's output area.
+            and where its time went, or the error; the area below, holding
+            ``image`` (the figure, an ``ipywidgets.Image``) and ``error``
+            (the latest error's traceback).
         figure, runs: The figure, redrawn in place; the completed trainings.
         seconds: The latest update's wall time: ``"total"``, ``"train"``,
             ``"evaluate"`` and ``"draw"`` (with the PNG).
@@ -151,7 +153,13 @@ class Explorer(widgets.VBox):
         )
         self.reset_button.add_class("rlcourse-reset")
         self.reset_button.on_click(lambda _button: self.reset())
-        self.status, self.output = widgets.HTML(), widgets.Output()
+        # The figure is an Image widget whose bytes are replaced, not an
+        # Output widget that is cleared and displayed into: no clear/display
+        # round trip, and nothing that headless runners (nbclient, nbgrader)
+        # must echo back to the kernel while a cell runs.
+        self.status, self.error = widgets.HTML(), widgets.HTML()
+        self.image = widgets.Image(format="png")
+        self.output = widgets.VBox([self.image, self.error])
         self.picture = ExperimentFigure(figsize=figsize)
         self.figure = self.picture.figure
         for slider in self.sliders.values():
@@ -180,8 +188,6 @@ class Explorer(widgets.VBox):
 
     def update(self) -> None:
         """Train with the current controls and redraw; show any error."""
-        from IPython.display import Image, clear_output, display
-
         start = time.perf_counter()
         if self._setup_error is not None:  # e.g. an unknown environment
             return self._show_error(self._setup_error)
@@ -201,9 +207,8 @@ class Explorer(widgets.VBox):
             png = self.picture.png()
         except Exception as error:  # shown to the user, never swallowed
             return self._show_error(error)
-        with self.output:
-            clear_output(wait=True)
-            display(Image(data=png, format="png"))
+        self.image.value, self.error.value = png, ""
+        self.image.layout.display = None  # shown again after an error
         self.experiment, self.last_error, self.runs = experiment, None, self.runs + 1
         self.result, self.evaluation = experiment.result, experiment.evaluation
         end = time.perf_counter()
@@ -233,17 +238,15 @@ class Explorer(widgets.VBox):
             self.update()
 
     def _show_error(self, error: Exception) -> None:
-        """The error in the status line, its traceback in the output area."""
-        from IPython.display import clear_output
-
+        """The error in the status line, its traceback below it."""
         self.last_error = error
         self.status.value = (
             f"<b style='color:#b00'>Error:</b> {type(error).__name__}: "
             f"{html.escape(str(error))}"
         )
-        with self.output:
-            clear_output(wait=True)
-            print("".join(traceback.format_exception(error)))
+        trace = "".join(traceback.format_exception(error))
+        self.error.value = f"<pre>{html.escape(trace)}</pre>"
+        self.image.layout.display = "none"  # not the figure of another setting
 
 
 def explorer(env_id: str, config: QLearningConfig | None = None, **options) -> Explorer:

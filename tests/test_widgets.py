@@ -97,24 +97,26 @@ def test_reset_restores_defaults_and_retrains_once(cliff):
     np.testing.assert_array_equal(curve(cliff), first)  # seeded: same as at first
 
 
-def test_an_error_in_a_callback_is_shown_and_kept(cliff, monkeypatch, capsys):
+def test_an_error_in_a_callback_is_shown_and_kept(cliff, monkeypatch):
     def broken(*args, **kwargs):
         raise RuntimeError("the environment exploded")
 
+    figure = bytes(cliff.image.value)
+    assert figure.startswith(b"\x89PNG")
     monkeypatch.setattr(widgets, "run_experiment", broken)
-    capsys.readouterr()
     cliff.sliders["alpha"].value = 0.3
     assert isinstance(cliff.last_error, RuntimeError)
     assert cliff.runs == 1  # the failed run is not counted
     assert "the environment exploded" in cliff.status.value
-    # The traceback goes to the output area (to stdout when there is no kernel).
-    printed = capsys.readouterr().out
-    assert (
-        "Traceback" in printed and "RuntimeError: the environment exploded" in printed
-    )
+    # The traceback is shown below, in place of the figure of another setting.
+    shown = cliff.error.value
+    assert "Traceback" in shown and "RuntimeError: the environment exploded" in shown
+    assert cliff.image.layout.display == "none"
     monkeypatch.undo()
     cliff.sliders["alpha"].value = 0.4
     assert cliff.last_error is None and cliff.runs == 2
+    assert cliff.error.value == "" and cliff.image.layout.display is None
+    assert bytes(cliff.image.value) != figure  # a new figure for alpha 0.4
 
 
 def test_bins_get_one_slider_per_dimension():
