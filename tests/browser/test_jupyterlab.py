@@ -479,6 +479,7 @@ def test_notebook_in_jupyterlab(jupyterlab, browser, notebook):
             )
 
         explorers = _explorers(page)
+        redraws: list[float] = []  # Enter in a slider's readout -> new figure shown
         assert len(explorers) >= len(expected), (
             f"{notebook.name} calls explorer() {len(expected)} times but "
             f"{len(explorers)} explorers rendered (see the screenshot)"
@@ -502,6 +503,7 @@ def test_notebook_in_jupyterlab(jupyterlab, browser, notebook):
             slider = _slider(explorer, "alpha")
             value = _new_value(slider)
             _move(slider, value)
+            moved = time.monotonic()  # Enter pressed: the slider is "released"
             readout = slider.locator(".widget-readout").first
             # Done when the kernel is idle again and a new figure is shown (the
             # explorer may show "training..." or no figure while it works).
@@ -517,7 +519,8 @@ def test_notebook_in_jupyterlab(jupyterlab, browser, notebook):
                     f"{readout.inner_text()!r}) but the figure did not change within "
                     f"{REDRAW_TIMEOUT_S} s"
                 )
-                page.wait_for_timeout(250)
+                page.wait_for_timeout(50)
+            redraws.append(time.monotonic() - moved)
             assert readout.inner_text().strip() == value, (where, value)
             SCREENSHOTS.mkdir(parents=True, exist_ok=True)
             explorer.screenshot(
@@ -530,7 +533,9 @@ def test_notebook_in_jupyterlab(jupyterlab, browser, notebook):
         assert not errors, f"{notebook.name} shows errors:\n" + "\n---\n".join(errors)
         print(
             f"{notebook.name}: ran in {run_seconds:.1f} s, {len(explorers)} explorers "
-            f"moved, {time.monotonic() - started:.1f} s in all"
+            f"moved (new figure on screen {', '.join(f'{s:.2f}' for s in redraws)} s "
+            f"after Enter, polled every 50 ms), {time.monotonic() - started:.1f} s "
+            f"in all"
         )
     finally:
         try:
