@@ -6,23 +6,10 @@ import numpy as np
 import pytest
 
 from rlcourse import fast
-from rlcourse.config import QLearningConfig
 from rlcourse.evaluation import evaluate
 from rlcourse.experiment import Experiment, run_experiment
 from rlcourse.training import train
-
-CLIFF = QLearningConfig(
-    episodes=40, alpha=0.5, gamma=1.0, epsilon_start=0.1, epsilon_decay=1.0
-)
-CARTPOLE = QLearningConfig(
-    episodes=20,
-    alpha=0.1,
-    gamma=0.99,
-    epsilon_end=0.0,
-    bins=(1, 1, 4, 6),
-    low=(-2.4, -3.0, -0.21, -3.5),
-    high=(2.4, 3.0, 0.21, 3.5),
-)
+from tests.configs import CARTPOLE, CLIFF
 
 needs_fast = pytest.mark.skipif(not fast.available(), reason="numba is not available")
 

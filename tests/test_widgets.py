@@ -22,19 +22,7 @@ from rlcourse import widgets  # noqa: E402
 from rlcourse.config import QLearningConfig  # noqa: E402
 from rlcourse.controls import CONTROLS  # noqa: E402
 from rlcourse.plots import smooth  # noqa: E402
-
-CLIFF = QLearningConfig(
-    episodes=40, alpha=0.5, gamma=1.0, epsilon_start=0.1, epsilon_decay=1.0
-)
-CARTPOLE = QLearningConfig(
-    episodes=20,
-    alpha=0.1,
-    gamma=0.99,
-    epsilon_end=0.0,
-    bins=(1, 1, 4, 6),
-    low=(-2.4, -3.0, -0.21, -3.5),
-    high=(2.4, 3.0, 0.21, 3.5),
-)
+from tests.configs import CARTPOLE, CLIFF  # noqa: E402
 
 
 def curve(explorer) -> np.ndarray:
