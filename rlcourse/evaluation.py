@@ -33,7 +33,7 @@ from rlcourse.environments import (
     time_limit,
 )
 from rlcourse.training import TrainingResult, check_env_kwargs
-from rlcourse.validation import check_int
+from rlcourse.validation import check_int, check_reproducible_env
 
 #: Default seed of the evaluation episodes: far from the usual training
 #: seeds, and the same for every table, so all are tested on the same starts.
@@ -238,6 +238,7 @@ def evaluate_tables(
     from rlcourse.fast.support import choose_engine
 
     env_kwargs = check_env_kwargs(env_kwargs)
+    check_reproducible_env(env_id, env_kwargs)  # one map for every table
     episodes = check_int("episodes", episodes, minimum=1)
     seed = check_int("seed", seed, minimum=0)
     referee_episodes = min(

@@ -206,3 +206,12 @@ def test_no_time_limit_is_refused_on_every_engine_instead_of_hanging():
             evaluate(stuck, episodes=1, engine=engine)
     with pytest.raises(ValueError, match="max_episode_steps=None has no time limit"):
         evaluate(stuck, episodes=1, engine="fast")
+
+
+def test_a_random_frozenlake_map_is_refused_instead_of_evaluated():
+    # A hand-built result, or a file from elsewhere, must not be judged on a
+    # map drawn afresh for the evaluation.
+    with pytest.raises(ValueError, match="draws a new random map"):
+        evaluate_tables(
+            np.zeros((16, 4)), "FrozenLake-v1", env_kwargs={"map_name": None}
+        )
