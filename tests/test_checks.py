@@ -43,6 +43,11 @@ ALL_CHECKS = [
     checks.check_epsilon_schedule,
     checks.check_evaluate_agent,
     checks.check_mountaincar_discretize,
+    checks.check_q_learning,
+    checks.check_sarsa_update,
+    checks.check_decay_for_budget,
+    checks.check_double_q_update,
+    checks.check_double_q_action,
 ]
 
 

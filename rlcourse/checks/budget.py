@@ -110,7 +110,7 @@ def check_decay_for_budget(fn: Callable) -> bool:
         ("a budget above epsilon_start * episodes", 2500.0, 2000, 1.0),
     ]
     cases += [lambda s=script: _impossible_case(fn, name, *s) for script in impossible]
-    return _run_check(name, fn, cases)
+    return _run_check(name, fn, cases, check="check_decay_for_budget")
 
 
 def _given(budget, episodes, epsilon_start) -> str:

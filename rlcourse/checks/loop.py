@@ -38,6 +38,7 @@ from rlcourse.planning import value_iteration
 from rlcourse.update import q_update
 
 NAME = "q_learning"
+CHECK = "check_q_learning"
 
 #: The seed of the generator handed to the student's loop in every case.
 STUDENT_SEED = 12345
@@ -117,7 +118,7 @@ def check_q_learning(fn: Callable) -> bool:
         lambda: _corridor_case(fn),
         lambda: _epsilon_case(fn),
     ]
-    return _run_check(NAME, fn, cases)
+    return _run_check(NAME, fn, cases, check=CHECK)
 
 
 def reference_q_learning(env, config: QLearningConfig, rng, *, bug: str | None = None):

@@ -23,6 +23,7 @@ from rlcourse.checks._framework import _call, _close, _fail, _is_number, _run_ch
 from rlcourse.update import sarsa_update
 
 NAME = "sarsa_update"
+CHECK = "check_sarsa_update"
 
 #: The classic mistakes, with their hints.
 MISTAKE_HINTS = {
@@ -169,7 +170,7 @@ def check_sarsa_update(fn: Callable) -> bool:
         ),
     ]
     cases = [lambda s=script: _sarsa_case(fn, *s) for script in scripts]
-    return _run_check(NAME, fn, cases)
+    return _run_check(NAME, fn, cases, check=CHECK)
 
 
 def _replay(
