@@ -754,3 +754,26 @@ def test_in_a_real_kernel_the_time_out_is_an_error_and_the_kernel_lives_on():
     assert error["output_type"] == "error" and error["ename"] == "ExerciseError"
     assert "did not return within 0.5 s on case 1" in error["evalue"]
     assert notebook.cells[3].outputs[0]["text"] == "the kernel lives on\n"
+
+
+def test_a_swallowed_time_out_is_followed_by_another(monkeypatch):
+    # Library code may catch the first time-out (numba compiling a kernel on
+    # its first call does); the alarm repeats, so the check still stops.
+    monkeypatch.setattr(_framework, "CASE_TIME_LIMIT_S", 0.2)
+    swallowed = []
+
+    def swallows_the_first_then_hangs(*args, **kwargs):
+        try:
+            while True:
+                pass
+        except BaseException as error:  # what a library's cleanup might do
+            swallowed.append(type(error).__name__)
+        while True:
+            pass
+
+    start = time.perf_counter()
+    with pytest.raises(checks.ExerciseError, match="did not return within 0.2 s"):
+        checks.check_q_update(swallows_the_first_then_hangs)
+    assert swallowed == ["_TimedOut"]
+    assert time.perf_counter() - start < 5
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)

@@ -118,6 +118,10 @@ def _time_limit(seconds: float, name: str, case: int):
     previous handler and timer are restored. Elsewhere (Windows, or another
     thread) there is no time limit; the checks' environments still cap the
     number of steps and resets, so a loop that steps them cannot run forever.
+
+    Once the time is up, the alarm repeats every ``seconds`` until the block
+    has stopped: library code that catches every exception (numba compiling
+    a kernel on its first call, say) may swallow one time-out, but not all.
     """
     usable = (
         hasattr(signal, "setitimer")
@@ -127,14 +131,18 @@ def _time_limit(seconds: float, name: str, case: int):
         yield
         return
 
+    armed = [True]  # cleared as soon as the block has stopped
+
     def stop(signum, frame):
-        raise _TimedOut()
+        if armed[0]:
+            raise _TimedOut()
 
     previous = signal.signal(signal.SIGALRM, stop)
-    before = signal.setitimer(signal.ITIMER_REAL, seconds)
+    before = signal.setitimer(signal.ITIMER_REAL, seconds, seconds)
     try:
         yield
     except _TimedOut:
+        armed[0] = False
         raise ExerciseError(
             f"{name}: your function did not return within {seconds:g} s on case "
             f"{case + 1} ({_CURRENT_CASE.get(name, 'see the check')}); it was "
@@ -142,6 +150,7 @@ def _time_limit(seconds: float, name: str, case: int):
             f"when `terminated or truncated` is True"
         ) from None
     finally:
+        armed[0] = False
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
         if before[0] > 0:  # someone else's timer: give it its remaining time back
