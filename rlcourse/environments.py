@@ -144,8 +144,7 @@ def state_encoder(
                 f"`bins`={config.bins!r} was given, but the observation space "
                 f"{space!r} is already discrete; use bins=None"
             )
-        start = int(space.start)
-        return (lambda obs: int(obs) - start), int(space.n), None
+        return (*encoder(env, None), None)
     if isinstance(space, spaces.Box):
         if config.bins is None:
             raise ValueError(
@@ -153,8 +152,40 @@ def state_encoder(
                 f"needs `bins` (and finite `low`/`high` where the space has none)"
             )
         disc = Discretizer.from_space(space, config.bins, config.low, config.high)
-        return disc.index, disc.n_states, disc
+        return (*encoder(env, disc), disc)
     raise TypeError(
         f"Tabular Q-learning needs a Discrete or Box observation space, but "
         f"{env.spec.id if env.spec else env} has {space!r}"
     )
+
+
+def encoder(
+    env: gym.Env, discretizer: Discretizer | None
+) -> tuple[Callable[[object], int], int]:
+    """Return ``(encode, n_states)`` for tables trained with ``discretizer``.
+
+    For a ``Discrete`` space pass ``discretizer=None``: the observation is
+    the state. For a ``Box`` pass the discretizer the tables were trained
+    with; ``encode`` is its lean :meth:`~rlcourse.discretization.Discretizer.index`.
+
+    Example:
+        >>> encode, n_states = encoder(make_env("CliffWalking-v1"), None)
+        >>> encode(36), n_states
+        (36, 48)
+    """
+    space = env.observation_space
+    name = env.spec.id if env.spec else env
+    if isinstance(space, spaces.Discrete):
+        if discretizer is not None:
+            raise ValueError(
+                f"{name} observes a Discrete space; pass discretizer=None, got "
+                f"{discretizer!r}"
+            )
+        start = int(space.start)
+        return (lambda obs: int(obs) - start), int(space.n)
+    if not isinstance(discretizer, Discretizer):
+        raise TypeError(
+            f"{name} observes {space}; pass the `discretizer` the tables were "
+            f"trained with, got {discretizer!r}"
+        )
+    return discretizer.index, discretizer.n_states

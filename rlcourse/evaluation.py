@@ -27,6 +27,7 @@ import numpy as np
 
 from rlcourse.discretization import Discretizer
 from rlcourse.environments import (
+    encoder,
     make_env,
     n_actions,
     reward_threshold,
@@ -253,7 +254,7 @@ def evaluate_tables(
         )
     env = make_env(env_id, env_kwargs)
     try:
-        encode, n_states = _encoder(env, discretizer)
+        encode, n_states = encoder(env, discretizer)
         expected = (n_states, n_actions(env))
         if q.shape[1:] != expected:
             raise ValueError(
@@ -352,24 +353,3 @@ def _check_tables(q) -> np.ndarray:
     if not np.isfinite(q).all():
         raise ValueError("`q` holds NaN or infinite values")
     return q
-
-
-def _encoder(env, discretizer: Discretizer | None):
-    """``(encode, n_states)`` for the environment's observations."""
-    from gymnasium import spaces
-
-    space = env.observation_space
-    if isinstance(space, spaces.Discrete):
-        if discretizer is not None:
-            raise ValueError(
-                f"{env.spec.id} observes a Discrete space; pass discretizer=None, "
-                f"got {discretizer!r}"
-            )
-        start = int(space.start)
-        return (lambda obs: int(obs) - start), int(space.n)
-    if discretizer is None or not isinstance(discretizer, Discretizer):
-        raise TypeError(
-            f"{env.spec.id} observes {space}; pass the `discretizer` the tables "
-            f"were trained with, got {discretizer!r}"
-        )
-    return discretizer.index, discretizer.n_states

@@ -192,6 +192,7 @@ def graded(tmp_path_factory):
     return course, scores
 
 
+@pytest.mark.slow
 def test_the_release_has_no_solutions_and_keeps_the_checks(graded):
     course, _ = graded
     for name in ROUND_TRIP:
@@ -201,6 +202,7 @@ def test_the_release_has_no_solutions_and_keeps_the_checks(graded):
         assert "checks.check_" in text
 
 
+@pytest.mark.slow
 def test_the_unchanged_solutions_score_full_marks(graded):
     _, scores = graded
     for name in ROUND_TRIP:
@@ -208,6 +210,7 @@ def test_the_unchanged_solutions_score_full_marks(graded):
         assert max_score >= 1 and score == max_score, (name, scores["solved"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("student", ["blank", "ours"])
 def test_a_blank_release_scores_zero(graded, student):
     """Both nbgrader's release and rlcourse.student's copy, unchanged."""
