@@ -24,8 +24,9 @@ with :mod:`rlcourse.controls` and :mod:`rlcourse.experiment_figure`) and are
 imported only when used.
 """
 
-from rlcourse.config import QLearningConfig, config_for
+from rlcourse.config import QLearningConfig
 from rlcourse.discretization import Discretizer
+from rlcourse.environments import config_for
 from rlcourse.evaluation import Evaluation, evaluate, evaluate_tables
 from rlcourse.exploration import epsilon_greedy, epsilon_schedule
 from rlcourse.maximization_bias import register as _register_envs

@@ -1,11 +1,13 @@
-"""Hyperparameters, as one frozen dataclass, and presets that really work.
+"""Hyperparameters, as one frozen dataclass, and two named configurations.
+
+The tuned preset of each environment is in :data:`rlcourse.environments.FACTS`.
 
 Every hyperparameter of a run lives in a :class:`QLearningConfig`, which
 checks itself when it is made. Because it is frozen, variants are made with
 :func:`dataclasses.replace`, which checks them again::
 
     >>> import dataclasses
-    >>> base = config_for("CartPole-v1")
+    >>> base = QLearningConfig(alpha=0.1)
     >>> faster = dataclasses.replace(base, alpha=0.2)
     >>> faster.alpha, base.alpha
     (0.2, 0.1)
@@ -19,8 +21,8 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
-import warnings
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -232,67 +234,6 @@ def _as_bounds(name: str, value) -> tuple[float | None, ...]:
     return tuple(bounds)
 
 
-#: Tuned presets, each checked by the test suite or the benchmark (see README).
-PRESETS: dict[str, QLearningConfig] = {
-    # Few bins on cart position/velocity, more on the pole; bounds at the
-    # termination limits (x 2.4, theta 0.2095 rad) and at velocities that
-    # cover what an episode visits. Epsilon decays towards 0 with no floor.
-    # Tuned on training seeds 0-31: gamma 0.99 solved 30 of 32, gamma 0.995 all
-    # 32. Notebook 04 judges it on seeds 100-107, never used for tuning.
-    "CartPole-v1": QLearningConfig(
-        episodes=2000,
-        alpha=0.1,
-        gamma=0.995,
-        epsilon_start=1.0,
-        epsilon_end=0.0,
-        epsilon_decay=0.995,
-        bins=(3, 3, 8, 12),
-        low=(-2.4, -3.0, -0.21, -3.5),
-        high=(2.4, 3.0, 0.21, 3.5),
-    ),
-    # Every reward is -1, so a zero table is optimistic: epsilon = 0 explores
-    # by itself. A fine 80 x 80 grid and many (cheap, compiled) episodes:
-    # Tuned on training seeds 0-7: 100k episodes put 6 of 8 seeds at -110 or
-    # better, 200k all 8. Notebook 05 judges it on seeds 100-107, never used
-    # for tuning.
-    "MountainCar-v0": QLearningConfig(
-        episodes=200_000,
-        alpha=0.2,
-        gamma=0.999,
-        epsilon_start=0.0,
-        epsilon_end=0.0,
-        epsilon_decay=1.0,
-        bins=(80, 80),
-    ),
-    # Slippery 4x4 lake: a long, slowly decaying schedule.
-    "FrozenLake-v1": QLearningConfig(
-        episodes=10_000,
-        alpha=0.05,
-        gamma=0.99,
-        epsilon_start=1.0,
-        epsilon_end=0.01,
-        epsilon_decay=0.9995,
-    ),
-    # Sutton & Barto, Example 6.6 states a constant epsilon 0.1 and no
-    # discounting; alpha 0.5 and 500 episodes are our choice (notebook 02).
-    "CliffWalking-v1": QLearningConfig(
-        episodes=500,
-        alpha=0.5,
-        gamma=1.0,
-        epsilon_start=0.1,
-        epsilon_end=0.1,
-        epsilon_decay=1.0,
-    ),
-    "Taxi-v4": QLearningConfig(
-        episodes=3000,
-        alpha=0.5,
-        gamma=0.99,
-        epsilon_start=1.0,
-        epsilon_end=0.01,
-        epsilon_decay=0.995,
-    ),
-}
-
 #: The seed tutorial's Example 2 settings, kept to measure against: 20 bins in
 #: every dimension over bounds twice CartPole's termination limits, and an
 #: epsilon floor of 0.01. It does not solve CartPole-v1 (see notebook 04).
@@ -328,71 +269,14 @@ TILES_MOUNTAINCAR = QLearningConfig(
     tilings=16,
 )
 
-#: Ids that Gymnasium has retired, and the id that replaces each.
-RENAMED = {"Taxi-v3": "Taxi-v4", "CliffWalking-v0": "CliffWalking-v1"}
+_MOVED = ("config_for", "config_or_preset", "resolve_env_id")
 
 
-def resolve_env_id(env_id: str) -> str:
-    """Return the current Gymnasium id for ``env_id``, warning on an old one.
+def __getattr__(name: str) -> Any:
+    """The presets live in :data:`rlcourse.environments.FACTS`, which imports
+    this module; ``rlcourse.config.config_for`` still works, read from there."""
+    if name in _MOVED:
+        from rlcourse import environments  # a cycle: environments imports us
 
-    Example:
-        >>> resolve_env_id("CartPole-v1")
-        'CartPole-v1'
-    """
-    if not isinstance(env_id, str):
-        raise TypeError(f"`env_id` must be a string, got {env_id!r}")
-    if env_id in RENAMED:
-        new = RENAMED[env_id]
-        warnings.warn(
-            f"{env_id} is retired in Gymnasium 1.x; using {new} instead",
-            stacklevel=3,
-        )
-        return new
-    return env_id
-
-
-def config_or_preset(
-    env_id: str, config: QLearningConfig | None
-) -> tuple[str, QLearningConfig]:
-    """Return ``(current env id, config)``, taking the preset when config is None.
-
-    Example:
-        >>> config_or_preset("CliffWalking-v1", None)[1].alpha
-        0.5
-    """
-    env_id = resolve_env_id(env_id)
-    if config is None:
-        return env_id, config_for(env_id)
-    if not isinstance(config, QLearningConfig):
-        raise TypeError(
-            f"`config` must be a QLearningConfig or None, got "
-            f"{type(config).__name__}: {config!r}"
-        )
-    return env_id, config
-
-
-def config_for(env_id: str) -> QLearningConfig:
-    """Return the tuned configuration for a Gymnasium environment id.
-
-    Args:
-        env_id: One of ``CartPole-v1``, ``MountainCar-v0``, ``FrozenLake-v1``,
-            ``CliffWalking-v1`` or ``Taxi-v4`` (``Taxi-v3`` is accepted and
-            mapped to ``Taxi-v4``, with a warning).
-
-    Returns:
-        The preset's :class:`QLearningConfig`.
-
-    Raises:
-        ValueError: For an id that has no preset, listing the ones that do.
-
-    Example:
-        >>> config_for("CartPole-v1").bins
-        (3, 3, 8, 12)
-    """
-    env_id = resolve_env_id(env_id)
-    if env_id not in PRESETS:
-        raise ValueError(
-            f"No preset for `env_id`={env_id!r}; presets exist for "
-            f"{sorted(PRESETS)}. Pass your own QLearningConfig instead."
-        )
-    return PRESETS[env_id]
+        return getattr(environments, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -43,8 +43,8 @@ from collections.abc import Sequence
 import numpy as np
 from gymnasium import spaces
 
-from rlcourse.config import QLearningConfig, config_or_preset
-from rlcourse.environments import make_env, n_actions
+from rlcourse.config import QLearningConfig
+from rlcourse.environments import config_or_preset, make_env, n_actions
 from rlcourse.exploration import (
     action_mask,
     agent_rng,
@@ -54,8 +54,7 @@ from rlcourse.exploration import (
     masks_actions,
 )
 from rlcourse.maximization_bias import MAX_EPISODE_STEPS, MaximizationBiasEnv
-from rlcourse.training import check_env_kwargs, check_seeds
-from rlcourse.validation import check_int
+from rlcourse.validation import check_env_kwargs, check_int, check_seeds
 
 #: The settings of Sutton & Barto's Figure 6.5: 300 episodes, alpha 0.1, no
 #: discounting, and a constant epsilon of 0.1.
@@ -401,10 +400,9 @@ def _starting_table(q_init, config: QLearningConfig, n_actions: int) -> np.ndarr
 
 def _refuse_omega(config: QLearningConfig) -> None:
     """Double Q-learning here uses a constant step: refuse a step-size schedule."""
-    omega = getattr(config, "omega", None)
-    if omega is not None:
+    if config.omega is not None:
         raise ValueError(
-            f"`config.omega`={omega!r}: the Double Q-learning of this module uses "
+            f"`config.omega`={config.omega!r}: the Double Q-learning of this module uses "
             f"the constant step `alpha`; pass a config with omega=None"
         )
 

@@ -1,24 +1,33 @@
-"""Making Gymnasium environments and reading the facts training needs.
+"""The environments: one table of their facts, and making them.
 
 Tabular Q-learning needs a finite set of actions (a ``Discrete`` action
 space) and a way to number states: a ``Discrete`` observation space numbers
 them already, and a ``Box`` is cut into bins by a
 :class:`~rlcourse.discretization.Discretizer`.
+
+Everything the package knows about one environment id is one row of
+:data:`FACTS` (an :class:`EnvFacts`); adding an environment is one row, plus
+its physics in :mod:`rlcourse.fast` if the fast engine is to run it. The
+time limit and the "solved" level come from ``gym.spec``, never a literal.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 from gymnasium import spaces
 
-from rlcourse.config import QLearningConfig, resolve_env_id
+from rlcourse.config import QLearningConfig
 from rlcourse.discretization import Discretizer
 from rlcourse.tiles import TileCoder
 from rlcourse.validation import (
     INT64_MAX,
     check_action_space,
+    check_env_kwargs,
     check_int,
     table_shape,
 )
@@ -28,32 +37,233 @@ from rlcourse.validation import (
 #: evaluation, so that a policy walking in circles cannot hang a notebook.
 DEFAULT_MAX_STEPS = 1000
 
-#: Names of each observation dimension, for axis labels.
-OBSERVATION_NAMES = {
-    "CartPole-v1": (
+#: CartPole's bins: at the termination limits (x 2.4, theta 0.2095 rad) and
+#: at velocities that cover what an episode visits, as ``(low, high)``.
+CARTPOLE_BOUNDS = ((-2.4, -3.0, -0.21, -3.5), (2.4, 3.0, 0.21, 3.5))
+
+_LAKE_KWARGS = frozenset(
+    {"desc", "map_name", "is_slippery", "success_rate", "reward_schedule"}
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class EnvFacts:
+    """What the package knows about one environment id (a row of :data:`FACTS`).
+
+    Attributes:
+        preset: The tuned :class:`~rlcourse.config.QLearningConfig`, or None.
+        former_id: A retired id that now means this one (with a warning).
+        observation_names: A name per observation dimension, for axis labels.
+        action_names: A name per action, for legends.
+        action_deltas: The grid move ``(d_row, d_col)`` of each action.
+        fast: Which fast-engine kernel runs it: ``"cartpole"``,
+            ``"mountaincar"``, ``"toytext"`` or None (not supported).
+        fast_kwargs: The ``gym.make`` keywords the fast engine reproduces
+            (``max_episode_steps`` is always one).
+        fixed_map: Refuse ``map_name=None`` without a ``desc``: that draws a
+            new random map for every environment made (FrozenLake).
+    """
+
+    preset: QLearningConfig | None = None
+    former_id: str | None = None
+    observation_names: tuple[str, ...] = ()
+    action_names: tuple[str, ...] = ()
+    action_deltas: tuple[tuple[int, int], ...] = ()
+    fast: str | None = None
+    fast_kwargs: frozenset[str] = frozenset()
+    fixed_map: bool = False
+
+
+_LAKE = EnvFacts(
+    # left, down, right, up
+    action_deltas=((0, -1), (1, 0), (0, 1), (-1, 0)),
+    fast="toytext",
+    fast_kwargs=_LAKE_KWARGS,
+    fixed_map=True,
+)
+_CLIFF = EnvFacts(
+    # up, right, down, left
+    action_deltas=((-1, 0), (0, 1), (1, 0), (0, -1)),
+    fast="toytext",
+    fast_kwargs=frozenset({"is_slippery"}),
+)
+_CARTPOLE = EnvFacts(
+    observation_names=(
         "cart position",
         "cart velocity",
         "pole angle",
         "pole angular velocity",
     ),
-    "MountainCar-v0": ("position", "velocity"),
+    action_names=("push left", "push right"),
+    fast="cartpole",
+)
+
+#: Every environment the package knows, by Gymnasium id. Each preset is
+#: checked by the test suite or the benchmark (see README).
+FACTS: dict[str, EnvFacts] = {
+    # Few bins on cart position/velocity, more on the pole, over
+    # CARTPOLE_BOUNDS. Epsilon decays towards 0 with no floor. Tuned on
+    # training seeds 0-31: gamma 0.99 solved 30 of 32, gamma 0.995 all 32.
+    # Notebook 04 judges it on seeds 100-107, never used for tuning.
+    "CartPole-v1": dataclasses.replace(
+        _CARTPOLE,
+        preset=QLearningConfig(
+            episodes=2000,
+            alpha=0.1,
+            gamma=0.995,
+            epsilon_start=1.0,
+            epsilon_end=0.0,
+            epsilon_decay=0.995,
+            bins=(3, 3, 8, 12),
+            low=CARTPOLE_BOUNDS[0],
+            high=CARTPOLE_BOUNDS[1],
+        ),
+    ),
+    "CartPole-v0": _CARTPOLE,
+    # Every reward is -1, so a zero table is optimistic: epsilon = 0 explores
+    # by itself. A fine 80 x 80 grid and many (cheap, compiled) episodes.
+    # Tuned on training seeds 0-7: 100k episodes put 6 of 8 seeds at -110 or
+    # better, 200k all 8. Notebook 05 judges it on seeds 100-107.
+    "MountainCar-v0": EnvFacts(
+        preset=QLearningConfig(
+            episodes=200_000,
+            alpha=0.2,
+            gamma=0.999,
+            epsilon_start=0.0,
+            epsilon_end=0.0,
+            epsilon_decay=1.0,
+            bins=(80, 80),
+        ),
+        observation_names=("position", "velocity"),
+        action_names=("push left", "no push", "push right"),
+        fast="mountaincar",
+    ),
+    # Slippery 4x4 lake: a long, slowly decaying schedule.
+    "FrozenLake-v1": dataclasses.replace(
+        _LAKE,
+        preset=QLearningConfig(
+            episodes=10_000,
+            alpha=0.05,
+            gamma=0.99,
+            epsilon_start=1.0,
+            epsilon_end=0.01,
+            epsilon_decay=0.9995,
+        ),
+    ),
+    "FrozenLake8x8-v1": _LAKE,
+    # Sutton & Barto, Example 6.6 states a constant epsilon 0.1 and no
+    # discounting; alpha 0.5 and 500 episodes are our choice (notebook 02).
+    "CliffWalking-v1": dataclasses.replace(
+        _CLIFF,
+        former_id="CliffWalking-v0",
+        preset=QLearningConfig(
+            episodes=500,
+            alpha=0.5,
+            gamma=1.0,
+            epsilon_start=0.1,
+            epsilon_end=0.1,
+            epsilon_decay=1.0,
+        ),
+    ),
+    "CliffWalkingSlippery-v1": _CLIFF,
+    # Taxi's fickle_passenger draws random numbers outside the transition
+    # tables, so the fast engine does not take it.
+    "Taxi-v4": EnvFacts(
+        preset=QLearningConfig(
+            episodes=3000,
+            alpha=0.5,
+            gamma=0.99,
+            epsilon_start=1.0,
+            epsilon_end=0.01,
+            epsilon_decay=0.995,
+        ),
+        former_id="Taxi-v3",
+        fast="toytext",
+        fast_kwargs=frozenset({"is_rainy", "rainy_probability"}),
+    ),
 }
 
-#: Names of each action, for legends.
-ACTION_NAMES = {
-    "CartPole-v1": ("push left", "push right"),
-    "MountainCar-v0": ("push left", "no push", "push right"),
-}
+_FORMER = {f.former_id: env_id for env_id, f in FACTS.items() if f.former_id}
 
+#: Names of each observation dimension, for axis labels (from :data:`FACTS`).
+OBSERVATION_NAMES = {
+    k: f.observation_names for k, f in FACTS.items() if f.observation_names
+}
+#: Names of each action, for legends (from :data:`FACTS`).
+ACTION_NAMES = {k: f.action_names for k, f in FACTS.items() if f.action_names}
 #: Grid moves ``(d_row, d_col)`` of each action, for arrows on a grid world
-#: (:func:`~rlcourse.plots.plot_grid_values`).
-ACTION_DELTAS = {
-    "FrozenLake-v1": ((0, -1), (1, 0), (0, 1), (-1, 0)),  # left, down, right, up
-    "CliffWalking-v1": ((-1, 0), (0, 1), (1, 0), (0, -1)),  # up, right, down, left
-}
+#: (:func:`~rlcourse.maps.plot_grid_values`), from :data:`FACTS`.
+ACTION_DELTAS = {k: f.action_deltas for k, f in FACTS.items() if f.action_deltas}
+#: Every id the fast engine can run, for messages.
+FAST_SUPPORTED = tuple(k for k, f in FACTS.items() if f.fast)
 
 
-def make_env(env_id: str, env_kwargs: dict | None = None, **extra) -> gym.Env:
+def resolve_env_id(env_id: str, stacklevel: int = 3) -> str:
+    """Return the current Gymnasium id for ``env_id``, warning on a retired one.
+
+    Example:
+        >>> resolve_env_id("CartPole-v1")
+        'CartPole-v1'
+    """
+    if not isinstance(env_id, str):
+        raise TypeError(f"`env_id` must be a string, got {env_id!r}")
+    if env_id in _FORMER:
+        new = _FORMER[env_id]
+        warnings.warn(
+            f"{env_id} is retired in Gymnasium 1.x; using {new} instead",
+            stacklevel=stacklevel,
+        )
+        return new
+    return env_id
+
+
+def config_for(env_id: str) -> QLearningConfig:
+    """Return the tuned configuration for a Gymnasium environment id.
+
+    Args:
+        env_id: One of ``CartPole-v1``, ``MountainCar-v0``, ``FrozenLake-v1``,
+            ``CliffWalking-v1`` or ``Taxi-v4`` (``Taxi-v3`` is accepted and
+            mapped to ``Taxi-v4``, with a warning).
+
+    Raises:
+        ValueError: For an id that has no preset, listing the ones that do.
+
+    Example:
+        >>> config_for("CartPole-v1").bins
+        (3, 3, 8, 12)
+    """
+    env_id = resolve_env_id(env_id)
+    preset = FACTS[env_id].preset if env_id in FACTS else None
+    if preset is None:
+        presets = sorted(k for k, f in FACTS.items() if f.preset)
+        raise ValueError(
+            f"No preset for `env_id`={env_id!r}; presets exist for {presets}. "
+            f"Pass your own QLearningConfig instead."
+        )
+    return preset
+
+
+def config_or_preset(
+    env_id: str, config: QLearningConfig | None
+) -> tuple[str, QLearningConfig]:
+    """Return ``(current env id, config)``, taking the preset when config is None.
+
+    Example:
+        >>> config_or_preset("CliffWalking-v1", None)[1].alpha
+        0.5
+    """
+    env_id = resolve_env_id(env_id)
+    if config is None:
+        return env_id, config_for(env_id)
+    if not isinstance(config, QLearningConfig):
+        raise TypeError(
+            f"`config` must be a QLearningConfig or None, got "
+            f"{type(config).__name__}: {config!r}"
+        )
+    return env_id, config
+
+
+def make_env(env_id: str, env_kwargs: dict | None = None, **extra: Any) -> gym.Env:
     """Create ``env_id`` with :func:`gymnasium.make`, capped at a time limit.
 
     An environment whose spec has no ``max_episode_steps`` gets
@@ -78,8 +288,7 @@ def make_env(env_id: str, env_kwargs: dict | None = None, **extra) -> gym.Env:
         ValueError: `env_kwargs['max_episode_steps']`=None leaves CliffWalking-v1 ...
     """
     env_id = resolve_env_id(env_id)
-    kwargs = dict(env_kwargs or {})
-    kwargs.update(extra)
+    kwargs = {**(env_kwargs or {}), **extra}
     spec = gym.spec(env_id)
     if "max_episode_steps" not in kwargs:
         if spec.max_episode_steps is None:
@@ -106,6 +315,18 @@ def time_limit(env: gym.Env) -> int | None:
     return env.spec.max_episode_steps if env.spec is not None else None
 
 
+def spec_time_limit(env_id: str, env_kwargs: dict | None = None) -> int | None:
+    """``max_episode_steps`` of ``env_kwargs``, else of the registered spec.
+
+    Example:
+        >>> spec_time_limit("CartPole-v1"), spec_time_limit(
+        ...     "MountainCar-v0", {"max_episode_steps": 10_000})
+        (500, 10000)
+    """
+    limit = (env_kwargs or {}).get("max_episode_steps")
+    return gym.spec(env_id).max_episode_steps if limit is None else int(limit)
+
+
 def reward_threshold(env_id: str) -> float | None:
     """The ``reward_threshold`` of the registered spec: the "solved" level.
 
@@ -121,9 +342,84 @@ def n_actions(env: gym.Env) -> int:
     return check_action_space(env.action_space)
 
 
+def _random_map(env_id: str, env_kwargs: dict) -> bool:
+    """Whether ``gym.make(env_id, **env_kwargs)`` draws a new random map."""
+    facts = FACTS.get(env_id)
+    if facts is None or not facts.fixed_map:
+        return False
+    kwargs = {**gym.spec(env_id).kwargs, **env_kwargs}
+    return kwargs.get("map_name") is None and kwargs.get("desc") is None
+
+
+def check_reproducible_env(env_id: str, env_kwargs: dict) -> None:
+    """Refuse environments that draw a new random world at every ``make``.
+
+    ``FrozenLake-v1`` with ``map_name=None`` and no ``desc`` generates a new
+    random map for each environment, so the same seed would train on one map
+    and be evaluated on another.
+
+    Example:
+        >>> check_reproducible_env("FrozenLake-v1", {"map_name": None})
+        Traceback (most recent call last):
+        ...
+        ValueError: FrozenLake-v1 with `env_kwargs`={'map_name': None} and no `desc` draws a new random map for every environment, so training and evaluation would each play different maps. Give map_name='4x4' or '8x8', or a fixed map as desc=[...] (gymnasium.envs.toy_text.frozen_lake.generate_random_map(size, seed=...) makes one).
+    """  # noqa: E501
+    if _random_map(env_id, env_kwargs):
+        raise ValueError(
+            f"{env_id} with `env_kwargs`={env_kwargs!r} and no `desc` draws a new "
+            f"random map for every environment, so training and evaluation would "
+            f"each play different maps. Give map_name='4x4' or '8x8', or a fixed "
+            f"map as desc=[...] (gymnasium.envs.toy_text.frozen_lake."
+            f"generate_random_map(size, seed=...) makes one)."
+        )
+
+
+def unsupported_reason(env_id: str, env_kwargs: dict[str, Any] | None) -> str | None:
+    """Why the fast engine cannot reproduce ``gym.make(env_id, **env_kwargs)``.
+
+    Returns:
+        None when it can, else one sentence naming the obstacle.
+
+    Example:
+        >>> print(unsupported_reason("CartPole-v1", {"sutton_barto_reward": True}))
+        ... # doctest: +ELLIPSIS
+        CartPole-v1 is supported only with gym.make's default arguments (and ...
+    """
+    env_kwargs = env_kwargs or {}
+    facts = FACTS.get(env_id)
+    if facts is None or facts.fast is None:
+        supported = list(FAST_SUPPORTED)
+        return f"{env_id!r} is not one of the supported environments {supported}"
+    extra = sorted(set(env_kwargs) - facts.fast_kwargs - {"max_episode_steps"})
+    if extra and not facts.fast_kwargs:
+        return (
+            f"{env_id} is supported only with gym.make's default arguments "
+            f"(and max_episode_steps), got env_kwargs={env_kwargs!r}"
+        )
+    if extra:
+        allowed = sorted(facts.fast_kwargs | {"max_episode_steps"})
+        return f"{env_id} is supported with the env_kwargs {allowed} only, got {extra}"
+    if env_kwargs.get("max_episode_steps", 1) is None:
+        if gym.spec(env_id).max_episode_steps is None:  # None: the spec's limit
+            return f"{env_id} with max_episode_steps=None has no time limit"
+    if _random_map(env_id, env_kwargs):
+        return f"{env_id} with map_name=None and no desc draws a new random map"
+    return None
+
+
+def check_supported(env_id: str, env_kwargs: dict[str, Any] | None) -> None:
+    """Raise a ValueError saying why, unless the fast engine reproduces it."""
+    reason = unsupported_reason(env_id, env_kwargs)
+    if reason is not None:
+        raise ValueError(
+            f"engine='fast' cannot run {env_id!r} with env_kwargs={env_kwargs!r}: "
+            f"{reason}. Use engine='gymnasium' or engine='auto'."
+        )
+
+
 def state_encoder(
     env: gym.Env, config: QLearningConfig
-) -> tuple[Callable[[object], int], int, Discretizer | None]:
+) -> tuple[Callable[[Any], int], int, Discretizer | None]:
     """Return ``(encode, n_states, discretizer)`` for ``env``'s observations.
 
     ``encode(obs)`` maps one observation to a row of the Q-table. For a
@@ -139,9 +435,7 @@ def state_encoder(
     """
     space = env.observation_space
     table_shape(space, env.action_space, config.bins)  # refuses what is not tabular
-    if isinstance(space, spaces.Discrete):
-        return (*encoder(env, None), None)
-    disc = Discretizer.from_space(space, config.bins, config.low, config.high)
+    disc = _grid(space, config)
     return (*encoder(env, disc), disc)
 
 
@@ -165,9 +459,28 @@ def tile_coder(env: gym.Env, config: QLearningConfig) -> TileCoder:
     )
 
 
+def coder_for(
+    observation_space: gym.Space, action_space: gym.Space, config: QLearningConfig
+) -> Discretizer | TileCoder | None:
+    """What numbers the rows of ``config``'s table: None for a Discrete space,
+    else a :class:`Discretizer` (``tilings=1``) or a :class:`TileCoder`."""
+    table_shape(observation_space, action_space, config.bins, config.tilings)
+    if config.tilings > 1:
+        return TileCoder.from_space(
+            observation_space, config.bins, config.tilings, config.low, config.high
+        )
+    return _grid(observation_space, config)
+
+
+def _grid(space: gym.Space, config: QLearningConfig) -> Discretizer | None:
+    if isinstance(space, spaces.Discrete):
+        return None
+    return Discretizer.from_space(space, config.bins, config.low, config.high)
+
+
 def encoder(
     env: gym.Env, discretizer: Discretizer | None
-) -> tuple[Callable[[object], int], int]:
+) -> tuple[Callable[[Any], int], int]:
     """Return ``(encode, n_states)`` for tables trained with ``discretizer``.
 
     For a ``Discrete`` space pass ``discretizer=None``: the observation is
@@ -195,3 +508,61 @@ def encoder(
             f"trained with, got {discretizer!r}"
         )
     return discretizer.index, discretizer.n_states
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Resolved:
+    """An environment resolved once per call: what training and evaluation need.
+
+    Made by :func:`resolve` at the entry (``train``, ``evaluate_tables``) and
+    handed down, so that the id, the arguments and the spaces are checked and
+    read once.
+    """
+
+    env_id: str
+    """The current Gymnasium id (a retired one already replaced)."""
+    env_kwargs: dict[str, Any]
+    """The checked ``gym.make`` keywords."""
+    observation_space: gym.Space
+    action_space: gym.Space
+    time_limit: int | None
+    """``max_episode_steps`` of the environments :meth:`make` makes."""
+    threshold: float | None
+    """The spec's ``reward_threshold``."""
+
+    def make(self) -> gym.Env:
+        """A new environment, as :func:`make_env` makes it."""
+        return make_env(self.env_id, self.env_kwargs)
+
+    def coder(self, config: QLearningConfig) -> Discretizer | TileCoder | None:
+        """:func:`coder_for` these spaces."""
+        return coder_for(self.observation_space, self.action_space, config)
+
+
+def resolve(
+    env_id: str, env_kwargs: dict | None = None, engine: str = "auto"
+) -> Resolved:
+    """Check ``env_id`` and ``env_kwargs`` once and read the facts a call needs.
+
+    With ``engine="fast"``, an environment the fast engine cannot run is
+    refused first, saying why (:func:`unsupported_reason`).
+
+    Example:
+        >>> env = resolve("CliffWalking-v1")
+        >>> env.time_limit, env.threshold, env.observation_space
+        (1000, None, Discrete(48))
+    """
+    env_id = resolve_env_id(env_id, stacklevel=4)
+    env_kwargs = check_env_kwargs(env_kwargs)
+    check_reproducible_env(env_id, env_kwargs)
+    if engine == "fast":
+        check_supported(env_id, env_kwargs)
+    with make_env(env_id, env_kwargs) as env:
+        return Resolved(
+            env_id,
+            env_kwargs,
+            env.observation_space,
+            env.action_space,
+            time_limit(env),
+            reward_threshold(env_id),
+        )

@@ -26,20 +26,13 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from rlcourse.config import resolve_env_id
+from rlcourse.config import QLearningConfig
 from rlcourse.discretization import Discretizer
-from rlcourse.environments import (
-    encoder,
-    make_env,
-    reward_threshold,
-    state_encoder,
-    tile_coder,
-    time_limit,
-)
+from rlcourse.environments import Resolved, encoder, resolve, time_limit
 from rlcourse.exploration import epsilon_schedule, greedy_actions, state_masks
 from rlcourse.tiles import TileCoder, tile_values
-from rlcourse.training import TrainingResult, check_env_kwargs, check_seeds
-from rlcourse.validation import check_int, check_reproducible_env, table_shape
+from rlcourse.training import TrainingResult
+from rlcourse.validation import check_int, check_seeds, table_shape
 
 #: Default seed of the evaluation episodes: far from the usual training
 #: seeds, and the same for every table, so all are tested on the same starts.
@@ -313,17 +306,32 @@ def evaluate_tables(
         >>> result.mean, result.engine, result.referee_episodes
         (-13.0, 'fast', 1)
     """
-    from rlcourse.fast.support import choose_engine
+    env = resolve(env_id, env_kwargs, engine)  # as train does: Taxi-v3 is Taxi-v4
+    return _evaluate(
+        env, q, discretizer, seeds, episodes, seed, engine, referee_episodes
+    )
 
-    env_id = resolve_env_id(env_id)  # as train does: Taxi-v3 is Taxi-v4
-    env_kwargs = check_env_kwargs(env_kwargs)
-    check_reproducible_env(env_id, env_kwargs)  # one map for every table
+
+def _evaluate(
+    setup: Resolved,
+    q: np.ndarray,
+    discretizer: Discretizer | TileCoder | None,
+    seeds: Sequence[int] | None,
+    episodes: int,
+    seed: int,
+    engine: str,
+    referee_episodes: int,
+) -> Evaluation:
+    """:func:`evaluate_tables` on an environment already resolved."""
+    from rlcourse.fast.support import choose_engine  # numba loads only when used
+
+    env_id = setup.env_id
     episodes = check_int("episodes", episodes, minimum=1)
     seed = check_int("seed", seed, minimum=0)
     referee_episodes = min(
         episodes, check_int("referee_episodes", referee_episodes, minimum=1)
     )
-    engine = choose_engine(engine, env_id, env_kwargs)
+    engine = choose_engine(engine, env_id, setup.env_kwargs)
     q = _check_tables(q)
     seeds = tuple(range(q.shape[0])) if seeds is None else tuple(seeds)
     if len(seeds) != q.shape[0]:
@@ -333,11 +341,10 @@ def evaluate_tables(
     if isinstance(discretizer, TileCoder) and discretizer.tilings == 1:
         discretizer = discretizer.grids[0]  # one tiling is the grid of bins
     tiled = isinstance(discretizer, TileCoder)
-    env = make_env(env_id, env_kwargs)
-    try:
+    bins = None if discretizer is None else discretizer.bins
+    tilings = discretizer.tilings if tiled else 1
+    with setup.make() as env:
         encode = discretizer if tiled else encoder(env, discretizer)[0]
-        bins = None if discretizer is None else discretizer.bins
-        tilings = discretizer.tilings if tiled else 1
         expected = table_shape(env.observation_space, env.action_space, bins, tilings)
         if q.shape[1:] != expected:
             raise ValueError(
@@ -351,12 +358,10 @@ def evaluate_tables(
             from rlcourse import fast
 
             run = fast.evaluate_greedy(
-                env_id, env_kwargs, q, discretizer, episodes, seed
+                env_id, setup.env_kwargs, q, discretizer, episodes, seed
             )
             replay = _play_on_gymnasium(env, encode, q, referee_episodes, seed)
             _referee(run, replay, referee_episodes, env_id)
-    finally:
-        env.close()
     returns, lengths, terminated = run
     return Evaluation(
         returns=returns,
@@ -364,7 +369,7 @@ def evaluate_tables(
         terminated=terminated,
         seeds=seeds,
         env_id=env_id,
-        threshold=reward_threshold(env_id),
+        threshold=setup.threshold,
         engine=engine,
         referee_episodes=referee_episodes,
     )
@@ -407,17 +412,9 @@ def evaluate(
         raise TypeError(
             f"`result` must be a TrainingResult, got {type(result).__name__}"
         )
-    return evaluate_tables(
-        result.q,
-        result.env_id,
-        result.discretizer,
-        env_kwargs=result.env_kwargs,
-        seeds=result.seeds,
-        episodes=episodes,
-        seed=seed,
-        engine=engine,
-        referee_episodes=referee_episodes,
-    )
+    env = result.resolved or resolve(result.env_id, result.env_kwargs, engine)
+    return _evaluate(env, result.q, result.discretizer, result.seeds, episodes,
+                     seed, engine, referee_episodes)  # fmt: skip
 
 
 def _check_tables(q) -> np.ndarray:
@@ -476,7 +473,7 @@ class Progress:
 
 def learning_progress(
     env_id: str,
-    config,
+    config: QLearningConfig,
     seeds: Sequence[int],
     checkpoints: Sequence[int],
     *,
@@ -520,21 +517,15 @@ def learning_progress(
     if not stops:
         raise ValueError("`checkpoints` must hold at least one number of episodes")
     config = dataclasses.replace(config, episodes=stops[-1])
-    env_id = resolve_env_id(env_id)
-    with make_env(env_id) as env:
-        if config.tilings > 1:
-            coder = tile_coder(env, config)
-        else:
-            coder = state_encoder(env, config)[2]
+    env = resolve(env_id)
+    coder = env.coder(config)
     run = fast.train_seeds(
-        env_id, {}, config, seeds, coder, epsilon_schedule(config), snapshots=stops
+        env.env_id, {}, config, seeds, coder, epsilon_schedule(config), snapshots=stops
     )
     if run.episodes_done < stops[-1]:
         raise KeyboardInterrupt
     evaluations = tuple(
-        evaluate_tables(
-            run.snapshots[n], env_id, coder, seeds=seeds, episodes=episodes, seed=seed
-        )
+        _evaluate(env, run.snapshots[n], coder, seeds, episodes, seed, "auto", 1)
         for n in stops
     )
     means = np.array([e.seed_means for e in evaluations])

@@ -37,7 +37,7 @@ import numpy as np
 from rlcourse._io import open_regular_file, write_atomically
 from rlcourse.config import QLearningConfig
 from rlcourse.discretization import Discretizer
-from rlcourse.environments import make_env
+from rlcourse.environments import check_reproducible_env, make_env
 from rlcourse.tiles import TileCoder
 from rlcourse.training import TrainingResult
 from rlcourse.validation import (
@@ -45,7 +45,6 @@ from rlcourse.validation import (
     MAX_TABLE_BYTES,
     check_int,
     check_range,
-    check_reproducible_env,
     format_bytes,
     table_shape,
 )

@@ -21,9 +21,9 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from rlcourse.config import QLearningConfig, config_or_preset
+from rlcourse.config import QLearningConfig
 from rlcourse.discretization import Discretizer
-from rlcourse.environments import make_env, n_actions, state_encoder, tile_coder
+from rlcourse.environments import Resolved, config_or_preset, encoder, resolve
 from rlcourse.exploration import (
     action_mask,
     agent_rng,
@@ -40,8 +40,8 @@ from rlcourse.tiles import (
 from rlcourse.update import q_update, step_size
 from rlcourse.validation import (
     MAX_TABLE_BYTES,
-    check_int,
-    check_reproducible_env,
+    check_env_kwargs,  # noqa: F401 (also read from here)
+    check_seeds,
     check_table_size,
 )
 
@@ -82,6 +82,10 @@ class TrainingResult:
     seconds: float
     engine: str = "gymnasium"
     interrupted: bool = False
+    resolved: Resolved | None = dataclasses.field(default=None, init=False)
+    """The environment as :func:`~rlcourse.environments.resolve` read it, for
+    :func:`~rlcourse.evaluation.evaluate` to reuse; ``dataclasses.replace``
+    drops it (None: resolve again)."""
 
     @property
     def episodes(self) -> int:
@@ -261,33 +265,30 @@ def train(
     """
     env_id, config = config_or_preset(env_id, config)
     seeds = check_seeds(seeds)
-    env_kwargs = check_env_kwargs(env_kwargs)
-    check_reproducible_env(env_id, env_kwargs)
-    with make_env(env_id, env_kwargs) as env:
-        check_table_size(
-            env.observation_space,
-            env.action_space,
-            config.bins,
-            seeds,
-            max_table_bytes,
-            tilings=config.tilings,
-        )
-    engine = choose_engine(engine, env_id, env_kwargs)
-    if engine == "fast":
-        return _train_fast(env_id, config, seeds, env_kwargs, progress)
-    return _train_reference(env_id, config, seeds, env_kwargs, progress)
+    env = resolve(env_id, env_kwargs, engine)
+    space, actions = env.observation_space, env.action_space
+    check_table_size(
+        space, actions, config.bins, seeds, max_table_bytes, tilings=config.tilings
+    )
+    coder = env.coder(config)
+    from rlcourse.fast.support import choose_engine  # numba loads only when used
+
+    if choose_engine(engine, env.env_id, env.env_kwargs) == "fast":
+        return _train_fast(env, config, seeds, coder, progress)
+    return _train_reference(env, config, seeds, coder, progress)
 
 
-def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingResult:
+def _train_reference(
+    setup: Resolved, config: QLearningConfig, seeds: tuple[int, ...], coder, progress
+) -> TrainingResult:
     start = time.perf_counter()
-    envs = [make_env(env_id, env_kwargs) for _ in seeds]
-    actions = n_actions(envs[0])
+    envs = [setup.make() for _ in seeds]
+    actions = int(setup.action_space.n)
     if config.tilings > 1:  # tile coding: rows are features
-        discretizer = tile_coder(envs[0], config)
-        n_states = discretizer.n_features
+        n_states = coder.n_features
         initial = initial_weight(config.q_init, config.tilings)
     else:  # a table: rows are states
-        encode, n_states, discretizer = state_encoder(envs[0], config)
+        encode, n_states = encoder(envs[0], coder)
         initial = config.q_init
     q = np.full((len(seeds), n_states, actions), initial)
     counts = np.zeros(q.shape)  # updates of each pair, for config.omega
@@ -297,41 +298,27 @@ def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingRes
     for env, seed in zip(envs, seeds, strict=True):
         env.action_space.seed(seed)
     epsilons = epsilon_schedule(config)
-    masked = masks_actions(env_id)
-    bar = _progress_bar(progress, len(seeds) * config.episodes, env_id)
+    masked = masks_actions(setup.env_id)
+    bar = _progress_bar(progress, len(seeds) * config.episodes, setup.env_id)
     done = 0  # episodes finished by every seed
     try:
         # Seeds take turns, one episode each, so an interruption leaves all
         # of them with the same number of finished episodes.
         for k in range(config.episodes):
             for i, (env, seed) in enumerate(zip(envs, seeds, strict=True)):
+                first = seed if k == 0 else None
+                cut = config.truncation_is_terminal
                 if config.tilings > 1:
                     returns[i, k], lengths[i, k] = train_one_tile_episode(
-                        env,
-                        discretizer,
-                        q[i],
-                        epsilons[k],
-                        config.alpha,
-                        config.gamma,
-                        rngs[i],
-                        seed=seed if k == 0 else None,
-                        truncation_is_terminal=config.truncation_is_terminal,
-                    )
+                        env, coder, q[i], epsilons[k], config.alpha, config.gamma,
+                        rngs[i], first, truncation_is_terminal=cut,
+                    )  # fmt: skip
                     continue
                 returns[i, k], lengths[i, k] = train_one_episode(
-                    env,
-                    encode,
-                    q[i],
-                    epsilons[k],
-                    config.alpha,
-                    config.gamma,
-                    rngs[i],
-                    seed=seed if k == 0 else None,
-                    omega=config.omega,
-                    counts=counts[i],
-                    truncation_is_terminal=config.truncation_is_terminal,
-                    masked=masked,
-                )
+                    env, encode, q[i], epsilons[k], config.alpha, config.gamma,
+                    rngs[i], first, omega=config.omega, counts=counts[i],
+                    truncation_is_terminal=cut, masked=masked,
+                )  # fmt: skip
             done = k + 1
             if bar is not None:
                 bar.update(len(seeds))
@@ -342,42 +329,25 @@ def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingRes
             bar.close()
         for env in envs:
             env.close()
-    return TrainingResult(
-        returns=returns[:, :done],
-        lengths=lengths[:, :done],
-        q=q,
-        config=config,
-        seeds=seeds,
-        env_id=env_id,
-        env_kwargs=env_kwargs,
-        discretizer=discretizer,
-        steps=int(lengths[:, :done].sum()),
-        seconds=time.perf_counter() - start,
-        engine="gymnasium",
-        interrupted=done < config.episodes,
-    )
+    steps = int(lengths[:, :done].sum())
+    return _result(setup, config, seeds, coder, returns[:, :done], lengths[:, :done],
+                   q, steps, start, "gymnasium")  # fmt: skip
 
 
-def _train_fast(env_id, config, seeds, env_kwargs, progress) -> TrainingResult:
-    from rlcourse import fast
+def _train_fast(
+    setup: Resolved, config: QLearningConfig, seeds: tuple[int, ...], coder, progress
+) -> TrainingResult:
+    from rlcourse import fast  # numba loads only when the fast engine runs
 
     start = time.perf_counter()
-    env = make_env(env_id, env_kwargs)
-    try:
-        if config.tilings > 1:
-            discretizer = tile_coder(env, config)
-        else:
-            _, _, discretizer = state_encoder(env, config)
-    finally:
-        env.close()
-    bar = _progress_bar(progress, len(seeds) * config.episodes, env_id)
+    bar = _progress_bar(progress, len(seeds) * config.episodes, setup.env_id)
     try:
         run = fast.train_seeds(
-            env_id,
-            env_kwargs,
+            setup.env_id,
+            setup.env_kwargs,
             config,
             seeds,
-            discretizer,
+            coder,
             epsilon_schedule(config),
             on_chunk=None if bar is None else bar.update,
         )
@@ -386,77 +356,27 @@ def _train_fast(env_id, config, seeds, env_kwargs, progress) -> TrainingResult:
             bar.close()
     if run.episodes_done < config.episodes:
         _warn_interrupted(run.episodes_done, config.episodes, cut_short=False)
-    return TrainingResult(
-        returns=run.returns,
-        lengths=run.lengths,
-        q=run.q,
+    return _result(setup, config, seeds, coder, run.returns, run.lengths, run.q,
+                   int(run.steps), start, "fast")  # fmt: skip
+
+
+def _result(setup, config, seeds, coder, returns, lengths, q, steps, start, engine):
+    result = TrainingResult(
+        returns=returns,
+        lengths=lengths,
+        q=q,
         config=config,
         seeds=seeds,
-        env_id=env_id,
-        env_kwargs=env_kwargs,
-        discretizer=discretizer,
-        steps=int(run.steps),
+        env_id=setup.env_id,
+        env_kwargs=setup.env_kwargs,
+        discretizer=coder,
+        steps=steps,
         seconds=time.perf_counter() - start,
-        engine="fast",
-        interrupted=run.episodes_done < config.episodes,
+        engine=engine,
+        interrupted=returns.shape[1] < config.episodes,
     )
-
-
-def choose_engine(engine: str, env_id: str, env_kwargs: dict) -> str:
-    """Resolve ``engine`` to ``"gymnasium"`` or ``"fast"``.
-
-    See :func:`rlcourse.fast.support.choose_engine`, the one place that
-    knows which environments the fast engine supports.
-    """
-    from rlcourse.fast.support import choose_engine as choose
-
-    return choose(engine, env_id, env_kwargs)
-
-
-def check_seeds(seeds) -> tuple[int, ...]:
-    """Return ``seeds`` as a tuple of distinct ints >= 0 (one int is allowed).
-
-    Example:
-        >>> check_seeds(3), check_seeds(range(2))
-        ((3,), (0, 1))
-    """
-    if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
-        seeds = (seeds,)
-    try:
-        seeds = tuple(seeds)
-    except TypeError:
-        raise TypeError(
-            f"`seeds` must be an int or a sequence of ints >= 0, got {seeds!r}"
-        ) from None
-    if not seeds:
-        raise ValueError("`seeds` must hold at least one seed, got ()")
-    seeds = tuple(check_int("seeds", s, minimum=0) for s in seeds)
-    if len(set(seeds)) != len(seeds):
-        raise ValueError(f"`seeds` must be distinct, got {seeds!r}")
-    return seeds
-
-
-def check_env_kwargs(env_kwargs) -> dict:
-    """Return a copy of ``env_kwargs`` as a dict (None gives ``{}``).
-
-    numpy numbers among the values become Python numbers (Gymnasium's
-    ``TimeLimit`` refuses ``np.int64``), so that sweeps over ``np.arange`` work.
-
-    Example:
-        >>> check_env_kwargs({"max_episode_steps": np.int64(50)})
-        {'max_episode_steps': 50}
-    """
-    if env_kwargs is None:
-        return {}
-    if not isinstance(env_kwargs, dict):
-        raise TypeError(
-            f"`env_kwargs` must be a dict or None, got {type(env_kwargs).__name__}: "
-            f"{env_kwargs!r}"
-        )
-    return {
-        key: value.item() if isinstance(value, np.generic) else value
-        for key, value in env_kwargs.items()
-    }
+    object.__setattr__(result, "resolved", setup)
+    return result
 
 
 def _progress_bar(progress: bool, total: int, env_id: str):

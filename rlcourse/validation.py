@@ -10,6 +10,10 @@ import dataclasses
 import math
 import numbers
 from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
 
 #: The largest int numba's compiled loops (and a numpy int64) can hold.
 INT64_MAX = 2**63 - 1
@@ -274,8 +278,6 @@ def table_shape(
         >>> table_shape(spaces.Box(-1, 1, shape=(2,)), spaces.Discrete(3), 12, 16)
         (2704, 3)
     """
-    from gymnasium import spaces
-
     n_actions = check_action_space(action_space)
     tilings = check_int("tilings", tilings, minimum=1, maximum=MAX_TILINGS)
     if isinstance(observation_space, spaces.Discrete):
@@ -316,8 +318,6 @@ def check_action_space(action_space) -> int:
         >>> check_action_space(spaces.Discrete(3))
         3
     """
-    from gymnasium import spaces
-
     if not isinstance(action_space, spaces.Discrete):
         raise TypeError(
             f"Tabular Q-learning needs a Discrete action space, got {action_space!r}"
@@ -344,8 +344,6 @@ def table_bytes(
         >>> table_bytes(box, spaces.Discrete(2), 100, n_seeds=8) / 2**30
         11.920928955078125
     """
-    from gymnasium import spaces
-
     discrete = isinstance(observation_space, spaces.Discrete)
     try:
         n_states, n_actions = table_shape(
@@ -412,34 +410,47 @@ def check_table_size(
     )
 
 
-def check_reproducible_env(env_id: str, env_kwargs: dict) -> None:
-    """Refuse environments that draw a new random world at every ``make``.
-
-    ``FrozenLake-v1`` with ``map_name=None`` and no ``desc`` generates a new
-    random map for each environment, so the same seed would train on one map
-    and be evaluated on another.
+def check_seeds(seeds: Any) -> tuple[int, ...]:
+    """Return ``seeds`` as a tuple of distinct ints >= 0 (one int is allowed).
 
     Example:
-        >>> check_reproducible_env("FrozenLake-v1", {"map_name": None})
-        Traceback (most recent call last):
-        ...
-        ValueError: FrozenLake-v1 with `env_kwargs`={'map_name': None} and no `desc` draws a new random map for every environment, so training and evaluation would each play different maps. Give map_name='4x4' or '8x8', or a fixed map as desc=[...] (gymnasium.envs.toy_text.frozen_lake.generate_random_map(size, seed=...) makes one).
-    """  # noqa: E501
-    import gymnasium as gym
-
+        >>> check_seeds(3), check_seeds(range(2))
+        ((3,), (0, 1))
+    """
+    if isinstance(seeds, numbers.Integral) and not isinstance(seeds, bool):
+        seeds = (seeds,)
     try:
-        spec = gym.spec(env_id)
-    except gym.error.Error:
-        return  # unknown ids are reported by gymnasium.make
-    entry = spec.entry_point if isinstance(spec.entry_point, str) else ""
-    if "frozen_lake" not in entry:
-        return
-    kwargs = {**spec.kwargs, **env_kwargs}
-    if kwargs.get("map_name") is None and kwargs.get("desc") is None:
-        raise ValueError(
-            f"{env_id} with `env_kwargs`={env_kwargs!r} and no `desc` draws a new "
-            f"random map for every environment, so training and evaluation would "
-            f"each play different maps. Give map_name='4x4' or '8x8', or a fixed "
-            f"map as desc=[...] (gymnasium.envs.toy_text.frozen_lake."
-            f"generate_random_map(size, seed=...) makes one)."
+        seeds = tuple(seeds)
+    except TypeError:
+        raise TypeError(
+            f"`seeds` must be an int or a sequence of ints >= 0, got {seeds!r}"
+        ) from None
+    if not seeds:
+        raise ValueError("`seeds` must hold at least one seed, got ()")
+    seeds = tuple(check_int("seeds", s, minimum=0) for s in seeds)
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"`seeds` must be distinct, got {seeds!r}")
+    return seeds
+
+
+def check_env_kwargs(env_kwargs: Any) -> dict[str, Any]:
+    """Return a copy of ``env_kwargs`` as a dict (None gives ``{}``).
+
+    numpy numbers among the values become Python numbers (Gymnasium's
+    ``TimeLimit`` refuses ``np.int64``), so that sweeps over ``np.arange`` work.
+
+    Example:
+        >>> check_env_kwargs({"max_episode_steps": np.int64(50)})
+        {'max_episode_steps': 50}
+    """
+    if env_kwargs is None:
+        return {}
+    if not isinstance(env_kwargs, dict):
+        raise TypeError(
+            f"`env_kwargs` must be a dict or None, got {type(env_kwargs).__name__}: "
+            f"{env_kwargs!r}"
         )
+    return {
+        key: value.item() if isinstance(value, np.generic) else value
+        for key, value in env_kwargs.items()
+    }

@@ -4,6 +4,7 @@ Short enough that a test trains in a blink, real enough to draw a curve.
 """
 
 from rlcourse.config import QLearningConfig
+from rlcourse.environments import CARTPOLE_BOUNDS
 
 CLIFF = QLearningConfig(
     episodes=40, alpha=0.5, gamma=1.0, epsilon_start=0.1, epsilon_decay=1.0
@@ -16,7 +17,7 @@ CARTPOLE = QLearningConfig(
     gamma=0.99,
     epsilon_end=0.0,
     bins=(1, 1, 4, 6),
-    low=(-2.4, -3.0, -0.21, -3.5),
-    high=(2.4, 3.0, 0.21, 3.5),
+    low=CARTPOLE_BOUNDS[0],
+    high=CARTPOLE_BOUNDS[1],
 )
 """CartPole-v1, 20 episodes on a coarse pole-only grid."""

@@ -12,6 +12,7 @@ from PIL import Image
 
 from rlcourse import animation
 from rlcourse.config import QLearningConfig
+from rlcourse.environments import CARTPOLE_BOUNDS
 from rlcourse.evaluation import evaluate
 from rlcourse.training import train
 
@@ -64,8 +65,8 @@ def test_greedy_policy_plays_like_evaluate():
     config = QLearningConfig(
         episodes=30,
         bins=(1, 1, 4, 4),
-        low=(-2.4, -3, -0.21, -3.5),
-        high=(2.4, 3, 0.21, 3.5),
+        low=CARTPOLE_BOUNDS[0],
+        high=CARTPOLE_BOUNDS[1],
         epsilon_end=0.0,
     )
     result = train("CartPole-v1", config, seeds=(0, 1), engine="gymnasium")

@@ -6,10 +6,10 @@ import pytest
 from rlcourse.config import (
     CONSTRAINTS,
     OPTIONAL,
-    PRESETS,
     QLearningConfig,
     config_for,
 )
+from rlcourse.environments import CARTPOLE_BOUNDS, FACTS
 
 
 @pytest.mark.parametrize(
@@ -95,13 +95,14 @@ def test_presets_cover_the_course_environments():
 
 def test_cartpole_preset_bounds_match_the_termination_limits():
     cfg = config_for("CartPole-v1")
+    assert (cfg.low, cfg.high) == CARTPOLE_BOUNDS
     assert cfg.high[0] == 2.4 and cfg.high[2] == pytest.approx(0.21, abs=0.001)
     assert cfg.epsilon_end == 0.0
 
 
 def test_taxi_v3_is_mapped_to_v4_with_a_warning():
     with pytest.warns(UserWarning, match="Taxi-v4"):
-        assert config_for("Taxi-v3") == PRESETS["Taxi-v4"]
+        assert config_for("Taxi-v3") == FACTS["Taxi-v4"].preset
 
 
 def test_unknown_ids_list_the_presets():

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from rlcourse.discretization import Discretizer
+from rlcourse.environments import CARTPOLE_BOUNDS
 
 
 def test_exactly_at_low_and_high_fall_into_the_first_and_last_bins():
@@ -55,7 +56,7 @@ def test_one_int_means_that_many_bins_in_every_dimension():
 
 def test_batch_matches_one_at_a_time():
     rng = np.random.default_rng(0)
-    disc = Discretizer([-2.4, -3, -0.21, -3.5], [2.4, 3, 0.21, 3.5], (3, 3, 8, 12))
+    disc = Discretizer(*CARTPOLE_BOUNDS, (3, 3, 8, 12))
     batch = rng.uniform(-4, 4, size=(500, 4)).astype(np.float32)
     states = disc(batch)
     assert states.dtype == np.int64
@@ -149,7 +150,7 @@ def test_equality_and_repr():
 
 
 def test_the_lean_index_equals_the_checked_path_on_float32_observations():
-    disc = Discretizer([-2.4, -3.0, -0.21, -3.5], [2.4, 3.0, 0.21, 3.5], (3, 3, 8, 12))
+    disc = Discretizer(*CARTPOLE_BOUNDS, (3, 3, 8, 12))
     rng = np.random.default_rng(0)
     batch = rng.uniform(-5, 5, size=(2000, 4)).astype(np.float32)
     batch[:50] = np.array(disc.edges[3][:1].tolist() * 4, dtype=np.float32)  # on edges

@@ -54,9 +54,9 @@ def test_the_threshold_is_v1s_not_v0s():
 
 def test_every_table_meets_the_same_starting_states():
     result = cliff_result()
-    zero = result.__class__(**{**result.__dict__, "q": np.zeros_like(result.q)})
+    zero = dataclasses.replace(result, q=np.zeros_like(result.q))
     lake = train("FrozenLake-v1", QLearningConfig(episodes=1), seeds=(0, 1, 2))
-    lake = lake.__class__(**{**lake.__dict__, "q": np.zeros_like(lake.q)})
+    lake = dataclasses.replace(lake, q=np.zeros_like(lake.q))
     evaluation = evaluate(lake, episodes=20)
     # Same (all-zero) table and same evaluation seed: identical episodes.
     assert (evaluation.returns == evaluation.returns[0]).all()
@@ -66,7 +66,7 @@ def test_every_table_meets_the_same_starting_states():
 def test_an_environment_without_a_time_limit_is_capped():
     # A zero table walks "up" (action 0) into the wall forever: the cap ends it.
     result = cliff_result(seeds=(0,))
-    stuck = result.__class__(**{**result.__dict__, "q": np.zeros_like(result.q)})
+    stuck = dataclasses.replace(result, q=np.zeros_like(result.q))
     evaluation = evaluate(stuck, episodes=1)
     assert evaluation.lengths[0, 0] == DEFAULT_MAX_STEPS
     assert evaluation.returns[0, 0] == -DEFAULT_MAX_STEPS

@@ -11,12 +11,13 @@ import numpy as np
 import pytest
 
 from rlcourse.discretization import Discretizer
+from rlcourse.environments import CARTPOLE_BOUNDS
 from rlcourse.exploration import epsilon_greedy
 from rlcourse.fast import agent
 from rlcourse.update import q_update
 
 DISCRETIZERS = [
-    Discretizer([-2.4, -3.0, -0.21, -3.5], [2.4, 3.0, 0.21, 3.5], (3, 3, 8, 12)),
+    Discretizer(*CARTPOLE_BOUNDS, (3, 3, 8, 12)),
     Discretizer([-4.8, -4.0, -0.42, -4.0], [4.8, 4.0, 0.42, 4.0], 20),
     Discretizer(
         np.array([-1.2, -0.07], dtype=np.float32),  # MountainCar's float32 box

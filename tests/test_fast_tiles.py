@@ -10,7 +10,7 @@ import pytest
 
 from rlcourse import fast
 from rlcourse.config import QLearningConfig, config_for
-from rlcourse.environments import make_env
+from rlcourse.environments import CARTPOLE_BOUNDS, make_env
 from rlcourse.evaluation import CrossCheckError, evaluate, evaluate_tables
 from rlcourse.exploration import agent_rng, epsilon_schedule
 from rlcourse.storage import load, save
@@ -302,7 +302,7 @@ def test_ctrl_c_keeps_the_finished_tile_episodes_also_across_snapshots():
 
 
 def test_tile_weights_too_large_are_refused_before_allocation():
-    config = QLearningConfig(episodes=1, bins=40, low=(-2.4, -3.0, -0.21, -3.5),
-                             high=(2.4, 3.0, 0.21, 3.5), tilings=64)  # fmt: skip
+    config = QLearningConfig(episodes=1, bins=40, low=CARTPOLE_BOUNDS[0],
+                             high=CARTPOLE_BOUNDS[1], tilings=64)  # fmt: skip
     with pytest.raises(ValueError, match="64 seeds|GiB"):
         train("CartPole-v1", config, seeds=range(64))

@@ -150,7 +150,7 @@ def test_a_missing_file_raises_file_not_found(tmp_path):
 
 
 def test_env_kwargs_must_be_json(tmp_path, box_result):
-    odd = box_result.__class__(**{**box_result.__dict__, "env_kwargs": {"f": object()}})
+    odd = dataclasses.replace(box_result, env_kwargs={"f": object()})
     with pytest.raises(TypeError, match="JSON"):
         save(odd, tmp_path / "odd.npz")
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rlcourse.discretization import Discretizer
+from rlcourse.environments import CARTPOLE_BOUNDS
 from rlcourse.tiles import TileCoder, asymmetric_offsets
 
 LOW, HIGH = [-1.2, -0.07], [0.6, 0.07]  # MountainCar's box
@@ -113,6 +114,6 @@ def test_from_space_takes_the_grids_bounds_and_equality_compares_the_tilings():
     space = gym.make("CartPole-v1").observation_space
     with pytest.raises(ValueError, match="infinite"):
         TileCoder.from_space(space, bins=4, tilings=8)
-    low, high = (-2.4, -3.0, -0.21, -3.5), (2.4, 3.0, 0.21, 3.5)
+    low, high = CARTPOLE_BOUNDS
     coder = TileCoder.from_space(space, 4, 8, low, high)
     assert coder == TileCoder(low, high, 4, 8) != TileCoder(low, high, 4, 16)

@@ -7,11 +7,11 @@ import pytest
 from gymnasium import spaces
 
 from rlcourse.config import QLearningConfig
+from rlcourse.environments import check_reproducible_env
 from rlcourse.training import train
 from rlcourse.validation import (
     MAX_TABLE_BYTES,
     Interval,
-    check_reproducible_env,
     check_table_size,
     table_bytes,
 )

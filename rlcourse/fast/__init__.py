@@ -15,8 +15,8 @@ to the last bit. It can, because every piece is reproduced exactly:
   update, drawing from the same Generators in the same order;
 * :mod:`rlcourse.fast.engine` holds the episode loops;
 * :mod:`rlcourse.fast.parallel` runs many seeds at once on threads;
-* :mod:`rlcourse.fast.support` says which environments are supported, and
-  which engine ``engine="auto"`` picks.
+* :mod:`rlcourse.fast.support` says which engine ``engine="auto"`` picks
+  (which environments are supported is in :data:`rlcourse.environments.FACTS`).
 
 ``train`` and ``evaluate`` use it by default (``engine="auto"``) wherever it
 applies; the functions here are what they call.
@@ -41,22 +41,10 @@ from __future__ import annotations
 
 from rlcourse.fast._jit import IMPORT_ERROR
 from rlcourse.fast.parallel import FastEvaluation, FastRun, evaluate_greedy, train_seeds
-from rlcourse.fast.support import (
-    PHYSICS,
-    SUPPORTED,
-    TOY_TEXT,
-    choose_engine,
-    supports,
-    unsupported_reason,
-)
-
-SPECS = PHYSICS  # the old name
+from rlcourse.fast.support import PHYSICS, choose_engine, supports
 
 __all__ = [
     "PHYSICS",
-    "SPECS",
-    "SUPPORTED",
-    "TOY_TEXT",
     "FastEvaluation",
     "FastRun",
     "available",
@@ -65,7 +53,6 @@ __all__ = [
     "import_error",
     "supports",
     "train_seeds",
-    "unsupported_reason",
 ]
 
 

@@ -11,7 +11,7 @@ every operation in the same order, so that the results agree to the last bit:
   pole fell or the cart left the track;
 * :func:`observe` writes the float32 observation that ``env.step`` returns.
 
-The 500-step time limit is not here: like Gymnasium's ``TimeLimit`` wrapper,
+The time limit (``gym.spec``'s) is not here: like Gymnasium's ``TimeLimit`` wrapper,
 the training loop in :mod:`rlcourse.fast.engine` counts the steps.
 
 Example:
@@ -36,8 +36,6 @@ N_OBS = 4
 """Observation: cart position, cart velocity, pole angle, pole angular velocity."""
 N_ACTIONS = 2
 """Actions: 0 pushes the cart left, 1 pushes it right."""
-TIME_LIMIT = 500
-"""``max_episode_steps`` of CartPole-v1 (CartPole-v0 has 200)."""
 
 GRAVITY = 9.8
 MASSCART = 1.0

@@ -26,10 +26,7 @@ from rlcourse.fast.agent import (
     state_index,
     visit_step,
 )
-from rlcourse.fast.support import CARTPOLE, PHYSICS
-
-#: Kept under its old name: the physics environments and their specs.
-SPECS = PHYSICS
+from rlcourse.fast.support import CARTPOLE
 
 
 @jit

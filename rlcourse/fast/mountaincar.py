@@ -12,7 +12,7 @@ velocity)``, with the same constants and the same order of operations:
   position >= 0.5 with velocity >= 0;
 * :func:`observe` writes the float32 observation that ``env.step`` returns.
 
-The 200-step time limit is counted by the loop in :mod:`rlcourse.fast.engine`.
+The time limit (``gym.spec``'s) is counted by the loop in :mod:`rlcourse.fast.engine`.
 
 Example:
     >>> import numpy as np
@@ -36,8 +36,6 @@ N_OBS = 2
 """Observation: position, velocity."""
 N_ACTIONS = 3
 """Actions: 0 accelerates left, 1 does nothing, 2 accelerates right."""
-TIME_LIMIT = 200
-"""``max_episode_steps`` of MountainCar-v0."""
 
 MIN_POSITION = -1.2
 MAX_POSITION = 0.6

@@ -24,12 +24,12 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from rlcourse.environments import make_env
+from rlcourse.environments import make_env, spec_time_limit
 from rlcourse.exploration import agent_rng
 from rlcourse.fast import tiles, toytext
 from rlcourse.fast.agent import pack_edges
 from rlcourse.fast.engine import evaluate_episodes, train_episodes
-from rlcourse.fast.support import PHYSICS, TOY_TEXT, check_supported, physics_time_limit
+from rlcourse.fast.support import PHYSICS, check_supported
 from rlcourse.tiles import TileCoder, initial_weight
 from rlcourse.validation import check_int
 
@@ -78,7 +78,7 @@ class _Problem(NamedTuple):
 def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Problem:
     """Bind the environment's fixed arguments to the matching kernels."""
     check_supported(env_id, env_kwargs)
-    if env_id in TOY_TEXT:
+    if env_id not in PHYSICS:  # toy text: run from its transition tables
         if discretizer is not None:
             raise ValueError(
                 f"{env_id} has a discrete observation space; use no discretizer "
@@ -100,7 +100,7 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
             functools.partial(toytext.evaluate_episodes, *model, int(limit)),
         )
     spec = PHYSICS[env_id]
-    limit = physics_time_limit(env_id, env_kwargs)
+    limit = int(spec_time_limit(env_id, env_kwargs))
     if discretizer is None or len(discretizer.bins) != spec.n_obs:
         raise ValueError(
             f"{env_id} observes {spec.n_obs} numbers and needs a discretizer "
@@ -158,11 +158,8 @@ def _usable_cpus() -> int:
 
 
 def _n_threads(n_threads: int | None, n_jobs: int) -> int:
-    if n_threads is None:
-        n_threads = _usable_cpus()
-    if isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1:
-        raise ValueError(f"`n_threads` must be an int >= 1 or None, got {n_threads!r}")
-    return max(1, min(n_threads, n_jobs))
+    n_threads = _usable_cpus() if n_threads is None else n_threads
+    return max(1, min(check_int("n_threads", n_threads, minimum=1), n_jobs))
 
 
 def _run_all(pool: ThreadPoolExecutor, jobs: list[Callable[[], None]]) -> bool:
