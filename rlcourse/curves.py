@@ -21,6 +21,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
+from rlcourse.validation import check_int
+
 #: The most vertices a learning curve's layer gets: about one per pixel
 #: column of a wide figure, twice over. Longer runs are thinned by :func:`thin`.
 MAX_POINTS = 1000
@@ -46,10 +48,7 @@ def smooth(values: ArrayLike, window: int) -> np.ndarray:
         >>> smooth([[0, 2], [4, 4]], window=5).tolist()
         [[0.0, 1.0], [4.0, 4.0]]
     """
-    if isinstance(window, bool) or not isinstance(window, (int, np.integer)):
-        raise TypeError(f"`window` must be an int >= 1, got {window!r}")
-    if window < 1:
-        raise ValueError(f"`window` must be an int >= 1, got {window!r}")
+    window = check_int("window", window, minimum=1)
     values = np.asarray(values, dtype=np.float64)
     if values.ndim not in (1, 2):
         raise ValueError(f"`values` must be 1-D or 2-D, got shape {values.shape}")
@@ -161,10 +160,7 @@ def thin(values: ArrayLike, max_points: int = MAX_POINTS) -> np.ndarray:
 
 def _bucket_size(n: int, max_points: int) -> int:
     """Entries per bucket so that ``n`` entries make ``<= max_points // 2`` buckets."""
-    if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)):
-        raise TypeError(f"`max_points` must be an int >= 2, got {max_points!r}")
-    if max_points < 2:
-        raise ValueError(f"`max_points` must be an int >= 2, got {max_points!r}")
+    max_points = check_int("max_points", max_points, minimum=2)
     if n <= max_points:
         return 1
     return -(-n // (max_points // 2))  # ceil(n / buckets)

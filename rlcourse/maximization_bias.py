@@ -74,6 +74,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from rlcourse.validation import check_int
+
 #: The observation of state A, where every episode starts.
 A = 0
 #: The observation of state B, reached by going left from A.
@@ -154,10 +156,7 @@ class MaximizationBiasEnv(gym.Env):
         mean: float | Sequence[float] = -0.1,
         std: float = 1.0,
     ):
-        if isinstance(n_actions, bool) or not isinstance(n_actions, (int, np.integer)):
-            raise TypeError(f"`n_actions` must be an int >= 2, got {n_actions!r}")
-        if n_actions < 2:
-            raise ValueError(f"`n_actions` must be an int >= 2, got {n_actions!r}")
+        n_actions = check_int("n_actions", n_actions, minimum=2)
         try:
             means = np.asarray(mean, dtype=np.float64)
         except (TypeError, ValueError):
