@@ -402,8 +402,8 @@ def _refuse_omega(config: QLearningConfig) -> None:
     """Double Q-learning here uses a constant step: refuse a step-size schedule."""
     if config.omega is not None:
         raise ValueError(
-            f"`config.omega`={config.omega!r}: the Double Q-learning of this module uses "
-            f"the constant step `alpha`; pass a config with omega=None"
+            f"`config.omega`={config.omega!r}: the Double Q-learning of this module "
+            f"uses the constant step `alpha`; pass a config with omega=None"
         )
 
 
