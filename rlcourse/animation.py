@@ -29,6 +29,7 @@ from IPython.display import HTML
 from PIL import Image
 
 from rlcourse.environments import make_env
+from rlcourse.tiles import TileCoder, tile_values
 from rlcourse.validation import check_int
 
 if TYPE_CHECKING:
@@ -63,6 +64,8 @@ def greedy_policy(result: TrainingResult, seed_index: int = 0) -> Policy:
     encode = result.discretizer
     if encode is None:
         return lambda obs: int(np.argmax(q[int(obs)]))
+    if isinstance(encode, TileCoder):  # Q is the sum of the active weights
+        return lambda obs: int(np.argmax(tile_values(q, encode.index(obs))))
     return lambda obs: int(np.argmax(q[encode(obs)]))
 
 

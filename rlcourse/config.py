@@ -218,19 +218,20 @@ def _as_bounds(name: str, value) -> tuple[float | None, ...]:
                 f"`{name}` must be a sequence of numbers (or None entries), got "
                 f"{value!r}"
             ) from None
-    bounds = []
+    bounds: list[float | None] = []
     for i, v in enumerate(value):
         if v is None:
             bounds.append(None)
             continue
         try:
-            bounds.append(float(v))
+            bound = float(v)
         except (TypeError, ValueError):
             raise TypeError(
                 f"`{name}[{i}]` must be a number or None, got {v!r}"
             ) from None
-        if bounds[-1] != bounds[-1] or abs(bounds[-1]) == float("inf"):
+        if bound != bound or abs(bound) == float("inf"):
             raise ValueError(f"`{name}[{i}]` must be finite, got {v!r}")
+        bounds.append(bound)
     return tuple(bounds)
 
 

@@ -253,7 +253,7 @@ class Discretizer:
             and np.array_equal(self.high, other.high)
         )
 
-    __hash__ = None  # mutable numpy attributes: equal objects, no hashing
+    __hash__ = None  # type: ignore[assignment]  # mutable numpy attributes
 
 
 def _row_major_strides(shape: tuple[int, ...]) -> tuple[int, ...]:

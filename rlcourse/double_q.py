@@ -54,7 +54,12 @@ from rlcourse.exploration import (
     masks_actions,
 )
 from rlcourse.maximization_bias import MAX_EPISODE_STEPS, MaximizationBiasEnv
-from rlcourse.validation import check_env_kwargs, check_int, check_seeds
+from rlcourse.validation import (
+    check_action_space,
+    check_env_kwargs,
+    check_int,
+    check_seeds,
+)
 
 #: The settings of Sutton & Barto's Figure 6.5: 300 episodes, alpha 0.1, no
 #: discounting, and a constant epsilon of 0.1.
@@ -221,7 +226,7 @@ def train_double_q(
                     q2,
                     state,
                     action,
-                    reward,
+                    float(reward),
                     next_state,
                     ended,
                     config.alpha,
@@ -325,7 +330,7 @@ def maximization_bias_runs(
     seeds = check_seeds(seeds)
     env_kwargs = check_env_kwargs(env_kwargs)
     world = MaximizationBiasEnv(**env_kwargs)
-    n_act = int(world.action_space.n)
+    n_act = check_action_space(world.action_space)
     start = _starting_table(q_init, config, n_act)
     n_tables = 2 if method == "double_q" else 1
     q = np.empty((len(seeds), n_tables, 2, n_act))
@@ -463,8 +468,8 @@ def max_estimates(
         >>> e.true_max, bool(e.single > 0 > e.double)  # over, and under
         (0.0, True)
     """
-    means = np.asarray(means, dtype=np.float64)
-    if means.ndim != 1 or means.size < 2 or not np.isfinite(means).all():
+    true = np.asarray(means, dtype=np.float64)
+    if true.ndim != 1 or true.size < 2 or not np.isfinite(true).all():
         raise ValueError(f"`means` must be two or more finite numbers, got {means!r}")
     if not (np.isfinite(std) and std > 0):
         raise ValueError(f"`std` must be a finite number > 0, got {std!r}")
@@ -473,13 +478,13 @@ def max_estimates(
     rng = np.random.default_rng(0) if rng is None else rng
     # The mean of `samples` normal draws is N(mean, std / sqrt(samples)).
     scale = std / np.sqrt(samples)
-    first = rng.normal(means, scale, size=(trials, means.size))
-    second = rng.normal(means, scale, size=(trials, means.size))
+    first = rng.normal(true, scale, size=(trials, true.size))
+    second = rng.normal(true, scale, size=(trials, true.size))
     single = first.max(axis=1)
     double = second[np.arange(trials), first.argmax(axis=1)]
     root = np.sqrt(trials)
     return MaxEstimates(
-        true_max=float(means.max()),
+        true_max=float(true.max()),
         single=float(single.mean()),
         double=float(double.mean()),
         single_se=float(single.std(ddof=1) / root),

@@ -16,7 +16,7 @@ from __future__ import annotations
 import dataclasses
 import warnings
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 from gymnasium import spaces
@@ -455,7 +455,7 @@ def tile_coder(env: gym.Env, config: QLearningConfig) -> TileCoder:
     space = env.observation_space
     table_shape(space, env.action_space, config.bins, config.tilings)
     return TileCoder.from_space(
-        space, config.bins, config.tilings, config.low, config.high
+        space, _bins(config), config.tilings, config.low, config.high
     )
 
 
@@ -467,7 +467,7 @@ def coder_for(
     table_shape(observation_space, action_space, config.bins, config.tilings)
     if config.tilings > 1:
         return TileCoder.from_space(
-            observation_space, config.bins, config.tilings, config.low, config.high
+            observation_space, _bins(config), config.tilings, config.low, config.high
         )
     return _grid(observation_space, config)
 
@@ -475,7 +475,12 @@ def coder_for(
 def _grid(space: gym.Space, config: QLearningConfig) -> Discretizer | None:
     if isinstance(space, spaces.Discrete):
         return None
-    return Discretizer.from_space(space, config.bins, config.low, config.high)
+    return Discretizer.from_space(space, _bins(config), config.low, config.high)
+
+
+def _bins(config: QLearningConfig) -> int | tuple[int, ...]:
+    """``config.bins``, which :func:`table_shape` has checked is set for a Box."""
+    return cast(int | tuple[int, ...], config.bins)
 
 
 def encoder(
@@ -558,11 +563,5 @@ def resolve(
     if engine == "fast":
         check_supported(env_id, env_kwargs)
     with make_env(env_id, env_kwargs) as env:
-        return Resolved(
-            env_id,
-            env_kwargs,
-            env.observation_space,
-            env.action_space,
-            time_limit(env),
-            reward_threshold(env_id),
-        )
+        spaces_and_limit = env.observation_space, env.action_space, time_limit(env)
+    return Resolved(env_id, env_kwargs, *spaces_and_limit, reward_threshold(env_id))

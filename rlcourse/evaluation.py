@@ -23,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Callable, Sequence
+from typing import cast
 
 import numpy as np
 
@@ -340,11 +341,13 @@ def _evaluate(
         )
     if isinstance(discretizer, TileCoder) and discretizer.tilings == 1:
         discretizer = discretizer.grids[0]  # one tiling is the grid of bins
-    tiled = isinstance(discretizer, TileCoder)
     bins = None if discretizer is None else discretizer.bins
-    tilings = discretizer.tilings if tiled else 1
     with setup.make() as env:
-        encode = discretizer if tiled else encoder(env, discretizer)[0]
+        if isinstance(discretizer, TileCoder):
+            encode: Callable[[object], int] | TileCoder = discretizer
+            tilings = discretizer.tilings
+        else:
+            encode, tilings = encoder(env, discretizer)[0], 1
         expected = table_shape(env.observation_space, env.action_space, bins, tilings)
         if q.shape[1:] != expected:
             raise ValueError(
@@ -524,8 +527,9 @@ def learning_progress(
     )
     if run.episodes_done < stops[-1]:
         raise KeyboardInterrupt
+    snapshots = cast(dict[int, np.ndarray], run.snapshots)  # asked for: not None
     evaluations = tuple(
-        _evaluate(env, run.snapshots[n], coder, seeds, episodes, seed, "auto", 1)
+        _evaluate(env, snapshots[n], coder, seeds, episodes, seed, "auto", 1)
         for n in stops
     )
     means = np.array([e.seed_means for e in evaluations])

@@ -21,6 +21,7 @@ so it does not bootstrap, exactly as in :func:`rlcourse.q_update`.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -248,10 +249,9 @@ def q_error(q: np.ndarray, q_star: np.ndarray, states=None) -> np.ndarray | floa
     return float(error) if error.ndim == 0 else error
 
 
-def _transition_table(env_or_P) -> Mapping:
-    if isinstance(env_or_P, Mapping):
-        P = env_or_P
-    else:
+def _transition_table(env_or_P: Any) -> Mapping:
+    P: Any = env_or_P
+    if not isinstance(P, Mapping):
         P = getattr(getattr(env_or_P, "unwrapped", env_or_P), "P", None)
         if not isinstance(P, Mapping):
             raise TypeError(

@@ -29,7 +29,7 @@ import json
 import math
 import os
 import zipfile
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -94,7 +94,9 @@ def save(result: TrainingResult, path: str | os.PathLike) -> None:
     if not isinstance(result, TrainingResult):
         raise TypeError(f"`result` must be a TrainingResult, got {result!r}")
     _check_seeds(tuple(result.seeds))
-    arrays = {n: np.asarray(getattr(result, n)) for n in ("q", "returns", "lengths")}
+    arrays: dict[str, Any] = {
+        n: np.asarray(getattr(result, n)) for n in ("q", "returns", "lengths")
+    }
     arrays["seeds"] = np.array([int(s) for s in result.seeds], dtype=np.int64)
     run = {name: getattr(result, name) for name in _RUN_FIELDS}
     _check_form(arrays, result.config, run)
@@ -377,7 +379,7 @@ def _discretizer_json(disc: Discretizer | TileCoder | None) -> dict | None:
 
 def _discretizer(space, config, stored) -> Discretizer | TileCoder | None:
     """The discretizer (or tile coder) of ``config`` on ``space``, if stored."""
-    expected = None
+    expected: Discretizer | TileCoder | None = None
     if config.tilings > 1:
         expected = TileCoder.from_space(
             space, config.bins, config.tilings, config.low, config.high

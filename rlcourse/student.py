@@ -84,7 +84,7 @@ def _marker(line: str, number: int) -> str | None:
 
 
 def _indent(line: str) -> str:
-    return re.match(r"\s*", line).group(0)
+    return line[: len(line) - len(line.lstrip())]
 
 
 def _comment(lines) -> str:
@@ -358,6 +358,7 @@ def _checked(source: str) -> str | None:
         return None
     known = {name for name in checks.__all__ if name.startswith("check_")}
     for statement in statements:
+        call: ast.expr | None
         if isinstance(statement, ast.Assert):
             call = statement.test
         elif isinstance(statement, ast.Expr | ast.Assign | ast.AnnAssign):

@@ -120,7 +120,7 @@ def plot_tilings(coder: TileCoder, ax=None, tilings=None, names=("x", "y")):
             ax.axhline(y, color=colour, lw=0.8, alpha=0.8)
         ax.add_patch(
             Rectangle(
-                grid.low,
+                (grid.low[0], grid.low[1]),
                 *(grid.high - grid.low),
                 fill=False,
                 edgecolor=colour,
@@ -129,7 +129,13 @@ def plot_tilings(coder: TileCoder, ax=None, tilings=None, names=("x", "y")):
             )
         )
     ax.add_patch(
-        Rectangle(coder.low, *(coder.high - coder.low), fill=False, lw=2, ls="--")
+        Rectangle(
+            (coder.low[0], coder.low[1]),
+            *(coder.high - coder.low),
+            fill=False,
+            lw=2,
+            ls="--",
+        )
     )
     span = coder.high - coder.low
     ax.set_xlim(coder.low[0] - 0.15 * span[0], coder.high[0] + 0.1 * span[0])

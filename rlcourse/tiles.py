@@ -215,7 +215,7 @@ class TileCoder:
             return NotImplemented
         return self.tilings == other.tilings and self.grids[0] == other.grids[0]
 
-    __hash__ = None  # mutable numpy attributes: equal objects, no hashing
+    __hash__ = None  # type: ignore[assignment]  # mutable numpy attributes
 
     def __repr__(self) -> str:
         return (

@@ -40,6 +40,7 @@ from rlcourse.tiles import (
 from rlcourse.update import q_update, step_size
 from rlcourse.validation import (
     MAX_TABLE_BYTES,
+    check_action_space,
     check_env_kwargs,  # noqa: F401 (also read from here)
     check_seeds,
     check_table_size,
@@ -143,6 +144,8 @@ def train_one_episode(
     Returns:
         The episode's return and its number of steps.
     """
+    if omega is not None and counts is None:
+        raise ValueError("`omega` needs `counts`, an array shaped like `q`")
     obs, info = env.reset(seed=seed)
     state = encode(obs)
     mask = action_mask(info, q.shape[1]) if masked else None
@@ -153,7 +156,7 @@ def train_one_episode(
         next_state = encode(obs)
         next_mask = action_mask(info, q.shape[1]) if masked else None
         step = alpha
-        if omega is not None:  # a step that shrinks with every visit of (s, a)
+        if omega is not None and counts is not None:  # shrinks with each visit
             counts[state, action] += 1.0
             step = step_size(alpha, counts[state, action], omega)
         # Bootstrap unless the episode really ended: a time limit is not an end
@@ -283,7 +286,7 @@ def _train_reference(
 ) -> TrainingResult:
     start = time.perf_counter()
     envs = [setup.make() for _ in seeds]
-    actions = int(setup.action_space.n)
+    actions = check_action_space(setup.action_space)
     if config.tilings > 1:  # tile coding: rows are features
         n_states = coder.n_features
         initial = initial_weight(config.q_init, config.tilings)

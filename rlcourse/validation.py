@@ -24,7 +24,7 @@ def _int(n: int) -> str:
     return "2**63 - 1" if n == INT64_MAX else f"{n:_}"
 
 
-def check_int(name: str, value, minimum: int, maximum: int | None = None) -> int:
+def check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -> int:
     """Return ``value`` as an int, or raise if it is not an int in range.
 
     Args:
@@ -50,9 +50,10 @@ def check_int(name: str, value, minimum: int, maximum: int | None = None) -> int
         raise TypeError(
             f"`{name}` must be an int {allowed}, got {value!r} ({type(value).__name__})"
         )
-    if value < minimum or (maximum is not None and value > maximum):
+    number = int(value)
+    if number < minimum or (maximum is not None and number > maximum):
         raise ValueError(f"`{name}` must be an int {allowed}, got {value!r}")
-    return int(value)
+    return number
 
 
 def check_range(
@@ -88,11 +89,12 @@ def check_range(
             f"`{name}` must be a number in {interval}, got {value!r} "
             f"({type(value).__name__})"
         )
-    below = value <= low if low_open else value < low
-    above = value >= high if high_open else value > high
-    if below or above or value != value:  # value != value catches NaN
+    number = float(value)
+    below = number <= low if low_open else number < low
+    above = number >= high if high_open else number > high
+    if below or above or number != number:  # number != number catches NaN
         raise ValueError(f"`{name}` must be in {interval}, got {value!r}")
-    return float(value)
+    return number
 
 
 def check_bins(bins, n_dims: int | None = None) -> tuple[int, ...]:
@@ -193,11 +195,11 @@ class Interval:
         """Whether ``high`` itself is excluded."""
         return self.closed in ("left", "neither")
 
-    def check(self, value) -> int | float:
+    def check(self, value: Any) -> int | float:
         """Return ``value`` as ``kind``, or raise naming the field and the range."""
         if self.kind is int and self.low is not None and not self.low_open:
-            high = None if self.high is None else int(self.high) - self.high_open
-            return check_int(self.name, value, minimum=int(self.low), maximum=high)
+            top = None if self.high is None else int(self.high) - self.high_open
+            return check_int(self.name, value, minimum=int(self.low), maximum=top)
         low = -math.inf if self.low is None else self.low
         high = math.inf if self.high is None else self.high
         if self.kind is int and (

@@ -77,6 +77,16 @@ def test_greedy_policy_plays_like_evaluate():
         assert episode.total_reward == expected[i, 0]
 
 
+def test_greedy_policy_of_tile_coded_weights_plays_like_evaluate():
+    # It used to call the TileCoder as if it were a Discretizer: a TypeError.
+    config = QLearningConfig(episodes=20, bins=(4, 4), tilings=4, epsilon_end=0.0)
+    result = train("MountainCar-v0", config, seeds=(0,), engine="gymnasium")
+    expected = evaluate(result, episodes=1, seed=7, engine="gymnasium").returns
+    policy = animation.greedy_policy(result)
+    episode, _ = animation.play_episode("MountainCar-v0", policy, seed=7)
+    assert episode.total_reward == expected[0, 0]
+
+
 def test_greedy_policy_on_a_discrete_space():
     config = QLearningConfig(episodes=2)
     result = train("FrozenLake-v1", config)

@@ -265,3 +265,10 @@ def test_site_pages_are_the_executed_student_copy(tmp_path, solutions):
     else:
         assert not folded
         assert not any("return x + 1" in source for source in sources)
+
+
+def test_ci_checks_the_types():
+    pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    assert "[tool.mypy]" in pyproject and 'files = ["rlcourse"]' in pyproject
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert ".venv/bin/mypy || status=$?" in [line.strip() for line in ci.splitlines()]

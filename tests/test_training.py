@@ -358,3 +358,14 @@ def test_training_without_omega_holds_one_table_not_two(engine):
     rise, table = map(int, out.split())
     assert table == 40**4 * 2 * 8
     assert table <= rise < 1.5 * table
+
+
+def test_train_one_episode_with_omega_needs_counts():
+    from rlcourse.environments import make_env
+    from rlcourse.exploration import agent_rng
+    from rlcourse.training import train_one_episode
+
+    q = np.zeros((48, 4))
+    with pytest.raises(ValueError, match="`omega` needs `counts`"):
+        train_one_episode(make_env("CliffWalking-v1"), int, q, 0.1, 0.5, 1.0,
+                          agent_rng(0), 0, omega=0.8)  # fmt: skip

@@ -15,12 +15,14 @@ another file, changes. After editing ``cartpole.py``, ``mountaincar.py``,
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TypeVar
+from typing import Any, TypeVar, cast
 
-F = TypeVar("F", bound=Callable)
+F = TypeVar("F", bound=Callable[..., Any])
 
 try:
-    import numba
+    import numba as _numba
+
+    numba: Any = _numba
 
     IMPORT_ERROR: Exception | None = None
 except Exception as error:  # ImportError, or a numba/numpy version clash
@@ -40,9 +42,9 @@ def jit(function: F) -> F:
     if numba is None:
         return function
     try:
-        return numba.njit(cache=True, nogil=True)(function)
+        return cast(F, numba.njit(cache=True, nogil=True)(function))
     except RuntimeError:
         # "cannot cache function ...: no locator available": neither the
         # package folder nor a user cache folder is writable (a read-only
         # install with a read-only home). Compile afresh in each process.
-        return numba.njit(cache=False, nogil=True)(function)
+        return cast(F, numba.njit(cache=False, nogil=True)(function))

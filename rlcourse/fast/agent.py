@@ -158,7 +158,7 @@ def epsilon_greedy(
     n_actions = q.shape[1]
     if rng.random() < epsilon:
         if allowed is None:
-            return rng.integers(0, n_actions)
+            return rng.integers(0, n_actions)  # type: ignore[return-value]
         n_allowed = 0
         for a in range(n_actions):
             if allowed[state, a]:
@@ -177,7 +177,7 @@ def epsilon_greedy(
             continue
         if q[state, a] == best:
             n_best += 1
-    pick = 0 if n_best == 1 else rng.integers(0, n_best)  # which tied action
+    pick = 0 if n_best == 1 else rng.integers(0, n_best)  # type: ignore[assignment]
     for a in range(n_actions):
         if allowed is not None and not allowed[state, a]:
             continue

@@ -20,11 +20,11 @@ import os
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 
-from rlcourse.environments import make_env, spec_time_limit
+from rlcourse.environments import make_env, spec_time_limit, time_limit
 from rlcourse.exploration import agent_rng
 from rlcourse.fast import tiles, toytext
 from rlcourse.fast.agent import pack_edges
@@ -87,7 +87,7 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
         env = make_env(env_id, env_kwargs)
         try:
             model = toytext.tables(env.unwrapped)
-            limit = env.spec.max_episode_steps
+            limit = time_limit(env)
         finally:
             env.close()
         if limit is None:
@@ -100,7 +100,7 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
             functools.partial(toytext.evaluate_episodes, *model, int(limit)),
         )
     spec = PHYSICS[env_id]
-    limit = int(spec_time_limit(env_id, env_kwargs))
+    limit = cast(int, spec_time_limit(env_id, env_kwargs))  # physics: the spec's
     if discretizer is None or len(discretizer.bins) != spec.n_obs:
         raise ValueError(
             f"{env_id} observes {spec.n_obs} numbers and needs a discretizer "
@@ -298,6 +298,9 @@ def train_seeds(
             stop, alpha, gamma, omega, cut, counts[i], returns[i], lengths[i],
         )  # fmt: skip
 
+    def chunk(start: int, a: int, b: int) -> list[Callable[[], None]]:
+        return [job(i, start + a, start + b) for i in range(n)]
+
     stops = sorted({check_int("snapshots", k, 1, episodes) for k in snapshots})
     kept: dict[int, np.ndarray] = {}
     done = 0
@@ -307,7 +310,7 @@ def train_seeds(
             finished, interrupted = _in_chunks(
                 pool,
                 stop - start,
-                lambda a, b, s=start: [job(i, s + a, s + b) for i in range(n)],
+                functools.partial(chunk, start),
                 chunk_seconds,
                 None if on_chunk is None else lambda k: on_chunk(k * n),
             )

@@ -25,7 +25,7 @@ Example:
 from __future__ import annotations
 
 import warnings
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 import gymnasium as gym
 
@@ -61,7 +61,7 @@ PHYSICS = {
         _KERNELS[f.fast][0],
         _KERNELS[f.fast][1].N_OBS,
         _KERNELS[f.fast][1].N_ACTIONS,
-        int(gym.spec(env_id).max_episode_steps),
+        cast(int, gym.spec(env_id).max_episode_steps),  # registered with one
     )
     for env_id, f in FACTS.items()
     if f.fast in _KERNELS
