@@ -100,6 +100,7 @@ _CARTPOLE = EnvFacts(
 
 #: Every environment the package knows, by Gymnasium id. Each preset is
 #: checked by the test suite or the benchmark (see README).
+# fmt: off
 FACTS: dict[str, EnvFacts] = {
     # Few bins on cart position/velocity, more on the pole, over
     # CARTPOLE_BOUNDS. Epsilon decays towards 0 with no floor. Tuned on
@@ -108,15 +109,9 @@ FACTS: dict[str, EnvFacts] = {
     "CartPole-v1": dataclasses.replace(
         _CARTPOLE,
         preset=QLearningConfig(
-            episodes=2000,
-            alpha=0.1,
-            gamma=0.995,
-            epsilon_start=1.0,
-            epsilon_end=0.0,
-            epsilon_decay=0.995,
-            bins=(3, 3, 8, 12),
-            low=CARTPOLE_BOUNDS[0],
-            high=CARTPOLE_BOUNDS[1],
+            episodes=2000, alpha=0.1, gamma=0.995,
+            epsilon_start=1.0, epsilon_end=0.0, epsilon_decay=0.995,
+            bins=(3, 3, 8, 12), low=CARTPOLE_BOUNDS[0], high=CARTPOLE_BOUNDS[1],
         ),
     ),
     "CartPole-v0": _CARTPOLE,
@@ -126,13 +121,8 @@ FACTS: dict[str, EnvFacts] = {
     # better, 200k all 8. Notebook 05 judges it on seeds 100-107.
     "MountainCar-v0": EnvFacts(
         preset=QLearningConfig(
-            episodes=200_000,
-            alpha=0.2,
-            gamma=0.999,
-            epsilon_start=0.0,
-            epsilon_end=0.0,
-            epsilon_decay=1.0,
-            bins=(80, 80),
+            episodes=200_000, alpha=0.2, gamma=0.999,
+            epsilon_start=0.0, epsilon_end=0.0, epsilon_decay=1.0, bins=(80, 80),
         ),
         observation_names=("position", "velocity"),
         action_names=("push left", "no push", "push right"),
@@ -142,12 +132,8 @@ FACTS: dict[str, EnvFacts] = {
     "FrozenLake-v1": dataclasses.replace(
         _LAKE,
         preset=QLearningConfig(
-            episodes=10_000,
-            alpha=0.05,
-            gamma=0.99,
-            epsilon_start=1.0,
-            epsilon_end=0.01,
-            epsilon_decay=0.9995,
+            episodes=10_000, alpha=0.05, gamma=0.99,
+            epsilon_start=1.0, epsilon_end=0.01, epsilon_decay=0.9995,
         ),
     ),
     "FrozenLake8x8-v1": _LAKE,
@@ -157,12 +143,8 @@ FACTS: dict[str, EnvFacts] = {
         _CLIFF,
         former_id="CliffWalking-v0",
         preset=QLearningConfig(
-            episodes=500,
-            alpha=0.5,
-            gamma=1.0,
-            epsilon_start=0.1,
-            epsilon_end=0.1,
-            epsilon_decay=1.0,
+            episodes=500, alpha=0.5, gamma=1.0,
+            epsilon_start=0.1, epsilon_end=0.1, epsilon_decay=1.0,
         ),
     ),
     "CliffWalkingSlippery-v1": _CLIFF,
@@ -170,18 +152,15 @@ FACTS: dict[str, EnvFacts] = {
     # tables, so the fast engine does not take it.
     "Taxi-v4": EnvFacts(
         preset=QLearningConfig(
-            episodes=3000,
-            alpha=0.5,
-            gamma=0.99,
-            epsilon_start=1.0,
-            epsilon_end=0.01,
-            epsilon_decay=0.995,
+            episodes=3000, alpha=0.5, gamma=0.99,
+            epsilon_start=1.0, epsilon_end=0.01, epsilon_decay=0.995,
         ),
         former_id="Taxi-v3",
         fast="toytext",
         fast_kwargs=frozenset({"is_rainy", "rainy_probability"}),
     ),
 }
+# fmt: on
 
 _FORMER = {f.former_id: env_id for env_id, f in FACTS.items() if f.former_id}
 
@@ -439,26 +418,6 @@ def state_encoder(
     return (*encoder(env, disc), disc)
 
 
-def tile_coder(env: gym.Env, config: QLearningConfig) -> TileCoder:
-    """The :class:`~rlcourse.tiles.TileCoder` of ``config`` over ``env``'s Box.
-
-    ``config.tilings`` grids of ``config.bins`` tiles per dimension, over the
-    box a grid of bins would cover (``config.low`` and ``config.high`` replace
-    the space's bounds, as in :func:`state_encoder`).
-
-    Example:
-        >>> from rlcourse.config import QLearningConfig
-        >>> cfg = QLearningConfig(bins=12, tilings=16)
-        >>> tile_coder(make_env("MountainCar-v0"), cfg).n_features
-        2704
-    """
-    space = env.observation_space
-    table_shape(space, env.action_space, config.bins, config.tilings)
-    return TileCoder.from_space(
-        space, _bins(config), config.tilings, config.low, config.high
-    )
-
-
 def coder_for(
     observation_space: gym.Space, action_space: gym.Space, config: QLearningConfig
 ) -> Discretizer | TileCoder | None:
@@ -540,7 +499,13 @@ class Resolved:
         return make_env(self.env_id, self.env_kwargs)
 
     def coder(self, config: QLearningConfig) -> Discretizer | TileCoder | None:
-        """:func:`coder_for` these spaces."""
+        """:func:`coder_for` these spaces.
+
+        Example:
+            >>> cfg = QLearningConfig(bins=12, tilings=16)
+            >>> resolve("MountainCar-v0").coder(cfg).n_features
+            2704
+        """
         return coder_for(self.observation_space, self.action_space, config)
 
 
