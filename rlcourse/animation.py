@@ -12,6 +12,9 @@ Example:
     (4, (400, 600, 3))
     >>> animate(frames, fps=10).data.startswith("<img")
     True
+
+(Over 300 lines: recording, GIF encoding and the HTML wrapper belong together,
+and each refuses bad input with its own message.)
 """
 
 from __future__ import annotations

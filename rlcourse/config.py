@@ -239,16 +239,10 @@ def _as_bounds(name: str, value) -> tuple[float | None, ...]:
 #: every dimension over bounds twice CartPole's termination limits, and an
 #: epsilon floor of 0.01. It does not solve CartPole-v1 (see notebook 04).
 TUTORIAL_CARTPOLE = QLearningConfig(
-    episodes=5000,
-    alpha=0.1,
-    gamma=0.99,
-    epsilon_start=1.0,
-    epsilon_end=0.01,
-    epsilon_decay=0.995,
-    bins=20,
-    low=(-4.8, -4.0, -0.42, -4.0),
-    high=(4.8, 4.0, 0.42, 4.0),
-)
+    episodes=5000, alpha=0.1, gamma=0.99,
+    epsilon_start=1.0, epsilon_end=0.01, epsilon_decay=0.995,
+    bins=20, low=(-4.8, -4.0, -0.42, -4.0), high=(4.8, 4.0, 0.42, 4.0),
+)  # fmt: skip
 
 #: Tile coding for MountainCar-v0 (notebook 07): 16 tilings of 16 x 16 tiles
 #: (Sutton & Barto, section 9.5.4, asymmetric offsets), alpha 0.2 (each
@@ -260,15 +254,9 @@ TUTORIAL_CARTPOLE = QLearningConfig(
 #: -110 or better over 100 greedy episodes on the real environment (worst
 #: -106.0, mean -103.0), asserted by tests/test_presets.py.
 TILES_MOUNTAINCAR = QLearningConfig(
-    episodes=5000,
-    alpha=0.2,
-    gamma=1.0,
-    epsilon_start=0.0,
-    epsilon_end=0.0,
-    epsilon_decay=1.0,
-    bins=(16, 16),
-    tilings=16,
-)
+    episodes=5000, alpha=0.2, gamma=1.0,
+    epsilon_start=0.0, epsilon_end=0.0, epsilon_decay=1.0, bins=(16, 16), tilings=16,
+)  # fmt: skip
 
 _MOVED = ("config_for", "config_or_preset", "resolve_env_id")
 

@@ -33,6 +33,9 @@ This module holds
   once (Figure 6.5), compiled, identical to the readable loops seed by seed;
 * :func:`max_estimates`, the single and the double estimator of
   ``max_a q(a)`` from samples.
+
+(Over 300 lines: the readable loop, the compiled many-seed runs it is tested
+against, and the estimator demo of section 6.7 are one lesson, notebook 06.)
 """
 
 from __future__ import annotations
@@ -64,13 +67,9 @@ from rlcourse.validation import (
 #: The settings of Sutton & Barto's Figure 6.5: 300 episodes, alpha 0.1, no
 #: discounting, and a constant epsilon of 0.1.
 BOOK_CONFIG = QLearningConfig(
-    episodes=300,
-    alpha=0.1,
-    gamma=1.0,
-    epsilon_start=0.1,
-    epsilon_end=0.1,
-    epsilon_decay=1.0,
-)
+    episodes=300, alpha=0.1, gamma=1.0,
+    epsilon_start=0.1, epsilon_end=0.1, epsilon_decay=1.0,
+)  # fmt: skip
 
 METHODS = ("q_learning", "double_q")
 

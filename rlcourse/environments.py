@@ -9,6 +9,9 @@ Everything the package knows about one environment id is one row of
 :data:`FACTS` (an :class:`EnvFacts`); adding an environment is one row, plus
 its physics in :mod:`rlcourse.fast` if the fast engine is to run it. The
 time limit and the "solved" level come from ``gym.spec``, never a literal.
+
+(Over 300 lines: it is the one place for every environment fact, the
+presets included, and for the resolve step every entry point shares.)
 """
 
 from __future__ import annotations

@@ -16,6 +16,9 @@ on the real environment.
 
 :func:`evaluate_tables` is the entry point for bare Q-tables;
 :func:`evaluate` is the same for a :class:`~rlcourse.training.TrainingResult`.
+
+(Over 300 lines: greedy play, the referee that replays the fast engine's
+episodes on ``gym.make``, and learning progress share one result type.)
 """
 
 from __future__ import annotations
@@ -388,20 +391,9 @@ def evaluate(
 ) -> Evaluation:
     """Play each seed's greedy policy for ``episodes`` episodes.
 
-    :func:`evaluate_tables` for the tables of a training result, on the
+    :func:`evaluate_tables` (which explains the arguments) for the tables of
+    ``result``, what :func:`~rlcourse.training.train` returned, on the
     environment they were trained on.
-
-    Args:
-        result: What :func:`~rlcourse.training.train` returned.
-        episodes: Evaluation episodes per seed (an int >= 1).
-        seed: Seed of the first evaluation reset.
-        engine: ``"auto"``, ``"fast"`` or ``"gymnasium"`` (see
-            :func:`evaluate_tables`).
-        referee_episodes: Episodes per seed replayed on the real environment
-            when the fast engine plays.
-
-    Returns:
-        An :class:`Evaluation`.
 
     Example:
         >>> from rlcourse.training import train

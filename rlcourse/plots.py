@@ -18,7 +18,8 @@ Maps of a table (value, policy, grid world, trajectory) are in
 :mod:`rlcourse.histograms`, the numbers behind a learning curve in
 :mod:`rlcourse.curves` (``plots.smooth`` is the same function), and the
 explorer's figure in :mod:`rlcourse.experiment_figure`; all of their public
-names are importable from here.
+names are importable from here. (Over 300 lines: five kinds of plot, each
+with its alt text.)
 
 Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
     >>> import matplotlib

@@ -36,6 +36,9 @@ writes a copy of every notebook in ``SRC_DIR`` (default ``notebooks``) to
 
 To grade with nbgrader itself, ``--nbgrader-metadata NOTEBOOK...`` gives the
 exercise and check cells the metadata :func:`nbgrader_metadata` derives.
+
+(Over 300 lines: each refusal, near-miss markers, wrong-way folders, edited
+copies and leaks, is a rule with its own message.)
 """
 
 from __future__ import annotations

@@ -23,6 +23,9 @@ one tile more per dimension than ``bins``, so that the shifted grid still
 covers the whole box, and values outside the box fall into the edge tiles,
 as in a grid of bins. With ``tilings=1`` there is no shift and no extra
 tile: the tile coder *is* the grid of ``bins``.
+
+(Over 300 lines: about two thirds are docstrings with runnable examples, as
+tile coding is notebook 07's new idea.)
 """
 
 from __future__ import annotations

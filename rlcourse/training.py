@@ -10,6 +10,9 @@
 
 ``engine="auto"`` takes the fast one where it exists. For the same seed both
 engines give *identical* Q-tables and returns; the test suite checks it.
+
+(Over 300 lines: the two readable episode loops, table and tiles, sit beside
+the bookkeeping of seeds, engines and interruption.)
 """
 
 from __future__ import annotations

@@ -2,6 +2,9 @@
 
 Every public function validates eagerly: a typo such as ``alpha=10`` should
 fail at once with a sentence a student can act on, not deep inside training.
+
+(Over 300 lines: every argument check of the package is here, each with a
+message naming the argument, the value and what is allowed.)
 """
 
 from __future__ import annotations

@@ -11,6 +11,9 @@ sizes. :func:`evaluate_greedy` plays each table greedily the same way.
 Both work in chunks of about 0.2 s (:func:`_in_chunks`), so that a Ctrl-C
 takes effect within one: training returns the episodes finished so far,
 evaluation raises KeyboardInterrupt.
+
+(Over 300 lines: binding each environment kind to its kernels, chunked
+threads that can be interrupted, and snapshots are one job.)
 """
 
 from __future__ import annotations
