@@ -24,6 +24,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from gymnasium.spaces import Box, Space
 
 from rlcourse.validation import check_bins
 
@@ -109,7 +110,7 @@ class Discretizer:
     @classmethod
     def from_space(
         cls,
-        box,
+        box: Space,
         bins: int | Sequence[int],
         low: Sequence[float | None] | None = None,
         high: Sequence[float | None] | None = None,
@@ -139,7 +140,6 @@ class Discretizer:
             >>> Discretizer.from_space(space, bins=20).n_states
             400
         """
-        from gymnasium.spaces import Box
 
         if not isinstance(box, Box):
             raise TypeError(
@@ -197,7 +197,7 @@ class Discretizer:
             state += bisect.bisect_right(edges, x) * stride
         return state
 
-    def index(self, obs) -> int:
+    def index(self, obs: Sequence[float] | np.ndarray) -> int:
         """The flat state index of ONE observation: the lean path for a loop.
 
         The same number as ``self(obs)``, computed in plain Python (about

@@ -317,7 +317,7 @@ def maximization_bias_runs(
         >>> bool(runs.left_share[:5].mean() > 0.3)  # early on: often left
         True
     """
-    from rlcourse.fast import maximization_bias as kernel
+    from rlcourse.fast import maximization_bias as kernel  # numba: only when used
 
     if method not in METHODS:
         raise ValueError(f"`method` must be one of {METHODS}, got {method!r}")

@@ -26,8 +26,9 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Callable, Sequence
-from typing import cast
+from typing import Any, cast
 
+import gymnasium as gym
 import numpy as np
 
 from rlcourse.config import QLearningConfig
@@ -144,7 +145,10 @@ class Evaluation:
 
 
 def greedy_episode(
-    env, encode: Callable[[object], int], policy: Sequence[int], seed=None
+    env: gym.Env,
+    encode: Callable[[object], int],
+    policy: Sequence[int],
+    seed: int | None = None,
 ) -> tuple[float, int, bool]:
     """Play one episode with a fixed policy; return (return, steps, terminated).
 
@@ -169,7 +173,7 @@ def greedy_episode(
 
 
 def play_episode(
-    env, act: Callable[[object], int], seed=None
+    env: gym.Env, act: Callable[[object], int], seed: int | None = None
 ) -> tuple[float, int, bool]:
     """Play one episode, taking ``act(obs)``; return (return, steps, terminated).
 
@@ -227,7 +231,7 @@ def _look_up(policy: Sequence[int], encode, obs) -> int:
     return policy[encode(obs)]
 
 
-def _tile_policy(weights: np.ndarray, coder: TileCoder) -> Callable[[object], int]:
+def _tile_policy(weights: np.ndarray, coder: TileCoder) -> Callable[[Any], int]:
     """The greedy action of the summed weights: the first best, like ``argmax``."""
     return lambda obs: int(np.argmax(tile_values(weights, coder.index(obs))))
 
@@ -327,7 +331,7 @@ def _evaluate(
     referee_episodes: int,
 ) -> Evaluation:
     """:func:`evaluate_tables` on an environment already resolved."""
-    from rlcourse.fast.support import choose_engine  # numba loads only when used
+    from rlcourse import fast  # numba loads only when used
 
     env_id = setup.env_id
     episodes = check_int("episodes", episodes, minimum=1)
@@ -335,7 +339,7 @@ def _evaluate(
     referee_episodes = min(
         episodes, check_int("referee_episodes", referee_episodes, minimum=1)
     )
-    engine = choose_engine(engine, env_id, setup.env_kwargs)
+    engine = fast.choose_engine(engine, env_id, setup.env_kwargs)
     q = _check_tables(q)
     seeds = tuple(range(q.shape[0])) if seeds is None else tuple(seeds)
     if len(seeds) != q.shape[0]:
@@ -361,8 +365,6 @@ def _evaluate(
             run = _play_on_gymnasium(env, encode, q, episodes, seed)
             referee_episodes = episodes
         else:
-            from rlcourse import fast
-
             run = fast.evaluate_greedy(
                 env_id, setup.env_kwargs, q, discretizer, episodes, seed
             )
@@ -505,7 +507,7 @@ def learning_progress(
         >>> p.seed_means[-1].tolist(), p.first_at(-13)
         ([-13.0, -13.0], 300)
     """
-    from rlcourse import fast
+    from rlcourse import fast  # numba loads only when used
 
     seeds = check_seeds(seeds)
     stops = sorted({check_int("checkpoints", n, minimum=1) for n in checkpoints})

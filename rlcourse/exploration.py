@@ -18,6 +18,8 @@ environment's mask at all is a fact about the environment,
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from rlcourse.config import QLearningConfig
@@ -67,7 +69,7 @@ def masks_actions(env_id: str) -> bool:
     return MASKS_ACTIONS.get(env_id, False)
 
 
-def state_masks(env) -> np.ndarray | None:
+def state_masks(env: Any) -> np.ndarray | None:
     """Every state's action mask, ``(n_states, n_actions)``, or None.
 
     None unless :func:`masks_actions` is True for ``env``'s id. The masks come

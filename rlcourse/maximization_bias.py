@@ -114,7 +114,9 @@ def action_masks(n_actions: int = N_ACTIONS) -> np.ndarray:
     return masks
 
 
-def true_q(n_actions: int = N_ACTIONS, mean: float | Sequence[float] = -0.1):
+def true_q(
+    n_actions: int = N_ACTIONS, mean: float | Sequence[float] = -0.1
+) -> np.ndarray:
     """The true action values ``q*`` (``gamma = 1``), ``(2, n_actions)``.
 
     ``q*(B, b)`` is B's mean reward for action ``b``; ``q*(A, left)`` is the
@@ -188,18 +190,19 @@ class MaximizationBiasEnv(gym.Env):
     def _info(self, state: int) -> dict:
         return {"action_mask": self.action_mask(state)}
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[int, dict]:
         super().reset(seed=seed)  # seeds self.np_random when a seed is given
         self.state = A
         return A, self._info(A)
 
-    def step(self, action):
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict]:
         if self.state is None:
             raise RuntimeError("call reset() before step(), and after an episode ends")
         if not self.action_space.contains(action):
             raise ValueError(
-                f"`action` must be an int in 0..{self.action_space.n - 1}, "
-                f"got {action!r}"
+                f"`action` must be an int in 0..{len(self.means) - 1}, got {action!r}"
             )
         action = int(action)
         here = self.state

@@ -20,7 +20,7 @@ so it does not bootstrap, exactly as in :func:`rlcourse.q_update`.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -28,7 +28,7 @@ import numpy as np
 from rlcourse.validation import check_int, check_range
 
 
-def transition_arrays(env_or_P) -> tuple[np.ndarray, np.ndarray]:
+def transition_arrays(env_or_P: Any) -> tuple[np.ndarray, np.ndarray]:
     """The model as two arrays: expected rewards and non-terminal transitions.
 
     Args:
@@ -78,7 +78,7 @@ def transition_arrays(env_or_P) -> tuple[np.ndarray, np.ndarray]:
 
 
 def value_iteration(
-    env_or_P,
+    env_or_P: Any,
     gamma: float,
     *,
     tol: float = 1e-10,
@@ -155,7 +155,7 @@ def greedy_policy(q: np.ndarray) -> np.ndarray:
     return np.asarray(q).argmax(axis=-1)
 
 
-def start_distribution(env) -> np.ndarray:
+def start_distribution(env: Any) -> np.ndarray:
     """The probability of each state at ``env.reset()``: ``initial_state_distrib``.
 
     Example:
@@ -174,7 +174,7 @@ def start_distribution(env) -> np.ndarray:
     return np.asarray(distribution, dtype=np.float64)
 
 
-def start_value(env, q: np.ndarray) -> float:
+def start_value(env: Any, q: np.ndarray) -> float:
     """The expected value of the start state, ``sum_s start(s) * max_a q(s, a)``.
 
     For ``q = value_iteration(env, gamma)`` this is the best expected
@@ -190,7 +190,7 @@ def start_value(env, q: np.ndarray) -> float:
     return float(start_distribution(env) @ state_values(q))
 
 
-def reachable_states(env) -> np.ndarray:
+def reachable_states(env: Any) -> np.ndarray:
     """The states the agent can ever act in, sorted.
 
     These are the start states and every state a *non-terminal* transition
@@ -215,7 +215,9 @@ def reachable_states(env) -> np.ndarray:
     return np.flatnonzero(seen)
 
 
-def q_error(q: np.ndarray, q_star: np.ndarray, states=None) -> np.ndarray | float:
+def q_error(
+    q: np.ndarray, q_star: np.ndarray, states: Sequence[int] | np.ndarray | None = None
+) -> np.ndarray | float:
     """How far a learned table is from ``q_*``: the max-norm ``max |q - q_*|``.
 
     The maximum runs over every action of the given ``states``: all states by

@@ -18,9 +18,13 @@ Example:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.patches import Rectangle
+from numpy.typing import ArrayLike
 
 from rlcourse.tiles import TileCoder
 
@@ -49,7 +53,7 @@ def _check_2d(coder: TileCoder) -> None:
         )
 
 
-def shared_fraction(coder: TileCoder, obs, points) -> np.ndarray:
+def shared_fraction(coder: TileCoder, obs: ArrayLike, points: ArrayLike) -> np.ndarray:
     """The fraction of ``obs``'s tiles that each of ``points`` shares.
 
     One semi-gradient update at ``obs`` (step ``alpha / tilings`` for each
@@ -98,7 +102,12 @@ def value_grid(
     return xs, ys, values.reshape(resolution, resolution)
 
 
-def plot_tilings(coder: TileCoder, ax=None, tilings=None, names=("x", "y")):
+def plot_tilings(
+    coder: TileCoder,
+    ax: Axes | None = None,
+    tilings: Sequence[int] | None = None,
+    names: Sequence[str] = ("x", "y"),
+) -> Axes:
     """Draw each tiling's tile edges over the box, one colour per tiling.
 
     Args:
@@ -146,8 +155,12 @@ def plot_tilings(coder: TileCoder, ax=None, tilings=None, names=("x", "y")):
 
 
 def plot_update_spread(
-    coder: TileCoder, obs, ax=None, resolution: int = 200, names=("x", "y")
-):
+    coder: TileCoder,
+    obs: ArrayLike,
+    ax: Axes | None = None,
+    resolution: int = 200,
+    names: Sequence[str] = ("x", "y"),
+) -> Axes:
     """A heat map of :func:`shared_fraction`: where one update at ``obs`` reaches."""
     _check_2d(coder)
     ax = _axes(ax)
@@ -166,10 +179,10 @@ def plot_update_spread(
 def plot_value_map(
     weights: np.ndarray,
     coder: TileCoder,
-    ax=None,
+    ax: Axes | None = None,
     resolution: int = 60,
-    names=("x", "y"),
-):
+    names: Sequence[str] = ("x", "y"),
+) -> Axes:
     """Heat map of the cost-to-go ``-max_a Q(s, a)`` (Sutton & Barto, Figure 10.1)."""
     ax = _axes(ax)
     xs, ys, values = value_grid(weights, coder, resolution)

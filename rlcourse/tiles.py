@@ -33,6 +33,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from gymnasium.spaces import Space
 
 from rlcourse.discretization import Discretizer
 from rlcourse.validation import check_int
@@ -127,7 +128,7 @@ class TileCoder:
     @classmethod
     def from_space(
         cls,
-        box,
+        box: Space,
         bins: int | Sequence[int],
         tilings: int,
         low: Sequence[float | None] | None = None,
@@ -146,10 +147,10 @@ class TileCoder:
             >>> TileCoder.from_space(space, bins=12, tilings=16).n_features
             2704
         """
-        box = Discretizer.from_space(box, bins, low, high)
-        return cls(box.low, box.high, box.bins, tilings)
+        grid = Discretizer.from_space(box, bins, low, high)
+        return cls(grid.low, grid.high, grid.bins, tilings)
 
-    def index(self, obs) -> list[int]:
+    def index(self, obs: Sequence[float] | np.ndarray) -> list[int]:
         """The active features of ONE observation: the lean path for a loop.
 
         The same numbers as ``self.indices(obs)``, as a list of Python ints,
@@ -189,7 +190,9 @@ class TileCoder:
         ]
         return np.stack(columns, axis=-1)
 
-    def value(self, weights: np.ndarray, obs: Sequence[float] | np.ndarray):
+    def value(
+        self, weights: np.ndarray, obs: Sequence[float] | np.ndarray
+    ) -> np.ndarray:
         """The action values of ``obs``: the sum of its active tiles' weights.
 
         Args:

@@ -22,6 +22,7 @@ import time
 import warnings
 from collections.abc import Callable, Sequence
 
+import gymnasium as gym
 import numpy as np
 
 from rlcourse.config import QLearningConfig
@@ -105,7 +106,7 @@ class TrainingResult:
 
 
 def train_one_episode(
-    env,
+    env: gym.Env,
     encode: Callable[[object], int],
     q: np.ndarray,
     epsilon: float,
@@ -155,7 +156,8 @@ def train_one_episode(
     total_reward, steps = 0.0, 0
     while True:
         action = epsilon_greedy(q[state], epsilon, rng, mask)
-        obs, reward, terminated, truncated, info = env.step(action)
+        obs, r, terminated, truncated, info = env.step(action)
+        reward = float(r)
         next_state = encode(obs)
         next_mask = action_mask(info, q.shape[1]) if masked else None
         step = alpha
@@ -174,7 +176,7 @@ def train_one_episode(
 
 
 def train_one_tile_episode(
-    env,
+    env: gym.Env,
     coder: TileCoder,
     weights: np.ndarray,
     epsilon: float,
@@ -212,7 +214,8 @@ def train_one_tile_episode(
     total_reward, steps = 0.0, 0
     while True:
         action = epsilon_greedy(tile_values(weights, features), epsilon, rng)
-        obs, reward, terminated, truncated, _ = env.step(action)
+        obs, r, terminated, truncated, _ = env.step(action)
+        reward = float(r)
         next_features = coder.index(obs)
         ended = terminated or (truncation_is_terminal and truncated)
         semi_gradient_q_update(
@@ -388,7 +391,7 @@ def _result(setup, config, seeds, coder, returns, lengths, q, steps, start, engi
 def _progress_bar(progress: bool, total: int, env_id: str):
     if not progress:
         return None
-    from tqdm.auto import tqdm
+    from tqdm.auto import tqdm  # imports ipywidgets: only when a bar is shown
 
     return tqdm(total=total, desc=f"Training {env_id}", unit="episode")
 

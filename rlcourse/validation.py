@@ -61,7 +61,7 @@ def check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -
 
 def check_range(
     name: str,
-    value,
+    value: Any,
     low: float,
     high: float,
     *,
@@ -100,7 +100,7 @@ def check_range(
     return number
 
 
-def check_bins(bins, n_dims: int | None = None) -> tuple[int, ...]:
+def check_bins(bins: Any, n_dims: int | None = None) -> tuple[int, ...]:
     """Return ``bins`` as a tuple of ints >= 1, one per dimension.
 
     Args:
@@ -259,7 +259,10 @@ MAX_TILINGS = 1024
 
 
 def table_shape(
-    observation_space, action_space, bins=None, tilings: int = 1
+    observation_space: spaces.Space,
+    action_space: spaces.Space,
+    bins: int | Sequence[int] | None = None,
+    tilings: int = 1,
 ) -> tuple[int, int]:
     """The ``(n_states, n_actions)`` of a Q-table for these spaces.
 
@@ -315,7 +318,7 @@ def table_shape(
     return tilings * math.prod(b + 1 for b in bins), n_actions
 
 
-def check_action_space(action_space) -> int:
+def check_action_space(action_space: spaces.Space) -> int:
     """The number of actions, refusing anything but a ``Discrete`` space from 0.
 
     Example:
@@ -336,7 +339,11 @@ def check_action_space(action_space) -> int:
 
 
 def table_bytes(
-    observation_space, action_space, bins, n_seeds: int, tilings: int = 1
+    observation_space: spaces.Space,
+    action_space: spaces.Space,
+    bins: int | Sequence[int] | None,
+    n_seeds: int,
+    tilings: int = 1,
 ) -> int | None:
     """The bytes of ``n_seeds`` float64 Q-tables for these spaces, or None.
 
@@ -376,9 +383,9 @@ def format_bytes(n_bytes: int) -> str:
 
 
 def check_table_size(
-    observation_space,
-    action_space,
-    bins,
+    observation_space: spaces.Space,
+    action_space: spaces.Space,
+    bins: int | Sequence[int] | None,
     seeds: Sequence[int],
     max_bytes: int | None = MAX_TABLE_BYTES,
     tilings: int = 1,
@@ -403,11 +410,12 @@ def check_table_size(
     size = table_bytes(observation_space, action_space, bins, len(seeds), tilings)
     if size is None or size <= max_bytes:
         return
-    n_states = size // (8 * len(seeds) * int(action_space.n))
+    n_actions = check_action_space(action_space)
+    n_states = size // (8 * len(seeds) * n_actions)
     shown = seeds if len(seeds) <= 8 else (*seeds[:8], "...")
     raise ValueError(
         f"The Q-tables would take {format_bytes(size)} ({len(seeds)} seeds x "
-        f"{n_states} states x {int(action_space.n)} actions x 8 bytes) with "
+        f"{n_states} states x {n_actions} actions x 8 bytes) with "
         f"bins={bins!r} and {len(seeds)} seed{'s' * (len(seeds) > 1)} "
         f"{str(shown).replace(chr(39), '')}, more than max_table_bytes={max_bytes} "
         f"({format_bytes(max_bytes)}). Use fewer bins or seeds, or pass "

@@ -99,7 +99,7 @@ def state_index(
 
 
 @jit
-def best_value(q: np.ndarray, state: int, allowed=None) -> float:
+def best_value(q: np.ndarray, state: int, allowed: np.ndarray | None = None) -> float:
     """``q[state].max()``: the value of the best action in ``state``.
 
     With an ``allowed`` table (``(n_states, n_actions)``, nonzero = allowed),
@@ -119,7 +119,7 @@ def best_value(q: np.ndarray, state: int, allowed=None) -> float:
 
 
 @jit
-def greedy_action(q: np.ndarray, state: int, allowed=None) -> int:
+def greedy_action(q: np.ndarray, state: int, allowed: np.ndarray | None = None) -> int:
     """``np.argmax(q[state])``: the first action with the largest value.
 
     With an ``allowed`` table, the first allowed action with the largest
@@ -140,7 +140,11 @@ def greedy_action(q: np.ndarray, state: int, allowed=None) -> int:
 
 @jit
 def epsilon_greedy(
-    q: np.ndarray, state: int, epsilon: float, rng: np.random.Generator, allowed=None
+    q: np.ndarray,
+    state: int,
+    epsilon: float,
+    rng: np.random.Generator,
+    allowed: np.ndarray | None = None,
 ) -> int:
     """Explore with probability ``epsilon``, else take a best action of ``state``.
 
@@ -198,7 +202,7 @@ def q_update(
     terminated: bool,
     alpha: float,
     gamma: float,
-    allowed=None,
+    allowed: np.ndarray | None = None,
 ) -> float:
     """One Q-learning update of ``q[state, action]``, in place.
 
@@ -247,7 +251,7 @@ def double_q_update(
     alpha: float,
     gamma: float,
     rng: np.random.Generator,
-    allowed=None,
+    allowed: np.ndarray | None = None,
 ) -> float:
     """:func:`rlcourse.double_q.double_q_update`, compiled: one table, by a coin.
 

@@ -27,6 +27,8 @@ from typing import Any, NamedTuple, cast
 
 import numpy as np
 
+from rlcourse.config import QLearningConfig
+from rlcourse.discretization import Discretizer
 from rlcourse.environments import make_env, spec_time_limit, time_limit
 from rlcourse.exploration import agent_rng
 from rlcourse.fast import tiles, toytext
@@ -226,9 +228,9 @@ def _in_chunks(
 def train_seeds(
     env_id: str,
     env_kwargs: dict[str, Any] | None,
-    config,
+    config: QLearningConfig,
     seeds: Sequence[int],
-    discretizer,
+    discretizer: Discretizer | TileCoder | None,
     epsilons: np.ndarray,
     on_chunk: Callable[[int], Any] | None = None,
     *,
@@ -336,7 +338,7 @@ def evaluate_greedy(
     env_id: str,
     env_kwargs: dict[str, Any] | None,
     q: np.ndarray,
-    discretizer,
+    discretizer: Discretizer | TileCoder | None,
     episodes: int,
     seed: int,
     *,

@@ -36,9 +36,10 @@ import numpy as np
 from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import best_value, epsilon_greedy, greedy_action, pack_edges
 from rlcourse.fast.engine import env_observe, env_reset, env_step
+from rlcourse.tiles import TileCoder
 
 
-def pack_tilings(coder) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def pack_tilings(coder: TileCoder) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every tiling's interior edges, packed as :func:`pack_edges` packs one grid.
 
     Returns:

@@ -28,7 +28,7 @@ Example:
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -58,7 +58,7 @@ class Tables(NamedTuple):
     """float64 ``(n_states,)``: the distribution of the first state."""
 
 
-def tables(env) -> Tables:
+def tables(env: Any) -> Tables:
     """Copy an unwrapped toy-text env's ``P`` and initial distribution.
 
     Args:
