@@ -37,7 +37,7 @@ import numpy as np
 from rlcourse._io import open_regular_file, write_atomically
 from rlcourse.config import QLearningConfig
 from rlcourse.discretization import Discretizer
-from rlcourse.environments import check_reproducible_env, make_env
+from rlcourse.environments import Resolved, check_reproducible_env, resolve
 from rlcourse.tiles import TileCoder
 from rlcourse.training import TrainingResult
 from rlcourse.validation import (
@@ -252,11 +252,10 @@ def _read(npz, file_size: int, max_bytes: int | None) -> TrainingResult:
             f"{max_bytes} ({format_bytes(max_bytes)}); pass load(path, max_bytes=None) "
             f"to read it anyway"
         )
-    with make_env(env_id, env_kwargs) as env:
-        space = env.observation_space
-        states, actions = table_shape(
-            space, env.action_space, config.bins, config.tilings
-        )
+    env = resolve(env_id, env_kwargs)
+    states, actions = table_shape(
+        env.observation_space, env.action_space, config.bins, config.tilings
+    )
     expected = (headers["q"].shape[0], states, actions)
     if headers["q"].shape != expected:
         raise ValueError(
@@ -270,21 +269,23 @@ def _read(npz, file_size: int, max_bytes: int | None) -> TrainingResult:
                 f"field {name!r} is truncated: its header claims {header.n_bytes} "
                 f"bytes of data, the member holds {held}"
             )
-    discretizer = _discretizer(space, config, meta.get("discretizer"))
+    discretizer = _discretizer(env, config, meta.get("discretizer"))
     arrays = {name: npz[name] for name in _ARRAYS}
     seeds = tuple(int(s) for s in arrays["seeds"])
     _check_seeds(seeds)
     _check_finite(arrays["q"])
     run = {name: meta[name] for name in _RUN_FIELDS}
-    return TrainingResult(
+    result = TrainingResult(
         **{name: arrays[name] for name in ("returns", "lengths", "q")},
         config=config,
         seeds=seeds,
-        env_id=env_id,
-        env_kwargs=env_kwargs,
+        env_id=env.env_id,
+        env_kwargs=env.env_kwargs,
         discretizer=discretizer,
         **{**run, "seconds": float(run["seconds"])},
     )
+    object.__setattr__(result, "resolved", env)  # for evaluate to reuse
+    return result
 
 
 def _members(archive: zipfile.ZipFile, file_size: int) -> dict[str, zipfile.ZipInfo]:
@@ -377,15 +378,11 @@ def _discretizer_json(disc: Discretizer | TileCoder | None) -> dict | None:
     return box
 
 
-def _discretizer(space, config, stored) -> Discretizer | TileCoder | None:
-    """The discretizer (or tile coder) of ``config`` on ``space``, if stored."""
-    expected: Discretizer | TileCoder | None = None
-    if config.tilings > 1:
-        expected = TileCoder.from_space(
-            space, config.bins, config.tilings, config.low, config.high
-        )
-    elif config.bins is not None:
-        expected = Discretizer.from_space(space, config.bins, config.low, config.high)
+def _discretizer(
+    env: Resolved, config: QLearningConfig, stored: object
+) -> Discretizer | TileCoder | None:
+    """The discretizer (or tile coder) of ``config`` on ``env``, if stored."""
+    expected = env.coder(config)
     if json.loads(json.dumps(_discretizer_json(expected))) != stored:
         raise ValueError(
             f"the stored discretizer {stored} is not the one the config and the "
