@@ -1,0 +1,51 @@
+# Zero to JupyterHub (the JupyterHub Helm chart) for a class taking rlcourse,
+# beyond one machine:
+#
+#     helm upgrade --install rlcourse jupyterhub/jupyterhub --values values.yaml
+#
+# NOT RUN HERE: no Kubernetes cluster was available, so this file has never
+# been deployed; only deploy/jupyterhub/ (one machine) is tested, by
+# tests/test_hub.py. It uses only keys of the chart's documented
+# configuration reference (singleuser.image, .cpu, .memory, .defaultUrl,
+# .extraEnv, .lifecycleHooks, .startTimeout; cull). Authentication is left
+# to you (hub.config), as is storage (the chart's default: one volume per user).
+#
+# The sizes come from benchmarks/bench_classroom.py (environment-notes.md,
+# "JupyterHub", has the table and the machine they were measured on):
+# a kernel with notebook 04's explorer peaked at about 220 MB, notebook 04 as
+# a whole at about 400 MB, and one release of a slider costs about 0.4 CPU
+# seconds. The guarantee is what a student needs to work; the limit lets one
+# student use a whole core for a release when the node has it free.
+singleuser:
+  image:
+    # An image with the course installed (pip install -c constraints.txt
+    # ".[lab]" into the image's environment) and the student copies written to
+    # /srv/rlcourse/student (python -m rlcourse.student notebooks
+    # /srv/rlcourse/student), outside the home, which the user's volume covers.
+    name: registry.example.org/rlcourse-singleuser
+    tag: "0.1.0"
+  defaultUrl: /lab
+  startTimeout: 300
+  cpu:
+    guarantee: 0.25
+    limit: 1
+  memory:
+    guarantee: 512M
+    limit: 1G
+  extraEnv:
+    SDL_VIDEODRIVER: dummy
+  # The student copies into ~/rlcourse at each start, never over a file that
+  # is already there (cp -n): as deploy/jupyterhub/jupyterhub_config.py does.
+  lifecycleHooks:
+    postStart:
+      exec:
+        command:
+          - sh
+          - -c
+          - mkdir -p "$HOME/rlcourse" && cp -Rn /srv/rlcourse/student/. "$HOME/rlcourse/"
+
+# Idle servers stopped after an hour without activity, checked every 10 minutes.
+cull:
+  enabled: true
+  timeout: 3600
+  every: 600
