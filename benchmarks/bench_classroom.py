@@ -11,20 +11,22 @@ It starts a real JupyterHub with the course's configuration
 (deploy/jupyterhub/jupyterhub_config.py, through tests/test_hub.py's
 :class:`LocalHub`: loopback, ``DummyAuthenticator``, one server per student),
 spawns the students' servers, and in each server starts a kernel through the
-hub's proxy that builds notebook 04's CartPole explorer (the preset, seeds 0-3,
-20 evaluation episodes: ``bench_explorer.explorers()``). Then, for each N, the
-first N students release the learning-rate slider at the same moment (every
-kernel gets its execute request at once through the proxy), ``--releases``
-times to a value none of them has tried ("new"), then as many times back to a
-value each has already tried ("revisited"). A release is the kernel setting
-``sliders["alpha"].value``, which runs the explorer's callback (retrain or
-reuse, draw, send the figure); its wait is execute request -> execute reply,
-seen from the client through the proxy. Reported per N and case: median and
-p95 of the waits, the median CPU seconds of one release (the kernel's own
-process time, all its threads), and at the end each kernel's peak memory
-(``VmHWM``), the seconds to spawn the servers, and the tutorial loop's
-transitions/s on this machine (``benchmarks/tutorial_loop.py``, in this
-process, before the hub starts). The last line holds every figure as JSON.
+hub's proxy that builds notebook 04's CartPole explorer (the preset, seeds
+0-3, 20 evaluation episodes: ``bench_explorer.explorers()``). Then, for each
+N, the first N students release the learning-rate slider at the same moment
+(every kernel gets its execute request at once through the proxy),
+``--releases`` times to a value none of them has tried ("new"), then as many
+times back through those values, newest first, to the one each kernel was
+built with ("revisited": every kernel of the group has trained each of them
+before). A release is the kernel setting ``sliders["alpha"].value``, which
+runs the explorer's callback (retrain or reuse, draw, send the figure); its
+wait is execute request -> execute reply, seen from the client through the
+proxy. Reported per N and case: median and p95 of the waits, the median CPU
+seconds of one release (the kernel's own process time, all its threads), and
+at the end each kernel's peak memory (``VmHWM``) and its server's, the seconds
+to spawn the servers, and the tutorial loop's transitions/s on this machine
+(``benchmarks/tutorial_loop.py``, in this process, before the hub starts).
+The last line holds every figure as JSON.
 
 The "announced" case (``--announced FILE``): the instructor's precomputed
 results file for the announced settings. It is handed to every student's
@@ -38,11 +40,13 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import html
 import importlib.util
 import json
 import os
 import re
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -68,6 +72,8 @@ if panel.last_error is not None:
 _slider = panel.sliders["alpha"]
 
 def release(value):
+    if abs(_slider.value - value) < 1e-9:
+        raise ValueError(f"alpha is already {{value}}: nothing would run")
     runs, start = panel.runs, time.process_time()
     _slider.value = value
     cpu = time.process_time() - start
@@ -78,8 +84,8 @@ def release(value):
     return json.dumps({{"cpu_s": cpu, "runs": panel.runs - runs,
                        "status": panel.status.value}})
 
-def peak_mb():
-    for line in open("/proc/self/status"):
+def peak_mb(pid="self"):
+    for line in open(f"/proc/{{pid}}/status"):
         if line.startswith("VmHWM:"):
             return int(line.split()[1]) / 1024
 """
@@ -154,7 +160,9 @@ def summary(rows: list[dict]) -> dict:
         "max_s": max(waits),
         "cpu_median_s": statistics.median(row["cpu_s"] for row in rows),
         "releases": len(rows),
-        "status_example": re.sub(r"<[^>]+>", " ", rows[-1]["status"]).strip(),
+        "status_example": html.unescape(
+            re.sub(r"<[^>]+>", " ", rows[-1]["status"])
+        ).strip(),
     }
 
 
@@ -178,13 +186,20 @@ async def measure(hub: LocalHub, names, groups, releases, announced) -> dict:
             group = kernels[:n]
             tried = [next(fresh) for _ in range(releases)]
             new = [row for v in tried for row in await release_together(group, v)]
-            again = [row for v in tried for row in await release_together(group, v)]
+            # Back through what every kernel of the group ran, newest first, to
+            # the value each was built with: each step moves the slider.
+            back = [start, *tried][-2::-1]
+            again = [row for v in back for row in await release_together(group, v)]
             figures["groups"][n] = {"new": summary(new), "revisited": summary(again)}
         if announced is not None:
             group = kernels[: max(groups)]
             rows = [row for v in announced for row in await release_together(group, v)]
             figures["announced"] = {"students": len(group), **summary(rows)}
         figures["peak_mb"] = [await expression(k, "peak_mb()") for k in kernels]
+        # The kernel's parent is the student's server (jupyterhub-singleuser).
+        figures["server_peak_mb"] = [
+            await expression(k, "peak_mb(__import__('os').getppid())") for k in kernels
+        ]
     finally:
         for kernel in kernels:
             kernel.close()
@@ -212,6 +227,8 @@ def main(argv: list[str] | None = None) -> dict:
     else:
         announced = [float(x) for x in args.announced_alphas.split(",")]
 
+    # A kill (timeout, CI) still stops the hub and every server: see `finally`.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(f"{__file__}: terminated"))
     rate = tutorial_rate(args.tutorial_episodes)
     load = os.getloadavg()
     names = [f"student{k + 1}" for k in range(max(groups))]
@@ -262,7 +279,11 @@ def main(argv: list[str] | None = None) -> dict:
             f"{f['p95_s']:7.2f} {f['cpu_median_s']:14.2f}"
         )
     peaks = figures["peak_mb"]
-    print(f"\npeak memory per kernel (VmHWM): {min(peaks):.0f}-{max(peaks):.0f} MB")
+    servers = figures["server_peak_mb"]
+    print(
+        f"\npeak memory (VmHWM) per kernel {min(peaks):.0f}-{max(peaks):.0f} MB, "
+        f"per student's server {min(servers):.0f}-{max(servers):.0f} MB"
+    )
     print(json.dumps(figures))
     return figures
 

@@ -47,6 +47,9 @@ PROXY = ROOT / "deploy" / "jupyterhub" / "node_modules" / ".bin"
 ENABLED = os.environ.get("RLCOURSE_HUB_TEST") == "1"
 STUDENTS = ("alice", "bob", "carol")
 NOTEBOOK_04 = "04_discretization_and_bin_tuning.ipynb"
+# Every wait is bounded, and below pytest-timeout's (which would end the run
+# without stopping the hub): start 120 s, spawn 180 s, notebook 04 420 s.
+NOTEBOOK_TIMEOUT_S = 420
 
 TEST_CONFIG = """
 load_subconfig({config!r})
@@ -392,7 +395,7 @@ def hub(tmp_path_factory):
         assert not local.leftovers(), "processes left running after the hub stopped"
 
 
-@pytest.mark.timeout(600)
+@pytest.mark.timeout(900)  # includes starting the hub and three servers
 def test_every_student_gets_the_copies_and_keeps_their_work(hub):
     copies = sorted(p.relative_to(hub.copies) for p in hub.copies.rglob("*.ipynb"))
     assert NOTEBOOK_04 in {p.name for p in copies}, copies
@@ -430,9 +433,11 @@ def test_notebook_04_runs_in_a_students_kernel_through_the_proxy(hub):
         kernel = RemoteKernel(hub, "alice", f"rlcourse/{NOTEBOOK_04}")
         try:
             await kernel.connect()
-            said = ""
+            said, deadline = "", time.monotonic() + NOTEBOOK_TIMEOUT_S
             for number, source in enumerate(cells):
-                _, reply, errors, text = await kernel.execute(source)
+                left = deadline - time.monotonic()
+                assert left > 0, f"{NOTEBOOK_04} took over {NOTEBOOK_TIMEOUT_S} s"
+                _, reply, errors, text = await kernel.execute(source, timeout_s=left)
                 assert not errors, f"code cell {number} of {NOTEBOOK_04}:\n{errors}"
                 assert reply["status"] == "ok", (number, reply)
                 said += text
