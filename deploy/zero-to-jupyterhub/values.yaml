@@ -10,12 +10,16 @@
 # .extraEnv, .lifecycleHooks, .startTimeout; cull). Authentication is left
 # to you (hub.config), as is storage (the chart's default: one volume per user).
 #
-# The sizes come from benchmarks/bench_classroom.py (environment-notes.md,
-# "JupyterHub", has the table and the machine they were measured on):
-# a kernel with notebook 04's explorer peaked at about 220 MB, notebook 04 as
-# a whole at about 400 MB, and one release of a slider costs about 0.4 CPU
-# seconds. The guarantee is what a student needs to work; the limit lets one
-# student use a whole core for a release when the node has it free.
+# The sizes come from benchmarks/bench_classroom.py and issue 21's quiet run
+# on a 2-core machine (environment-notes.md, "A room's load (sizing)", has the
+# table and the machine's speed): a kernel holding notebook 04's explorer
+# peaked at about 220 MB and its server at about 130 MB; notebook 04 as a whole
+# peaks at 384 MB; one release of a slider costs about 0.4 CPU seconds. With
+# everyone releasing at once, 2 students on 2 cores waited 0.68 s at p95 and
+# 4 students 1.39 s (issue 21, quiet). A guarantee of 0.5 CPU packs two
+# students per core (about 1.4 s at p95 when all move together); set it to 1
+# for p95 <= 1 s, at twice the nodes. The limit of 1 CPU lets one student's
+# release use a whole core when the node has it free.
 singleuser:
   image:
     # An image with the course installed (pip install -c constraints.txt
@@ -27,7 +31,7 @@ singleuser:
   defaultUrl: /lab
   startTimeout: 300
   cpu:
-    guarantee: 0.25
+    guarantee: 0.5
     limit: 1
   memory:
     guarantee: 512M
