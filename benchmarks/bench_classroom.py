@@ -4,7 +4,7 @@ Usage (one command, about 3-5 minutes on a quiet 2-core machine)::
 
     python benchmarks/bench_classroom.py                   # N = 1, 2, 4, 8
     python benchmarks/bench_classroom.py --students 1,4 --releases 5
-    python benchmarks/bench_classroom.py --announced FILE  # + announced settings
+    python benchmarks/bench_classroom.py --announced       # + announced settings
 
 It needs the ``[hub]`` extra and the proxy (``npm ci --prefix deploy/jupyterhub``).
 It starts a real JupyterHub with the course's configuration
@@ -28,12 +28,14 @@ to spawn the servers, and the tutorial loop's transitions/s on this machine
 (``benchmarks/tutorial_loop.py``, in this process, before the hub starts).
 The last line holds every figure as JSON.
 
-The "announced" case (``--announced FILE``): the instructor's precomputed
-results file for the announced settings. It is handed to every student's
-server in the environment variable ``ANNOUNCED_ENV``, and the N largest group
-releases to the announced values (``--announced-alphas``). Until the package
-can read such a file (``rlcourse.announced``), the case reports "not
-available". This is a script, not a test: timings do not belong in the suite.
+The "announced" case (``--announced``, switched off by default): before the
+hub starts, the instructor's command (``rlcourse.announced.precompute``, the
+explorer's arguments) trains ``--releases`` settings none of the other cases
+uses into a results file, which every student's kernel is pointed at
+(``RLCOURSE_ANNOUNCED``); then the largest group releases to those settings
+together, and each release must say it came from the file. Where the package
+has no ``rlcourse.announced``, the case reports "not available".
+This is a script, not a test: timings do not belong in the suite.
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
 from tests.test_hub import LocalHub, RemoteKernel  # noqa: E402
 
 ANNOUNCED_ENV = "RLCOURSE_ANNOUNCED"
+SEEDS, EVAL_EPISODES = (0, 1, 2, 3), 20  # bench_explorer's CartPole explorer
 
 #: Run once in each student's kernel: the explorer, and one timed release.
 SETUP = """
@@ -82,6 +85,7 @@ def release(value):
     if abs(_slider.value - value) > 1e-9:
         raise RuntimeError(f"alpha is {{_slider.value}}, not {{value}}")
     return json.dumps({{"cpu_s": cpu, "runs": panel.runs - runs,
+                       "source": getattr(panel, "source", "trained"),
                        "status": panel.status.value}})
 
 def peak_mb(pid="self"):
@@ -98,6 +102,25 @@ def percentile(values: list[float], q: float) -> float:
     low = int(position)
     high = min(low + 1, len(ordered) - 1)
     return ordered[low] + (ordered[high] - ordered[low]) * (position - low)
+
+
+def far_values(used: int, count: int) -> list[float]:
+    """``count`` alpha values that the first ``used`` new settings never reach.
+
+    :func:`measure` takes new values nearest the preset's first; these are the
+    farthest, on the same grid as the explorer's slider.
+    """
+    from rlcourse import config_for
+    from rlcourse.controls import CONTROLS
+
+    start = config_for("CartPole-v1").alpha
+    grid = CONTROLS["alpha"].fit(start)
+    n = round((grid.high - grid.low) / grid.step) + 1
+    values = sorted((round(grid.low + k * grid.step, 6) for k in range(n)),
+                    key=lambda v: abs(v - start))  # fmt: skip
+    if used + count >= len(values):
+        raise ValueError(f"{used} new and {count} announced values: the slider has {n}")
+    return values[-count:]
 
 
 def tutorial_rate(episodes: int) -> float:
@@ -160,6 +183,7 @@ def summary(rows: list[dict]) -> dict:
         "max_s": max(waits),
         "cpu_median_s": statistics.median(row["cpu_s"] for row in rows),
         "releases": len(rows),
+        "sources": sorted({row["source"] for row in rows}),
         "status_example": html.unescape(
             re.sub(r"<[^>]+>", " ", rows[-1]["status"])
         ).strip(),
@@ -178,7 +202,7 @@ async def measure(hub: LocalHub, names, groups, releases, announced) -> dict:
             for name in ("min", "max", "step")
         ]
         start = await expression(kernels[0], "_slider.value")
-        grid = [round(low + k * step, 6) for k in range(int((high - low) / step) + 1)]
+        grid = [round(low + k * step, 6) for k in range(round((high - low) / step) + 1)]
         fresh = iter(
             v for v in sorted(grid, key=lambda v: abs(v - start)) if v != start
         )
@@ -194,6 +218,8 @@ async def measure(hub: LocalHub, names, groups, releases, announced) -> dict:
         if announced is not None:
             group = kernels[: max(groups)]
             rows = [row for v in announced for row in await release_together(group, v)]
+            if {row["source"] for row in rows} != {"announced"}:
+                raise RuntimeError(f"not every announced release used the file: {rows}")
             figures["announced"] = {"students": len(group), **summary(rows)}
         figures["peak_mb"] = [await expression(k, "peak_mb()") for k in kernels]
         # The kernel's parent is the student's server (jupyterhub-singleuser).
@@ -211,29 +237,36 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--students", default="1,2,4,8", help="group sizes N")
     parser.add_argument("--releases", type=int, default=7, help="releases per case")
     parser.add_argument("--tutorial-episodes", type=int, default=300)
-    parser.add_argument("--announced", type=Path, help="a precomputed results file")
-    parser.add_argument("--announced-alphas", default="0.1,0.2,0.3,0.4,0.5,0.6,0.7")
+    parser.add_argument(
+        "--announced", action="store_true", help="add the announced-settings case"
+    )
     args = parser.parse_args(argv)
     groups = sorted({int(x) for x in args.students.split(",")})
     if not groups or groups[0] < 1 or args.releases < 1:
         parser.error(f"--students {args.students!r} and --releases must be >= 1")
     announced, why_not = None, None
-    if args.announced is None:
-        why_not = "not asked for (--announced FILE)"
+    if not args.announced:
+        why_not = "not asked for (--announced)"
     elif importlib.util.find_spec("rlcourse.announced") is None:
         why_not = "not available: this checkout has no rlcourse.announced"
-    elif not args.announced.is_file():
-        parser.error(f"--announced {args.announced}: no such file")
     else:
-        announced = [float(x) for x in args.announced_alphas.split(",")]
-
+        announced = far_values(len(groups) * args.releases, args.releases)
     # A kill (timeout, CI) still stops the hub and every server: see `finally`.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(f"{__file__}: terminated"))
     rate = tutorial_rate(args.tutorial_episodes)
     load = os.getloadavg()
     names = [f"student{k + 1}" for k in range(max(groups))]
-    environment = {} if announced is None else {ANNOUNCED_ENV: str(args.announced)}
     with tempfile.TemporaryDirectory(prefix="bench-classroom-") as tmp:
+        environment = {}
+        if announced is not None:
+            from rlcourse.announced import precompute
+
+            path = Path(tmp) / "announced.zip"
+            settings = [{"alpha": value} for value in announced]
+            precompute(
+                path, "CartPole-v1", settings, seeds=SEEDS, eval_episodes=EVAL_EPISODES
+            )
+            environment[ANNOUNCED_ENV] = str(path)
         hub = LocalHub(Path(tmp), names, environment)
         try:
             hub.start()
