@@ -28,6 +28,7 @@ import numpy as np
 
 from rlcourse.config import resolve_env_id
 from rlcourse.discretization import Discretizer
+from rlcourse.progress import progress_bar
 from rlcourse.environments import (
     encoder,
     make_env,
@@ -200,7 +201,7 @@ def play_episode(
     return total, limit, False
 
 
-def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int):
+def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int, bar=None):
     """Each table's greedy episodes on the real environment ``env``.
 
     ``encode`` numbers a state for a table, or is the ``TileCoder`` of
@@ -223,6 +224,8 @@ def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int):
             returns[i, e], lengths[i, e], terminated[i, e] = play_episode(
                 env, act, seed=seed if e == 0 else None
             )
+            if bar is not None:
+                bar.update(1)
     return returns, lengths, terminated
 
 
@@ -268,6 +271,7 @@ def evaluate_tables(
     seed: int = EVAL_SEED,
     engine: str = "auto",
     referee_episodes: int = 1,
+    progress: bool | None = None,
 ) -> Evaluation:
     """Play each Q-table's greedy policy for ``episodes`` episodes.
 
@@ -294,6 +298,8 @@ def evaluate_tables(
             ``"gymnasium"`` (every episode on the real environment).
         referee_episodes: With the fast engine, how many of each table's first
             episodes to replay on the real environment (an int >= 1).
+        progress: None shows a progress bar once the call has run for 2 s,
+            True at once, False never (:func:`~rlcourse.progress.progress_bar`).
 
     Returns:
         An :class:`Evaluation`.
@@ -333,6 +339,7 @@ def evaluate_tables(
     if isinstance(discretizer, TileCoder) and discretizer.tilings == 1:
         discretizer = discretizer.grids[0]  # one tiling is the grid of bins
     tiled = isinstance(discretizer, TileCoder)
+    bar = None
     env = make_env(env_id, env_kwargs)
     try:
         encode = discretizer if tiled else encoder(env, discretizer)[0]
@@ -344,18 +351,22 @@ def evaluate_tables(
                 f"`q` must have shape (n_tables, {expected[0]}, {expected[1]}) "
                 f"for {env_id} with these bins, got {q.shape}"
             )
+        bar = progress_bar(progress, q.shape[0] * episodes, f"Evaluating {env_id}")
         if engine == "gymnasium":
-            run = _play_on_gymnasium(env, encode, q, episodes, seed)
+            run = _play_on_gymnasium(env, encode, q, episodes, seed, bar)
             referee_episodes = episodes
         else:
             from rlcourse import fast
 
             run = fast.evaluate_greedy(
-                env_id, env_kwargs, q, discretizer, episodes, seed
-            )
+                env_id, env_kwargs, q, discretizer, episodes, seed,
+                on_chunk=None if bar is None else bar.update,
+            )  # fmt: skip
             replay = _play_on_gymnasium(env, encode, q, referee_episodes, seed)
             _referee(run, replay, referee_episodes, env_id)
     finally:
+        if bar is not None:
+            bar.close()
         env.close()
     returns, lengths, terminated = run
     return Evaluation(
@@ -377,6 +388,7 @@ def evaluate(
     *,
     engine: str = "auto",
     referee_episodes: int = 1,
+    progress: bool | None = None,
 ) -> Evaluation:
     """Play each seed's greedy policy for ``episodes`` episodes.
 
@@ -391,6 +403,7 @@ def evaluate(
             :func:`evaluate_tables`).
         referee_episodes: Episodes per seed replayed on the real environment
             when the fast engine plays.
+        progress: As for :func:`evaluate_tables`.
 
     Returns:
         An :class:`Evaluation`.
@@ -417,6 +430,7 @@ def evaluate(
         seed=seed,
         engine=engine,
         referee_episodes=referee_episodes,
+        progress=progress,
     )
 
 

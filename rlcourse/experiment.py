@@ -79,6 +79,7 @@ def run_experiment(
     eval_episodes: int = DEFAULT_EVAL_EPISODES,
     *,
     env_kwargs: dict | None = None,
+    progress: bool | None = None,
 ) -> Experiment:
     """Train ``config`` on every seed, then evaluate each table greedily.
 
@@ -89,6 +90,8 @@ def run_experiment(
         engine: The training engine, passed to :func:`~rlcourse.training.train`.
         eval_episodes: Greedy evaluation episodes per seed.
         env_kwargs: Extra keyword arguments for ``gymnasium.make``.
+        progress: Progress bars for the training and the evaluation, as in
+            :func:`~rlcourse.training.train` (the explorers pass False).
 
     Returns:
         An :class:`Experiment`. The evaluation runs on
@@ -96,9 +99,11 @@ def run_experiment(
         real Gymnasium environment referee what it plays.
     """
     start = time.perf_counter()
-    result = train(env_id, config, seeds, env_kwargs=env_kwargs, engine=engine)
+    result = train(
+        env_id, config, seeds, env_kwargs=env_kwargs, engine=engine, progress=progress
+    )
     trained = time.perf_counter()
-    evaluation = evaluate(result, episodes=eval_episodes)
+    evaluation = evaluate(result, episodes=eval_episodes, progress=progress)
     return Experiment(
         result=result,
         evaluation=evaluation,

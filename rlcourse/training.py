@@ -31,6 +31,7 @@ from rlcourse.exploration import (
     epsilon_schedule,
     masks_actions,
 )
+from rlcourse.progress import progress_bar
 from rlcourse.tiles import (
     TileCoder,
     initial_weight,
@@ -222,7 +223,7 @@ def train(
     *,
     env_kwargs: dict | None = None,
     engine: str = "auto",
-    progress: bool = False,
+    progress: bool | None = None,
     max_table_bytes: int | None = MAX_TABLE_BYTES,
 ) -> TrainingResult:
     """Train one Q-learning agent per seed on a Gymnasium environment.
@@ -242,7 +243,9 @@ def train(
         seeds: One seed, or a sequence of distinct seeds (ints >= 0).
         env_kwargs: Extra keyword arguments for ``gymnasium.make``.
         engine: ``"auto"``, ``"gymnasium"`` (reference) or ``"fast"``.
-        progress: Show a progress bar (a widget in Jupyter).
+        progress: None (the default) shows a progress bar (a widget in
+            Jupyter) once training has run for 2 s; True shows it at once,
+            False never (:func:`~rlcourse.progress.progress_bar`).
         max_table_bytes: Refuse, before allocating, Q-tables (over all seeds,
             8 bytes an entry) larger than this; the default
             :data:`~rlcourse.validation.MAX_TABLE_BYTES` is 2 GiB. None lifts
@@ -298,7 +301,7 @@ def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingRes
         env.action_space.seed(seed)
     epsilons = epsilon_schedule(config)
     masked = masks_actions(env_id)
-    bar = _progress_bar(progress, len(seeds) * config.episodes, env_id)
+    bar = progress_bar(progress, len(seeds) * config.episodes, f"Training {env_id}")
     done = 0  # episodes finished by every seed
     try:
         # Seeds take turns, one episode each, so an interruption leaves all
@@ -370,7 +373,7 @@ def _train_fast(env_id, config, seeds, env_kwargs, progress) -> TrainingResult:
             _, _, discretizer = state_encoder(env, config)
     finally:
         env.close()
-    bar = _progress_bar(progress, len(seeds) * config.episodes, env_id)
+    bar = progress_bar(progress, len(seeds) * config.episodes, f"Training {env_id}")
     try:
         run = fast.train_seeds(
             env_id,
@@ -457,14 +460,6 @@ def check_env_kwargs(env_kwargs) -> dict:
         key: value.item() if isinstance(value, np.generic) else value
         for key, value in env_kwargs.items()
     }
-
-
-def _progress_bar(progress: bool, total: int, env_id: str):
-    if not progress:
-        return None
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, desc=f"Training {env_id}", unit="episode")
 
 
 def _warn_interrupted(done: int, episodes: int, *, cut_short: bool) -> None:

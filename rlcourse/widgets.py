@@ -248,6 +248,7 @@ class Explorer(widgets.VBox):
                 self.engine,
                 self.eval_episodes,
                 env_kwargs=env_kwargs,
+                progress=False,  # a retrain takes under a second: no bar
             )
             drawing = time.perf_counter()
             self.picture.draw(experiment, window=self.window)

@@ -30,6 +30,7 @@ from rlcourse.fast import tiles, toytext
 from rlcourse.fast.agent import pack_edges
 from rlcourse.fast.engine import evaluate_episodes, train_episodes
 from rlcourse.fast.support import PHYSICS, TOY_TEXT, check_supported, physics_time_limit
+from rlcourse.progress import say_if_compiling
 from rlcourse.tiles import TileCoder, initial_weight
 from rlcourse.validation import check_int
 
@@ -73,6 +74,8 @@ class _Problem(NamedTuple):
     omega, truncation_is_terminal, counts, returns, lengths)`` for one seed."""
     evaluate: Callable[..., None]
     """``evaluate(q, env_rng, returns, lengths, terminated)`` for one table."""
+    kernels: tuple[Callable[..., None], Callable[..., None]]
+    """The numba functions ``train`` and ``evaluate`` call (for the compile notice)."""
 
 
 def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Problem:
@@ -98,6 +101,7 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
             n_actions,
             functools.partial(toytext.train_episodes, *model, int(limit)),
             functools.partial(toytext.evaluate_episodes, *model, int(limit)),
+            (toytext.train_episodes, toytext.evaluate_episodes),
         )
     spec = PHYSICS[env_id]
     limit = physics_time_limit(env_id, env_kwargs)
@@ -123,7 +127,8 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
     def evaluate(q, env_rng, *out):
         evaluate_episodes(spec.code, limit, q, env_rng, edges, n_edges, strides, *out)
 
-    return _Problem(discretizer.n_states, spec.n_actions, train, evaluate)
+    kernels = (train_episodes, evaluate_episodes)
+    return _Problem(discretizer.n_states, spec.n_actions, train, evaluate, kernels)
 
 
 def _tile_problem(spec, limit: int, coder: TileCoder) -> _Problem:
@@ -147,7 +152,8 @@ def _tile_problem(spec, limit: int, coder: TileCoder) -> _Problem:
             tiles_per_tiling, *out,
         )  # fmt: skip
 
-    return _Problem(coder.n_features, spec.n_actions, train, evaluate)
+    kernels = (tiles.train_tile_episodes, tiles.evaluate_tile_episodes)
+    return _Problem(coder.n_features, spec.n_actions, train, evaluate, kernels)
 
 
 def _usable_cpus() -> int:
@@ -272,6 +278,7 @@ def train_seeds(
         warning; the caller decides what to say.
     """
     problem = _problem(env_id, env_kwargs, discretizer)
+    say_if_compiling(problem.kernels[0], f"training on {env_id}")
     seeds = [int(s) for s in seeds]
     episodes = int(config.episodes)
     epsilons = np.ascontiguousarray(epsilons, dtype=np.float64)
@@ -337,6 +344,7 @@ def evaluate_greedy(
     episodes: int,
     seed: int,
     *,
+    on_chunk: Callable[[int], Any] | None = None,
     n_threads: int | None = None,
     chunk_seconds: float = 0.2,
 ) -> FastEvaluation:
@@ -354,6 +362,8 @@ def evaluate_greedy(
             trained with, or None for a toy-text environment.
         episodes: Episodes per table.
         seed: The evaluation seed.
+        on_chunk: Called after each chunk with the number of episodes it
+            finished, summed over tables (for a progress bar).
         n_threads: Worker threads; None means one per usable CPU.
         chunk_seconds: Aimed-at wall time of one chunk of episodes, as in
             :func:`train_seeds`. Results do not depend on it.
@@ -369,6 +379,7 @@ def evaluate_greedy(
             than asked.
     """
     problem = _problem(env_id, env_kwargs, discretizer)
+    say_if_compiling(problem.kernels[1], f"evaluating on {env_id}")
     q = np.asarray(q, dtype=np.float64)
     if q.ndim == 2:
         q = q[np.newaxis]
@@ -399,7 +410,13 @@ def evaluate_greedy(
         ]
 
     with ThreadPoolExecutor(max_workers=_n_threads(n_threads, n)) as pool:
-        _, interrupted = _in_chunks(pool, episodes, jobs, chunk_seconds)
+        _, interrupted = _in_chunks(
+            pool,
+            episodes,
+            jobs,
+            chunk_seconds,
+            None if on_chunk is None else lambda k: on_chunk(k * n),
+        )
     if interrupted:
         raise KeyboardInterrupt
     return FastEvaluation(returns, lengths, terminated)
