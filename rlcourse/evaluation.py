@@ -28,7 +28,6 @@ import numpy as np
 
 from rlcourse.config import resolve_env_id
 from rlcourse.discretization import Discretizer
-from rlcourse.progress import progress_bar
 from rlcourse.environments import (
     encoder,
     make_env,
@@ -38,6 +37,7 @@ from rlcourse.environments import (
     time_limit,
 )
 from rlcourse.exploration import epsilon_schedule, greedy_actions, state_masks
+from rlcourse.progress import progress_bar
 from rlcourse.tiles import TileCoder, tile_values
 from rlcourse.training import TrainingResult, check_env_kwargs, check_seeds
 from rlcourse.validation import check_int, check_reproducible_env, table_shape
