@@ -22,6 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from rlcourse.descriptions import describe
 from rlcourse.tiles import TileCoder
 
 __all__ = [
@@ -111,13 +112,14 @@ def plot_tilings(coder: TileCoder, ax=None, tilings=None, names=("x", "y")):
     ax = _axes(ax)
     chosen = range(coder.tilings) if tilings is None else tilings
     colours = plt.cm.viridis(np.linspace(0, 0.9, coder.tilings))
+    styles = ("-", "--", ":", "-.")  # tilings told apart without colour too
     for t in chosen:
         grid = coder.grids[t]
-        colour = colours[t]
+        colour, style = colours[t], styles[t % len(styles)]
         for x in grid.edges[0]:
-            ax.axvline(x, color=colour, lw=0.8, alpha=0.8)
+            ax.axvline(x, color=colour, lw=0.8, alpha=0.8, ls=style)
         for y in grid.edges[1]:
-            ax.axhline(y, color=colour, lw=0.8, alpha=0.8)
+            ax.axhline(y, color=colour, lw=0.8, alpha=0.8, ls=style)
         ax.add_patch(
             Rectangle(
                 grid.low,
@@ -125,6 +127,7 @@ def plot_tilings(coder: TileCoder, ax=None, tilings=None, names=("x", "y")):
                 fill=False,
                 edgecolor=colour,
                 lw=1.2,
+                ls=style,
                 label=f"tiling {t}",
             )
         )
@@ -136,7 +139,13 @@ def plot_tilings(coder: TileCoder, ax=None, tilings=None, names=("x", "y")):
     ax.set_ylim(coder.low[1] - 0.15 * span[1], coder.high[1] + 0.1 * span[1])
     ax.set_xlabel(names[0])
     ax.set_ylabel(names[1])
-    return ax
+    shown = len(chosen)
+    return describe(
+        ax,
+        f"{shown} of {coder.tilings} tilings of {coder.bins[0]} x {coder.bins[1]} "
+        f"tiles over {names[0]} and {names[1]}, each shifted by its own offset; "
+        "the dashed box is the observation space",
+    )
 
 
 def plot_update_spread(
@@ -154,7 +163,14 @@ def plot_update_spread(
     plt.colorbar(mesh, ax=ax, label="share of the update")
     ax.set_xlabel(names[0])
     ax.set_ylabel(names[1])
-    return ax
+    point = ", ".join(f"{v:.3g}" for v in np.asarray(obs, dtype=float))
+    return describe(
+        ax,
+        f"where one update at ({point}) reaches with {coder.tilings} tiling(s) of "
+        f"{coder.bins[0]} x {coder.bins[1]} tiles: it moves the value of "
+        f"{(share > 0).mean():.0%} of the plotted box, fully where every tile "
+        "is shared",
+    )
 
 
 def plot_value_map(
@@ -171,4 +187,8 @@ def plot_value_map(
     plt.colorbar(mesh, ax=ax, label="-max_a Q(s, a)")
     ax.set_xlabel(names[0])
     ax.set_ylabel(names[1])
-    return ax
+    return describe(
+        ax,
+        f"cost-to-go map over {names[0]} and {names[1]}: from "
+        f"{0.0 - values.max():.1f} to {0.0 - values.min():.1f} steps",
+    )

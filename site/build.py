@@ -148,9 +148,13 @@ def _static_html(models: dict, model_id: str) -> str | None:
         elif name == "OutputModel":
             for output in state.get("outputs", []):
                 data = output.get("data", {})
-                if "image/png" in data:
+                if "text/html" in data:  # a course figure: <img> with its alt text
+                    parts.append("".join(data["text/html"]))
+                elif "image/png" in data:
                     png = data["image/png"]
-                    parts.append(f'<img src="data:image/png;base64,{png}">')
+                    alt = output.get("metadata", {}).get("image/png", {}).get("alt")
+                    alt = html.escape(alt or "a figure the notebook drew")
+                    parts.append(f'<img src="data:image/png;base64,{png}" alt="{alt}">')
                 elif "text" in output:
                     parts.append(f"<pre>{html.escape(''.join(output['text']))}</pre>")
     if not parts:

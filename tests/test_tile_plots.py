@@ -47,3 +47,24 @@ def test_the_plots_draw_and_refuse_other_dimensions():
     plt.close("all")
     with pytest.raises(ValueError, match="2-D"):
         tile_plots.plot_tilings(TileCoder([0.0], [1.0], 4, 2))
+
+
+def test_every_picture_says_what_it_shows_in_its_own_words():
+    from rlcourse.descriptions import axes_description
+
+    coder = TileCoder([-1.2, -0.07], [0.6, 0.07], bins=4, tilings=4)
+    weights = np.zeros((coder.n_features, 3))
+    weights[coder.index([0.0, 0.0]), :] = -25.0  # one bump, so the map has a range
+    _, _, values = tile_plots.value_grid(weights, coder)
+    texts = [
+        axes_description(tile_plots.plot_tilings(coder, names=("pos", "vel"))),
+        axes_description(tile_plots.plot_update_spread(coder, [-0.5, 0.01])),
+        axes_description(tile_plots.plot_value_map(weights, coder)),
+    ]
+    assert texts[0].startswith("4 of 4 tilings of 4 x 4 tiles over pos and vel")
+    assert "moves the value of" in texts[1] and "%" in texts[1]
+    assert texts[2] == (
+        f"cost-to-go map over x and y: from 0.0 to {-values.min():.1f} steps"
+    )
+    assert values.min() < -50
+    assert len(set(texts)) == 3

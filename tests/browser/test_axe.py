@@ -8,9 +8,9 @@ where: the course's content or the page around it, the first targets), and
 the test fails on any *serious* or *critical* one inside the course's own
 content:
 
-* in JupyterLab: a course notebook (``RLCOURSE_AXE_NOTEBOOKS``, default
-  ``04_discretization_and_bin_tuning``: figures, an animation and an
-  explorer with bins), restarted and run through the Kernel menu; the
+* in JupyterLab: every course notebook (``RLCOURSE_AXE_NOTEBOOKS``, a
+  comma-separated list of names, picks some), each restarted and run
+  through the Kernel menu; the
   content is each cell's rendered Markdown, its code (JupyterLab's editor
   with the course's code in it) and its outputs (figures, printed results,
   the explorer's widgets). JupyterLab's own chrome (menus, side bar, status
@@ -62,10 +62,12 @@ AXE = ROOT / "site" / "node_modules" / "axe-core" / "axe.min.js"
 TAGS = ["wcag2a", "wcag2aa"]
 FAILING = ("serious", "critical")
 REPORTS = ROOT / "artifacts" / "axe"
+#: Every course notebook, unless RLCOURSE_AXE_NOTEBOOKS names some.
 NOTEBOOKS = [
     name.strip()
     for name in os.environ.get(
-        "RLCOURSE_AXE_NOTEBOOKS", "04_discretization_and_bin_tuning"
+        "RLCOURSE_AXE_NOTEBOOKS",
+        ",".join(p.stem for p in sorted(ROOT.glob("notebooks/[0-9][0-9]_*.ipynb"))),
     ).split(",")
     if name.strip()
 ]
@@ -73,9 +75,12 @@ NOTEBOOKS = [
 LAB_CONTENT = ".jp-Notebook .jp-Cell"
 #: What in a cell is JupyterLab's, not the course's, for every rule: the
 #: prompts ("[3]:", and the heading's collapse button in the prompt), the cell
-#: toolbar and the collapser bars.
+#: toolbar, the collapser bars, and the "¶" anchor JupyterLab adds to every
+#: rendered heading (shown on hover: axe's link-in-text-block found the one
+#: under the pointer in notebook 02).
 LAB_CHROME = (
-    ".jp-InputPrompt, .jp-OutputPrompt, .jp-cell-toolbar, .jp-Collapser, .jp-cell-menu"
+    ".jp-InputPrompt, .jp-OutputPrompt, .jp-cell-toolbar, .jp-Collapser, "
+    ".jp-cell-menu, .jp-InternalAnchorLink"
 )
 #: JupyterLab's for one rule only. Its code editor (CodeMirror 6, the
 #: ``.cm-content`` of each code cell) is a ``role="textbox"`` with no
@@ -308,6 +313,7 @@ def _tall_viewport(page) -> None:
     page.wait_for_timeout(500)
 
 
+@pytest.mark.timeout(RUN_ALL_TIMEOUT_S + 300)  # the run, then axe's scroll-through
 @pytest.mark.parametrize("name", NOTEBOOKS)
 def test_notebook_in_jupyterlab_has_no_serious_violation(
     jupyterlab,  # noqa: F811 - the fixture imported above
