@@ -392,7 +392,7 @@ def hub(tmp_path_factory):
         yield local
     finally:
         local.stop()
-        assert not local.leftovers(), "processes left running after the hub stopped"
+    assert not local.leftovers(), "processes left running after the hub stopped"
 
 
 @pytest.mark.timeout(900)  # includes starting the hub and three servers
@@ -409,7 +409,7 @@ def test_every_student_gets_the_copies_and_keeps_their_work(hub):
     hub.stop_server("carol")
     hub.spawn(["carol"])
     assert edited.read_text() == (hub.copies / NOTEBOOK_04).read_text() + "\n"
-    # The idle culler runs as the hub's service, with the roles the config gives it.
+    # The idle culler runs, started by the hub as the config's service.
     services = hub.api("GET", "/services")
     assert "idle-culler" in services, services
     assert any("jupyterhub_idle_culler" in " ".join(p) for p in _cmdlines(hub))
