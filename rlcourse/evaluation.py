@@ -35,6 +35,7 @@ from rlcourse.config import QLearningConfig
 from rlcourse.discretization import Discretizer
 from rlcourse.environments import Resolved, encoder, resolve, time_limit
 from rlcourse.exploration import epsilon_schedule, greedy_actions, state_masks
+from rlcourse.progress import progress_bar
 from rlcourse.tiles import TileCoder, tile_values
 from rlcourse.training import TrainingResult
 from rlcourse.validation import check_int, check_seeds, table_shape
@@ -201,7 +202,7 @@ def play_episode(
     return total, limit, False
 
 
-def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int):
+def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int, bar=None):
     """Each table's greedy episodes on the real environment ``env``.
 
     ``encode`` numbers a state for a table, or is the ``TileCoder`` of
@@ -224,6 +225,8 @@ def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int):
             returns[i, e], lengths[i, e], terminated[i, e] = play_episode(
                 env, act, seed=seed if e == 0 else None
             )
+            if bar is not None:
+                bar.update(1)
     return returns, lengths, terminated
 
 
@@ -269,6 +272,7 @@ def evaluate_tables(
     seed: int = EVAL_SEED,
     engine: str = "auto",
     referee_episodes: int = 1,
+    progress: bool | None = None,
 ) -> Evaluation:
     """Play each Q-table's greedy policy for ``episodes`` episodes.
 
@@ -295,6 +299,8 @@ def evaluate_tables(
             ``"gymnasium"`` (every episode on the real environment).
         referee_episodes: With the fast engine, how many of each table's first
             episodes to replay on the real environment (an int >= 1).
+        progress: None shows a progress bar once the call has run for 2 s,
+            True at once, False never (:func:`~rlcourse.progress.progress_bar`).
 
     Returns:
         An :class:`Evaluation`.
@@ -315,9 +321,8 @@ def evaluate_tables(
         (-13.0, 'fast', 1)
     """
     env = resolve(env_id, env_kwargs, engine)  # as train does: Taxi-v3 is Taxi-v4
-    return _evaluate(
-        env, q, discretizer, seeds, episodes, seed, engine, referee_episodes
-    )
+    return _evaluate(env, q, discretizer, seeds, episodes, seed, engine,
+                     referee_episodes, progress)  # fmt: skip
 
 
 def _evaluate(
@@ -329,6 +334,7 @@ def _evaluate(
     seed: int,
     engine: str,
     referee_episodes: int,
+    progress: bool | None,
 ) -> Evaluation:
     """:func:`evaluate_tables` on an environment already resolved."""
     from rlcourse import fast  # numba loads only when used
@@ -361,15 +367,21 @@ def _evaluate(
                 f"`q` must have shape (n_tables, {expected[0]}, {expected[1]}) "
                 f"for {env_id} with these bins, got {q.shape}"
             )
-        if engine == "gymnasium":
-            run = _play_on_gymnasium(env, encode, q, episodes, seed)
-            referee_episodes = episodes
-        else:
-            run = fast.evaluate_greedy(
-                env_id, setup.env_kwargs, q, discretizer, episodes, seed
-            )
-            replay = _play_on_gymnasium(env, encode, q, referee_episodes, seed)
-            _referee(run, replay, referee_episodes, env_id)
+        bar = progress_bar(progress, q.shape[0] * episodes, f"Evaluating {env_id}")
+        try:
+            if engine == "gymnasium":
+                run = _play_on_gymnasium(env, encode, q, episodes, seed, bar)
+                referee_episodes = episodes
+            else:
+                run = fast.evaluate_greedy(
+                    env_id, setup.env_kwargs, q, discretizer, episodes, seed,
+                    on_chunk=None if bar is None else bar.update,
+                )  # fmt: skip
+                replay = _play_on_gymnasium(env, encode, q, referee_episodes, seed)
+                _referee(run, replay, referee_episodes, env_id)
+        finally:
+            if bar is not None:
+                bar.close()
     returns, lengths, terminated = run
     return Evaluation(
         returns=returns,
@@ -390,6 +402,7 @@ def evaluate(
     *,
     engine: str = "auto",
     referee_episodes: int = 1,
+    progress: bool | None = None,
 ) -> Evaluation:
     """Play each seed's greedy policy for ``episodes`` episodes.
 
@@ -411,7 +424,7 @@ def evaluate(
         )
     env = result.resolved or resolve(result.env_id, result.env_kwargs, engine)
     return _evaluate(env, result.q, result.discretizer, result.seeds, episodes,
-                     seed, engine, referee_episodes)  # fmt: skip
+                     seed, engine, referee_episodes, progress)  # fmt: skip
 
 
 def _check_tables(q) -> np.ndarray:
@@ -523,7 +536,7 @@ def learning_progress(
         raise KeyboardInterrupt
     snapshots = cast(dict[int, np.ndarray], run.snapshots)  # asked for: not None
     evaluations = tuple(
-        _evaluate(env, snapshots[n], coder, seeds, episodes, seed, "auto", 1)
+        _evaluate(env, snapshots[n], coder, seeds, episodes, seed, "auto", 1, None)
         for n in stops
     )
     means = np.array([e.seed_means for e in evaluations])

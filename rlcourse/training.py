@@ -35,6 +35,7 @@ from rlcourse.exploration import (
     epsilon_schedule,
     masks_actions,
 )
+from rlcourse.progress import progress_bar
 from rlcourse.tiles import (
     TileCoder,
     initial_weight,
@@ -235,7 +236,7 @@ def train(
     *,
     env_kwargs: dict | None = None,
     engine: str = "auto",
-    progress: bool = False,
+    progress: bool | None = None,
     max_table_bytes: int | None = MAX_TABLE_BYTES,
 ) -> TrainingResult:
     """Train one Q-learning agent per seed on a Gymnasium environment.
@@ -255,7 +256,9 @@ def train(
         seeds: One seed, or a sequence of distinct seeds (ints >= 0).
         env_kwargs: Extra keyword arguments for ``gymnasium.make``.
         engine: ``"auto"``, ``"gymnasium"`` (reference) or ``"fast"``.
-        progress: Show a progress bar (a widget in Jupyter).
+        progress: None (the default) shows a progress bar (a widget in
+            Jupyter) once training has run for 2 s; True shows it at once,
+            False never (:func:`~rlcourse.progress.progress_bar`).
         max_table_bytes: Refuse, before allocating, Q-tables (over all seeds,
             8 bytes an entry) larger than this; the default
             :data:`~rlcourse.validation.MAX_TABLE_BYTES` is 2 GiB. None lifts
@@ -308,7 +311,9 @@ def _train_reference(
         env.action_space.seed(seed)
     epsilons = epsilon_schedule(config)
     masked = masks_actions(setup.env_id)
-    bar = _progress_bar(progress, len(seeds) * config.episodes, setup.env_id)
+    bar = progress_bar(
+        progress, len(seeds) * config.episodes, f"Training {setup.env_id}"
+    )
     done = 0  # episodes finished by every seed
     try:
         # Seeds take turns, one episode each, so an interruption leaves all
@@ -349,7 +354,9 @@ def _train_fast(
     from rlcourse import fast  # numba loads only when the fast engine runs
 
     start = time.perf_counter()
-    bar = _progress_bar(progress, len(seeds) * config.episodes, setup.env_id)
+    bar = progress_bar(
+        progress, len(seeds) * config.episodes, f"Training {setup.env_id}"
+    )
     try:
         run = fast.train_seeds(
             setup.env_id,
@@ -386,14 +393,6 @@ def _result(setup, config, seeds, coder, returns, lengths, q, steps, start, engi
     )
     object.__setattr__(result, "resolved", setup)
     return result
-
-
-def _progress_bar(progress: bool, total: int, env_id: str):
-    if not progress:
-        return None
-    from tqdm.auto import tqdm  # imports ipywidgets: only when a bar is shown
-
-    return tqdm(total=total, desc=f"Training {env_id}", unit="episode")
 
 
 def _warn_interrupted(done: int, episodes: int, *, cut_short: bool) -> None:
