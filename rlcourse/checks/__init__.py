@@ -102,6 +102,7 @@ from rlcourse.checks.loop import check_q_learning
 from rlcourse.checks.sarsa import check_sarsa_update
 from rlcourse.checks.tiles import check_semi_gradient_update, check_tile_indices
 from rlcourse.checks.update import check_q_update
+from rlcourse.checks.value_iteration import check_value_iteration
 
 __all__ = [
     "MOUNTAINCAR_BINS",
@@ -121,6 +122,7 @@ __all__ = [
     "check_sarsa_update",
     "check_semi_gradient_update",
     "check_tile_indices",
+    "check_value_iteration",
 ]
 
 # Every module of the checks, this one included, refuses new values from now on.
