@@ -87,6 +87,11 @@ the refusals) is in :mod:`rlcourse.checks._framework`.
 import sys
 
 from rlcourse.checks._framework import ExerciseError, Verdict, _read_only
+from rlcourse.checks.by_hand import (
+    check_max_by_hand,
+    check_q_star_by_hand,
+    check_td_by_hand,
+)
 from rlcourse.checks.budget import check_decay_for_budget
 from rlcourse.checks.discretization import (
     MOUNTAINCAR_BINS,
@@ -118,7 +123,10 @@ __all__ = [
     "check_evaluate_agent",
     "check_mountaincar_discretize",
     "check_q_learning",
+    "check_max_by_hand",
+    "check_q_star_by_hand",
     "check_q_update",
+    "check_td_by_hand",
     "check_sarsa_update",
     "check_semi_gradient_update",
     "check_tile_indices",
