@@ -87,12 +87,12 @@ the refusals) is in :mod:`rlcourse.checks._framework`.
 import sys
 
 from rlcourse.checks._framework import ExerciseError, Verdict, _read_only
+from rlcourse.checks.budget import check_decay_for_budget
 from rlcourse.checks.by_hand import (
     check_max_by_hand,
     check_q_star_by_hand,
     check_td_by_hand,
 )
-from rlcourse.checks.budget import check_decay_for_budget
 from rlcourse.checks.discretization import (
     MOUNTAINCAR_BINS,
     MOUNTAINCAR_HIGH,
@@ -121,14 +121,14 @@ __all__ = [
     "check_episode_return",
     "check_epsilon_greedy",
     "check_evaluate_agent",
+    "check_max_by_hand",
     "check_mountaincar_discretize",
     "check_q_learning",
-    "check_max_by_hand",
     "check_q_star_by_hand",
     "check_q_update",
-    "check_td_by_hand",
     "check_sarsa_update",
     "check_semi_gradient_update",
+    "check_td_by_hand",
     "check_tile_indices",
     "check_value_iteration",
 ]
