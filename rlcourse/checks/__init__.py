@@ -93,6 +93,7 @@ from rlcourse.checks.by_hand import (
     check_q_star_by_hand,
     check_td_by_hand,
 )
+from rlcourse.checks.counted import check_counted_q_learning
 from rlcourse.checks.discretization import (
     MOUNTAINCAR_BINS,
     MOUNTAINCAR_HIGH,
@@ -115,6 +116,7 @@ __all__ = [
     "MOUNTAINCAR_LOW",
     "ExerciseError",
     "Verdict",
+    "check_counted_q_learning",
     "check_decay_for_budget",
     "check_double_q_action",
     "check_double_q_update",

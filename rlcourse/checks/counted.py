@@ -1,0 +1,167 @@
+"""The check of notebook 06's step-size exercise: Q-learning with ``alpha / n^omega``.
+
+``counted_q_learning(env, config, rng) -> q`` is the loop of notebook 02 with
+one change: the ``n``-th update of a pair ``(s, a)`` uses the step
+``config.alpha / n ** config.omega`` (:func:`rlcourse.update.step_size`), so
+each pair keeps its own count (Sutton & Barto 2nd ed., §2.5).
+
+A loop draws its random numbers in any order, so the check does not predict
+its actions: the scripted worlds record every transition the loop makes, and
+the expected table is those transitions replayed through the package's
+counted update, in the same order. Whatever the loop chose, only the right
+counter gives that table. The classic bugs, each replayed and named:
+
+* a constant ``alpha`` (the counter unused);
+* one count for the whole run, not one per pair;
+* one count per state, shared by its actions;
+* ``omega`` ignored (``alpha / n``), or ``alpha`` ignored (``1 / n**omega``);
+* the count raised after the step (the first step divides by 0).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+
+from rlcourse.checks._framework import Verdict, _call, _fail, _run_check
+from rlcourse.checks._scripted import ContextEnv, TableEnv
+from rlcourse.config import QLearningConfig
+from rlcourse.training import train_one_episode
+from rlcourse.update import q_update, step_size
+
+NAME = "counted_q_learning"
+
+BUG_HINTS = {
+    "constant": "the step stayed alpha: use config.alpha / n ** config.omega, "
+    "where n counts the updates of this (state, action) pair, this one included",
+    "global": "one count for the whole run: keep a count per pair, "
+    "counts = np.zeros_like(q), and raise counts[state, action] by 1",
+    "per state": "one count per state: the actions of a state each need their "
+    "own count, counts[state, action]",
+    "omega ignored": "omega ignored: the step is alpha / n ** omega, not alpha / n",
+    "alpha ignored": "alpha ignored: the step is alpha / n ** omega, not 1 / n**omega",
+}
+
+
+class _Recorder(gym.Wrapper):
+    """Keeps every transition ``(s, a, r, s2, terminated)`` the loop makes."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.transitions: list[tuple] = []
+        self._state = None
+
+    def reset(self, **kwargs):
+        self._state, info = self.env.reset(**kwargs)
+        return self._state, info
+
+    def step(self, action):
+        s2, r, terminated, truncated, info = self.env.step(action)
+        self.transitions.append((self._state, int(action), r, s2, terminated))
+        self._state = s2
+        return s2, r, terminated, truncated, info
+
+
+def _replay(transitions, shape, config: QLearningConfig, bug=None) -> np.ndarray:
+    """The table that these transitions give, counted right or with one bug."""
+    q, counts, total = np.zeros(shape), np.zeros(shape), 0
+    alpha, omega = config.alpha, config.omega
+    for s, a, r, s2, terminated in transitions:
+        counts[s, a] += 1
+        total += 1
+        n = {"global": total, "per state": counts[s].sum()}.get(bug, counts[s, a])
+        step = {
+            "constant": alpha,
+            "omega ignored": alpha / n,
+            "alpha ignored": 1.0 / n**omega,
+        }.get(bug, step_size(alpha, n, omega))
+        q_update(q, s, a, r, s2, terminated, step, config.gamma)
+    return q
+
+
+def check_counted_q_learning(fn: Callable) -> Verdict:
+    """Check the student's ``counted_q_learning(env, config, rng) -> q``.
+
+    Args:
+        fn: The student's loop.
+
+    Returns:
+        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
+        one if ``fn`` raises ``NotImplementedError``.
+
+    Raises:
+        ExerciseError: On the first wrong table, naming the bug where it
+            recognises one; and on :func:`rlcourse.training.train_one_episode`.
+
+    Example:
+        >>> def constant_step(env, config, rng):
+        ...     q = np.zeros((env.observation_space.n, env.action_space.n))
+        ...     for _ in range(config.episodes):
+        ...         state, _ = env.reset()
+        ...         while True:
+        ...             action = int(rng.integers(env.action_space.n))
+        ...             s2, r, terminated, truncated, _ = env.step(action)
+        ...             q_update(q, state, action, r, s2, terminated, config.alpha,
+        ...                      config.gamma)
+        ...             state = s2
+        ...             if terminated or truncated:
+        ...                 break
+        ...     return q
+        >>> check_counted_q_learning(constant_step)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: counted_q_learning, case ...
+        ...
+          hint: the step stayed alpha: ...
+    """
+    random = dict(epsilon_start=1.0, epsilon_end=1.0, epsilon_decay=1.0)
+    corridor = ([[0, 1], [0, 2], [1, 3], [2, 3]], [[0, 0], [-1, 0], [0, 2], [3, 3]])
+    worlds = [
+        (
+            "one-step episodes, rewards 10 * state + action (alpha 0.5, omega 0.6)",
+            lambda case: ContextEnv(NAME, case, 2, 3),
+            QLearningConfig(episodes=60, alpha=0.5, gamma=0.9, omega=0.6, **random),
+        ),
+        (
+            "a corridor with a time limit of 6 steps (alpha 0.8, omega 0.8)",
+            lambda case: TableEnv(
+                NAME, case, *corridor, [[0, 0], [0, 0], [0, 0], [1, 1]], 6
+            ),
+            QLearningConfig(episodes=40, alpha=0.8, gamma=0.9, omega=0.8, **random),
+        ),
+    ]
+    cases = [lambda w=w: _case(fn, *w) for w in worlds]
+    return _run_check(
+        NAME, fn, cases, check="check_counted_q_learning", answers=[train_one_episode]
+    )
+
+
+def _case(fn, case: str, make: Callable, config: QLearningConfig) -> None:
+    env = _Recorder(make(case))
+    shape = (env.observation_space.n, env.action_space.n)
+    got = _call(NAME, case, fn, env, config, np.random.default_rng(2024))
+    given = f"{case}: {config}"
+    expected = _replay(env.transitions, shape, config)
+    got = np.asarray(got, dtype=np.float64) if got is not None else None
+    if got is None or got.shape != shape:
+        _fail(NAME, case, given, f"a table of shape {shape}", repr(got))
+    if np.allclose(got, expected, rtol=1e-9, atol=1e-12):
+        return
+    hint = "raise counts[state, action] by 1, then step config.alpha / n ** omega"
+    if not np.isfinite(got).all():
+        hint = "count the update BEFORE the step: the n-th update uses n >= 1"
+    for bug, bug_hint in BUG_HINTS.items():
+        replayed = _replay(env.transitions, shape, config, bug)
+        if np.allclose(got, replayed) and not np.allclose(replayed, expected):
+            hint = bug_hint
+            break
+    _fail(
+        NAME,
+        case,
+        given,
+        f"from your {len(env.transitions)} transitions: {expected.round(4).tolist()}",
+        got.round(4).tolist(),
+        hint,
+    )
