@@ -106,6 +106,7 @@ from rlcourse.checks.evaluation import check_evaluate_agent
 from rlcourse.checks.exploration import check_epsilon_greedy
 from rlcourse.checks.loop import check_q_learning
 from rlcourse.checks.sarsa import check_sarsa_update
+from rlcourse.checks.sweep import check_fair_sweep
 from rlcourse.checks.tiles import check_semi_gradient_update, check_tile_indices
 from rlcourse.checks.update import check_q_update
 from rlcourse.checks.value_iteration import check_value_iteration
@@ -123,6 +124,7 @@ __all__ = [
     "check_episode_return",
     "check_epsilon_greedy",
     "check_evaluate_agent",
+    "check_fair_sweep",
     "check_max_by_hand",
     "check_mountaincar_discretize",
     "check_q_learning",
