@@ -96,25 +96,10 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
             recognises one; and on :func:`rlcourse.training.train_one_episode`.
 
     Example:
-        >>> def constant_step(env, config, rng):
-        ...     q = np.zeros((env.observation_space.n, env.action_space.n))
-        ...     for _ in range(config.episodes):
-        ...         state, _ = env.reset()
-        ...         while True:
-        ...             action = int(rng.integers(env.action_space.n))
-        ...             s2, r, terminated, truncated, _ = env.step(action)
-        ...             q_update(q, state, action, r, s2, terminated, config.alpha,
-        ...                      config.gamma)
-        ...             state = s2
-        ...             if terminated or truncated:
-        ...                 break
-        ...     return q
-        >>> check_counted_q_learning(constant_step)  # doctest: +ELLIPSIS
+        >>> check_counted_q_learning(train_one_episode)  # doctest: +ELLIPSIS
         Traceback (most recent call last):
         ...
-        rlcourse.checks.ExerciseError: counted_q_learning, case ...
-        ...
-          hint: the step stayed alpha: ...
+        rlcourse.checks.ExerciseError: counted_q_learning: this is rlcourse's own ...
     """
     random = dict(epsilon_start=1.0, epsilon_end=1.0, epsilon_decay=1.0)
     corridor = ([[0, 1], [0, 2], [1, 3], [2, 3]], [[0, 0], [-1, 0], [0, 2], [3, 3]])
