@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -27,7 +28,7 @@ from rlcourse.planning import value_iteration
 from rlcourse.update import q_update
 
 #: One transition and the table before it: the new ``q[0, 0]`` is asked for.
-TD_QUESTION = dict(
+TD_QUESTION: dict[str, Any] = dict(
     q=((-1.0, 0.5), (4.0, -2.0)),
     state=0,
     action=0,
@@ -49,7 +50,7 @@ TWO_STATES_GAMMA = 0.5
 
 #: Each action's estimate is its true value plus or minus ``noise``, each
 #: sign a fair coin, the two independent.
-NOISY_ESTIMATES = dict(true_values=(0.0, 0.5), noise=1.0)
+NOISY_ESTIMATES: dict[str, Any] = dict(true_values=(0.0, 0.5), noise=1.0)
 
 
 def _new_q(alpha=None, gamma=None, future=np.max, terminated=None) -> float:

@@ -21,6 +21,7 @@ counter gives that table. The classic bugs, each replayed and named:
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -101,7 +102,7 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
         ...
         rlcourse.checks.ExerciseError: counted_q_learning: this is rlcourse's own ...
     """
-    random = dict(epsilon_start=1.0, epsilon_end=1.0, epsilon_decay=1.0)
+    random: dict[str, Any] = dict(epsilon_start=1.0, epsilon_end=1.0, epsilon_decay=1.0)
     corridor = ([[0, 1], [0, 2], [1, 3], [2, 3]], [[0, 0], [-1, 0], [0, 2], [3, 3]])
     worlds = [
         (
@@ -125,7 +126,7 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
 
 def _case(fn, case: str, make: Callable, config: QLearningConfig) -> None:
     env = _Recorder(make(case))
-    shape = (env.observation_space.n, env.action_space.n)
+    shape = (env.observation_space.n, env.action_space.n)  # type: ignore[attr-defined]
     got = _call(NAME, case, fn, env, config, np.random.default_rng(2024))
     given = f"{case}: {config}"
     expected = _replay(env.transitions, shape, config)

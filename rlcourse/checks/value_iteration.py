@@ -123,7 +123,7 @@ def check_value_iteration(fn: Callable) -> Verdict:
     """
     import gymnasium as gym
 
-    lake = gym.make("FrozenLake-v1").unwrapped.P
+    lake = gym.make("FrozenLake-v1").unwrapped.P  # type: ignore[attr-defined]
     worlds = [
         ("a corridor whose exit lands on a cell worth 4", _corridor(), 0.9),
         ("two outcomes per action, the first the worse", _slippery(), 0.8),
