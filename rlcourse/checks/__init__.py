@@ -79,6 +79,12 @@ One module per exercise, with the signature its check expects:
   ``double_q_update(q1, q2, state, action, reward, next_state, terminated,
   alpha, gamma, rng)``; :func:`check_double_q_action`: ``double_q_action(q1,
   q2, state, epsilon, rng)`` (notebook 06)
+* :mod:`rlcourse.checks.value_iteration` -- :func:`check_value_iteration`:
+  ``value_iteration(P, gamma)`` (notebook 06); :mod:`rlcourse.checks.counted`
+  -- :func:`check_counted_q_learning`: the loop with ``alpha / n**omega`` (06)
+* :mod:`rlcourse.checks.sweep` -- :func:`check_fair_sweep`: ``fair_sweep(configs,
+  seeds, train, evaluate)`` (notebook 04)
+* :mod:`rlcourse.checks.by_hand` -- the pen-and-paper numbers (notebooks 02, 06)
 
 What every check shares (the verdict, the error messages, the time limit,
 the refusals) is in :mod:`rlcourse.checks._framework`.
