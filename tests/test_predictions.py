@@ -1,5 +1,9 @@
 """compare_prediction: blank guesses never fail, numbers and choices are compared."""
 
+import json
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -38,3 +42,19 @@ def test_choices_ignore_case_and_spaces():
 def test_a_guess_of_the_wrong_kind_is_a_clear_error(guess, kwargs, error, says):
     with pytest.raises(error, match=says):
         compare_prediction(guess, "worse" if kwargs else 1.0, **kwargs)
+
+
+NOTEBOOKS = sorted(Path(__file__).resolve().parents[1].glob("notebooks/0[2-6]_*.ipynb"))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda path: path.stem)
+def test_every_predict_first_is_recorded_then_compared(path):
+    cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+    sources = ["".join(cell["source"]) for cell in cells]
+    prompts = [i for i, s in enumerate(sources) if "**Predict first:**" in s]
+    assert prompts, f"{path.name} has no recorded prediction"
+    for i in prompts:
+        guess = re.search(r"^(guess_\w+) = None", sources[i + 1], re.MULTILINE)
+        assert guess, f"{path.name}: no guess cell after the prompt in cell {i}"
+        later = "".join(sources[i + 2 :])
+        assert re.search(rf"compare_prediction\(\s*{guess[1]},", later), guess[1]
