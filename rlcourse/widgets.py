@@ -14,6 +14,7 @@ Example (a slider widens to hold a value outside its usual range):
 from __future__ import annotations
 
 import html
+import os
 import time
 import traceback
 from collections.abc import Mapping, Sequence
@@ -21,6 +22,7 @@ from typing import Any
 
 import ipywidgets as widgets
 
+from rlcourse.announced import ENVIRONMENT_VARIABLE, load_announced
 from rlcourse.config import QLearningConfig, config_or_preset
 from rlcourse.controls import (
     CONTROLS,
@@ -40,6 +42,7 @@ from rlcourse.experiment import (
     run_experiment,
 )
 from rlcourse.experiment_figure import DPI, FIGSIZE, ExperimentFigure
+from rlcourse.result_cache import MAX_CACHE_BYTES, ResultCache, result_key
 from rlcourse.training import TrainingResult, check_seeds
 
 #: The slider of each kind of :data:`CONTROLS`' rows ("bool" is a checkbox).
@@ -134,6 +137,11 @@ class Explorer(widgets.VBox):
         bin_choices: A dropdown of named bin tuples instead of one slider per
             dimension, e.g. ``{"tutorial 20^4": (20, 20, 20, 20)}``.
         figsize: The figure's width and height in inches.
+        cache_bytes: The memory kept for settings already shown (see
+            :mod:`rlcourse.result_cache`): going back to one redraws it from
+            memory, bit for bit the same, with no training.
+        announced: An announced-settings file (:mod:`rlcourse.announced`);
+            None reads the one named by ``$RLCOURSE_ANNOUNCED``, if any.
 
     Attributes:
         sliders: Control name -> widget: ``"alpha"``, ``"bins[0]"``, ...,
@@ -149,6 +157,11 @@ class Explorer(widgets.VBox):
         figure, runs: The figure, redrawn in place; the completed trainings.
         seconds: The latest update's wall time: ``"total"``, ``"train"``,
             ``"evaluate"`` and ``"draw"`` (with the PNG).
+        source: Where the latest result came from: ``"trained"``,
+            ``"memory"`` (the cache) or ``"announced"``.
+        cache, announced: The :class:`~rlcourse.result_cache.ResultCache`;
+            the announced experiments by key, and ``announced_note``, why a
+            file was refused (else "").
         result, evaluation, experiment, last_error: The latest run's
             :class:`~rlcourse.experiment.Experiment` and its two parts; the
             latest failed run's exception, else None.
@@ -167,8 +180,18 @@ class Explorer(widgets.VBox):
         env_kwargs: dict | None = None,
         bin_choices: Mapping[str, tuple[int, ...]] | None = None,
         figsize: tuple[float, float] = FIGSIZE,
+        cache_bytes: int = MAX_CACHE_BYTES,
+        announced: str | os.PathLike | None = None,
     ) -> None:
         self.seeds, self.eval_episodes = check_seeds(seeds), eval_episodes
+        self.cache, self.source = ResultCache(cache_bytes), ""
+        self.announced, self.announced_note = {}, ""
+        announced = announced or os.environ.get(ENVIRONMENT_VARIABLE)
+        if announced:
+            try:
+                self.announced = load_announced(announced)
+            except (OSError, ValueError) as error:  # trains as if it were absent
+                self.announced_note = f"announced settings not used: {error}"
         self.engine, self.window, self._env_kwargs = engine, window, env_kwargs
         self.runs = 0
         self.experiment: Experiment | None = None
@@ -241,38 +264,67 @@ class Explorer(widgets.VBox):
         self._say("<i>training...</i>")
         try:
             config, env_kwargs = self._described()
-            experiment = run_experiment(
+            key = result_key(
                 self.env_id,
                 config,
                 self.seeds,
-                self.engine,
                 self.eval_episodes,
-                env_kwargs=env_kwargs,
+                self.engine,
+                env_kwargs,
             )
+            shown = self.cache.get(key)
+            if shown is not None:  # already drawn: the same image again
+                experiment, png, description = shown
+                self.source = "memory"
+            else:
+                experiment = self.announced.get(key)
+                self.source = "trained" if experiment is None else "announced"
+                if experiment is None:
+                    experiment = run_experiment(
+                        self.env_id,
+                        config,
+                        self.seeds,
+                        self.engine,
+                        self.eval_episodes,
+                        env_kwargs=env_kwargs,
+                    )
             drawing = time.perf_counter()
-            self.picture.draw(experiment, window=self.window)
-            png = self.picture.png()
+            self.picture.draw(experiment, window=self.window)  # keeps `figure` true
+            if shown is None:
+                png, description = self.picture.png(), self.picture.description
+                self.cache.put(
+                    key, (experiment, png, description), _bytes(experiment, png)
+                )
         except Exception as error:  # shown to the user, never swallowed
             return self._show_error(error)
         self.png, self.error.value = png, ""
         # Never wider than the output: a box that scrolls sideways is one a
         # keyboard cannot reach (axe's scrollable-region-focusable, WCAG 2.1.1).
         fit = "max-width: 100%; height: auto"
-        self.image.value = img_tag(png, self.picture.description, style=fit)
+        self.image.value = img_tag(png, description, style=fit)
         self.image.layout.display = None  # shown again after an error
         self.experiment, self.last_error, self.runs = experiment, None, self.runs + 1
         self.result, self.evaluation = experiment.result, experiment.evaluation
         end = time.perf_counter()
+        trained = self.source == "trained"
         self.seconds = {
             "total": end - start,
-            "train": experiment.train_seconds,
-            "evaluate": experiment.evaluate_seconds,
+            "train": experiment.train_seconds * trained,
+            "evaluate": experiment.evaluate_seconds * trained,
             "draw": end - drawing,
         }
+        timing = {
+            "trained": "train {train:.2f}, evaluate {evaluate:.2f}, draw {draw:.2f}",
+            "memory": "from memory, shown before in this kernel (no training)",
+            "announced": "announced by the instructor, trained beforehand; "
+            "draw {draw:.2f}",
+        }[self.source]
+        note = f"<br>{html.escape(self.announced_note)}" * bool(self.announced_note)
         self._say(
             html.escape(experiment.summary())
-            + "<br>{total:.2f} s: train {train:.2f}, evaluate {evaluate:.2f}, "
-            "draw {draw:.2f}".format(**self.seconds)
+            + "<br>{total:.2f} s: ".format(**self.seconds)
+            + timing.format(**self.seconds)
+            + note
         )
 
     def reset(self) -> None:
@@ -305,6 +357,13 @@ class Explorer(widgets.VBox):
         trace = "".join(traceback.format_exception(error))
         self.error.value = f"<pre>{html.escape(trace)}</pre>"
         self.image.layout.display = "none"  # not the figure of another setting
+
+
+def _bytes(experiment: Experiment, png: bytes) -> int:
+    """The memory a cached result holds: its arrays and its image."""
+    result, evaluation = experiment.result, experiment.evaluation
+    arrays = (result.q, result.returns, result.lengths, *vars(evaluation).values())
+    return len(png) + sum(a.nbytes for a in arrays if hasattr(a, "nbytes"))
 
 
 def explorer(

@@ -1,0 +1,268 @@
+"""Announced settings: trained once by the instructor, shown by every explorer.
+
+"Now everyone try α = 0.3": thirty kernels would train the same seeded
+result thirty times. Instead the instructor runs, once::
+
+    python -m rlcourse.announced precompute lesson04.zip CartPole-v1 \\
+        '{"alpha": 0.3}' '{"alpha": 0.3, "gamma": 0.9}'
+
+and points the students' kernels at the file (``RLCOURSE_ANNOUNCED``, or an
+explorer's ``announced`` argument). An explorer shows a setting found there
+without training it; any other setting trains as before.
+
+The file is a zip archive: ``index.json`` holds each setting's evaluation
+(what :func:`~rlcourse.evaluation.evaluate` returned, refereed by the real
+environment), and ``0.npz``, ``1.npz``, ... its training result, written by
+:func:`rlcourse.storage.save` and read back by :func:`rlcourse.storage.load`
+with all its checks: no pickle, sizes bounded, every field validated. A
+student could plant a file for the others, so :func:`load_announced` refuses
+one that anybody but its owner may write, or whose owner is neither the
+current user nor root, and says why.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import stat
+import tempfile
+import zipfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from rlcourse._io import open_regular_file, write_atomically
+from rlcourse.config import QLearningConfig, config_or_preset
+from rlcourse.evaluation import Evaluation
+from rlcourse.experiment import (
+    DEFAULT_EVAL_EPISODES,
+    DEFAULT_SEEDS,
+    Experiment,
+    run_experiment,
+)
+from rlcourse.result_cache import result_key
+from rlcourse.storage import load, save
+from rlcourse.validation import MAX_TABLE_BYTES, check_int
+
+FORMAT, VERSION = "rlcourse-announced", 1
+#: At most this many settings, and this many characters of index.
+MAX_SETTINGS, MAX_INDEX_CHARS = 256, 4 * 2**20
+#: The environment variable that names the file for every explorer.
+ENVIRONMENT_VARIABLE = "RLCOURSE_ANNOUNCED"
+#: The evaluation's arrays in the index, with their dtypes.
+_EVALUATION = {"returns": np.float64, "lengths": np.int64, "terminated": np.bool_}
+
+
+def precompute(
+    path: str | os.PathLike,
+    env_id: str,
+    settings: Sequence[Mapping],
+    base: QLearningConfig | None = None,
+    *,
+    seeds: int | Sequence[int] = DEFAULT_SEEDS,
+    eval_episodes: int = DEFAULT_EVAL_EPISODES,
+    engine: str = "auto",
+    env_kwargs: dict | None = None,
+) -> list[Experiment]:
+    """Train and evaluate each setting, and write them all to ``path``.
+
+    Args:
+        path: The results file to write (replaced whole, or left as it was).
+        env_id: The Gymnasium environment.
+        settings: Each a mapping of config fields to change in ``base``.
+        base: The explorer's starting config; None takes the preset.
+        seeds, eval_episodes, engine, env_kwargs: As the explorer passes them.
+
+    Returns:
+        The experiments, in the order of ``settings``.
+    """
+    env_id, base = config_or_preset(env_id, base)
+    if not 1 <= len(settings) <= MAX_SETTINGS:
+        raise ValueError(f"`settings` must hold 1 to {MAX_SETTINGS}, got {settings!r}")
+    experiments = [
+        run_experiment(
+            env_id,
+            dataclasses.replace(base, **setting),
+            seeds,
+            engine,
+            eval_episodes,
+            env_kwargs=env_kwargs,
+        )
+        for setting in settings
+    ]
+    index = {"format": FORMAT, "version": VERSION, "settings": []}
+    with tempfile.TemporaryDirectory() as folder:
+        members = {}
+        for k, experiment in enumerate(experiments):
+            save(experiment.result, Path(folder) / f"{k}.npz")
+            members[f"{k}.npz"] = (Path(folder) / f"{k}.npz").read_bytes()
+            e = experiment.evaluation
+            arrays = {n: getattr(e, n).tolist() for n in _EVALUATION}
+            index["settings"].append(
+                {"member": f"{k}.npz", "eval_episodes": eval_episodes,
+                 "engine": engine, "threshold": e.threshold,
+                 "evaluation_engine": e.engine,
+                 "referee_episodes": e.referee_episodes, **arrays}
+            )  # fmt: skip
+        members["index.json"] = json.dumps(index, allow_nan=False).encode()
+
+        def write(f) -> None:
+            with zipfile.ZipFile(f, "w", zipfile.ZIP_STORED) as archive:
+                for name, data in members.items():
+                    archive.writestr(name, data)
+
+        write_atomically(path, write)
+    return experiments
+
+
+def check_owner(info: os.stat_result, path: str | os.PathLike) -> None:
+    """Refuse a file that others may write, or that the instructor does not own.
+
+    The instructor is the current user, or root (who installed the course).
+
+    Raises:
+        PermissionError: Saying which rule ``path`` breaks.
+    """
+    if info.st_uid not in (os.getuid(), 0):
+        raise PermissionError(
+            f"{os.fspath(path)!r} belongs to user id {info.st_uid}, neither this "
+            f"user ({os.getuid()}) nor root: anyone could have planted it"
+        )
+    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        raise PermissionError(
+            f"{os.fspath(path)!r} may be written by others than its owner (mode "
+            f"{stat.filemode(info.st_mode)}): run `chmod go-w` on it"
+        )
+
+
+def load_announced(
+    path: str | os.PathLike, *, max_bytes: int = MAX_TABLE_BYTES
+) -> dict[tuple, Experiment]:
+    """The experiments in an announced-settings file, by :func:`result_key`.
+
+    Raises:
+        FileNotFoundError: If ``path`` does not exist.
+        PermissionError: If :func:`check_owner` refuses it.
+        ValueError: If it is not such a file, holds more than ``max_bytes``
+            or :data:`MAX_SETTINGS`, or any result that
+            :func:`rlcourse.storage.load` refuses.
+    """
+    with open_regular_file(path) as f:
+        check_owner(os.fstat(f.fileno()), path)
+        try:
+            with zipfile.ZipFile(f) as archive:
+                return _read(archive, check_int("max_bytes", max_bytes, minimum=1))
+        except (zipfile.BadZipFile, KeyError, TypeError, ValueError) as err:
+            raise ValueError(
+                f"{os.fspath(path)!r} is not a valid announced-settings file: {err}"
+            ) from None
+
+
+def _bounded(archive: zipfile.ZipFile, name: str, limit: int) -> bytes:
+    """A member's bytes, reading no more than ``limit`` whatever it claims."""
+    with archive.open(name) as member:
+        data = member.read(limit + 1)
+    if len(data) > limit:
+        raise ValueError(f"member {name!r} holds more than {limit} bytes")
+    return data
+
+
+def _read(archive: zipfile.ZipFile, max_bytes: int) -> dict[tuple, Experiment]:
+    index = json.loads(_bounded(archive, "index.json", MAX_INDEX_CHARS))
+    if not isinstance(index, dict) or index.get("format") != FORMAT:
+        raise ValueError("it was not written by rlcourse.announced")
+    if index.get("version") != VERSION:
+        raise ValueError(f"format version {index.get('version')!r} is not {VERSION}")
+    settings = index["settings"]
+    if not isinstance(settings, list) or len(settings) > MAX_SETTINGS:
+        raise ValueError(f"`settings` must be a list of at most {MAX_SETTINGS}")
+    found, budget = {}, max_bytes
+    with tempfile.TemporaryDirectory() as folder:
+        for entry in settings:
+            copy = Path(folder) / "result.npz"
+            copy.write_bytes(data := _bounded(archive, entry["member"], budget))
+            budget -= len(data)
+            result = load(copy, max_bytes=max_bytes)
+            arrays = {n: np.array(entry[n], dtype=t) for n, t in _EVALUATION.items()}
+            episodes = check_int("eval_episodes", entry["eval_episodes"], minimum=1)
+            shape = (len(result.seeds), episodes)
+            if any(a.shape != shape for a in arrays.values()):
+                raise ValueError(f"an evaluation's arrays are not of shape {shape}")
+            if not np.isfinite(arrays["returns"]).all():
+                raise ValueError("an evaluation holds NaN or infinite returns")
+            if not isinstance(entry["threshold"], int | float | None):
+                raise ValueError(f"threshold {entry['threshold']!r} is not a number")
+            evaluation = Evaluation(
+                **arrays,
+                seeds=result.seeds,
+                env_id=result.env_id,
+                threshold=entry["threshold"],
+                engine=entry["evaluation_engine"],
+                referee_episodes=entry["referee_episodes"],
+            )
+            key = result_key(
+                result.env_id,
+                result.config,
+                result.seeds,
+                episodes,
+                entry["engine"],
+                result.env_kwargs,
+            )
+            found[key] = Experiment(result, evaluation)
+    return found
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m rlcourse.announced precompute FILE ENV SETTING...``."""
+    parser = argparse.ArgumentParser(prog="python -m rlcourse.announced")
+    commands = parser.add_subparsers(dest="command", required=True)
+    command = commands.add_parser("precompute", help="train settings, write FILE")
+    command.add_argument("file", help="the results file to write (a zip archive)")
+    command.add_argument("env_id", help="the Gymnasium environment, e.g. CartPole-v1")
+    command.add_argument(
+        "settings",
+        nargs="+",
+        help='each a JSON object of config fields: {"alpha": 0.3}',
+    )
+    command.add_argument(
+        "--base", default="{}", help="JSON: the explorer's changes to the preset"
+    )
+    command.add_argument("--seeds", type=int, nargs="+", default=list(DEFAULT_SEEDS))
+    command.add_argument("--eval-episodes", type=int, default=DEFAULT_EVAL_EPISODES)
+    command.add_argument("--engine", default="auto")
+    command.add_argument("--env-kwargs", default="{}", help="JSON: for gymnasium.make")
+    args = parser.parse_args(argv)
+    try:
+        base, *settings = (_fields(text) for text in (args.base, *args.settings))
+        env_kwargs = json.loads(args.env_kwargs)
+    except ValueError as err:
+        parser.error(str(err))
+    env_id, preset = config_or_preset(args.env_id, None)
+    experiments = precompute(
+        args.file,
+        env_id,
+        settings,
+        dataclasses.replace(preset, **base),
+        seeds=args.seeds,
+        eval_episodes=args.eval_episodes,
+        engine=args.engine,
+        env_kwargs=env_kwargs,
+    )
+    for setting, experiment in zip(settings, experiments, strict=True):
+        print(f"{json.dumps(setting)}: {experiment.summary()}")
+    print(f"wrote {len(experiments)} settings to {args.file}")
+
+
+def _fields(text: str) -> dict:
+    """A JSON object of config fields, lists made tuples (``"bins": [6, 6]``)."""
+    fields = json.loads(text)
+    if not isinstance(fields, dict):
+        raise ValueError(f"a setting must be a JSON object, got {text!r}")
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()}
+
+
+if __name__ == "__main__":
+    main()
