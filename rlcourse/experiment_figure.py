@@ -29,6 +29,7 @@ import io
 from collections.abc import Iterator
 from typing import Any
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
@@ -38,6 +39,7 @@ from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.spines import Spine
+from matplotlib.transforms import Bbox
 from PIL import Image
 
 from rlcourse.curves import CurveLayers, curve_layers
@@ -114,6 +116,7 @@ class ExperimentFigure:
         self._layout: tuple[int, ...] | None = None  # tick label widths laid out
         self._background: Any = None  # see png()
         self._background_view: tuple[float, ...] | None = None
+        self._sprites: dict[tuple, Any] = {}  # legend, place -> its pixels
 
     def draw(self, experiment: Experiment, *, window: int = 100) -> Figure:
         """Show ``experiment`` (an :class:`~rlcourse.experiment.Experiment`).
@@ -154,6 +157,11 @@ class ExperimentFigure:
           it halves a CartPole redraw, whose limits rarely move: measured
           under load, 0.18 s against 0.39 s at best, the median 0.43 s
           against 0.49 s (benchmarks/bench_explorer.py has the whole update).
+          The axes' limits are round numbers (ticks), so that a similar
+          result keeps them, and the background.
+        * A legend does not change with the data: it is drawn once over the
+          background, opaque, and those pixels are pasted at later redraws
+          (again when it moves, as ``loc="best"`` may make it).
         """
         fig = self.figure
         widths = self._tick_label_widths()
@@ -166,9 +174,16 @@ class ExperimentFigure:
             self._draw_background()
         else:
             self._canvas.restore_region(self._background)
+        sprites = self._legend_sprites()  # made on the clean background
         for ax, artists in self._data_artists():
             for artist in artists:
-                ax.draw_artist(artist)
+                if not isinstance(artist, Legend):
+                    ax.draw_artist(artist)
+        for sprite in sprites:
+            self._canvas.restore_region(sprite)
+        for ax in self.figure.axes:  # a sprite's rim covers the spine it touches
+            for spine in ax.spines.values():
+                ax.draw_artist(spine)
         size = self._canvas.get_width_height()
         image = Image.frombuffer("RGBA", size, self._canvas.buffer_rgba()).convert(
             "RGB"
@@ -177,6 +192,22 @@ class ExperimentFigure:
         # Level 1: a few percent larger than the default level 6, and quicker.
         image.save(buffer, format="png", compress_level=1)
         return buffer.getvalue()
+
+    def _legend_sprites(self) -> list:
+        """Each legend's pixels where it is now: drawn once over the background."""
+        renderer, sprites = self._canvas.get_renderer(), []
+        for legend in filter(None, (ax.get_legend() for ax in self.figure.axes)):
+            box = legend.get_window_extent(renderer)
+            (x0, y0), (x1, y1) = np.floor(box.p0) - 2, np.ceil(box.p1) + 2  # its rim
+            key = (id(legend), x0, y0, x1, y1)
+            if key not in self._sprites:
+                legend.axes.draw_artist(legend)
+                self._sprites[key] = self._canvas.copy_from_bbox(
+                    Bbox([[x0, y0], [x1, y1]])
+                )
+                self._canvas.restore_region(self._background)
+            sprites.append(self._sprites[key])
+        return sprites
 
     def _data_artists(self) -> Iterator[tuple[Axes, list[Artist]]]:
         """Per Axes, what a redraw changes, in the order Matplotlib draws it.
@@ -201,6 +232,7 @@ class ExperimentFigure:
                 artist.set_animated(False)
         self._background = self._canvas.copy_from_bbox(self.figure.bbox)
         self._background_view = self._view()
+        self._sprites.clear()
 
     def _view(self) -> tuple[float, ...]:
         """Where each Axes sits and what it shows: the background depends on it.
@@ -236,8 +268,10 @@ class ExperimentFigure:
         plot_learning_curves(
             result.returns, self.curves, window=window, threshold=evaluation.threshold
         )
+        self.curves.set_xmargin(0)  # from the first episode to the last
+        _round_limits(self.curves)
         # A fixed place: "best" searches every vertex at every draw (~50 ms).
-        self.curves.legend(loc="lower right")
+        self.curves.legend(loc="lower right", framealpha=1.0)
         legible(self.curves)
         # y=1.0, where Matplotlib would put them anyway: a title given its place
         # is not placed again at every draw (which measures every tick label).
@@ -271,7 +305,7 @@ class ExperimentFigure:
             f"greedy mean\n{episodes} episode{'s' * (episodes > 1)} per seed", **title
         )
         if handles:
-            greedy.legend(handles=handles, loc="best")  # few vertices: cheap
+            greedy.legend(handles=handles, loc="best", framealpha=1.0)  # few vertices
         legible(greedy)
 
     def _update_curves(self, layers: CurveLayers) -> None:
@@ -286,7 +320,7 @@ class ExperimentFigure:
             band.set_data(x, lower, upper)
             ax.update_datalim(np.column_stack([x, lower]))
             ax.update_datalim(np.column_stack([x, upper]))
-        ax.autoscale_view()
+        _round_limits(ax)
 
     def _update_greedy(self, evaluation: Evaluation) -> None:
         means = evaluation.seed_means
@@ -303,7 +337,20 @@ class ExperimentFigure:
             values.append(evaluation.threshold)
         low, high = min(values), max(values)
         pad = 0.1 * (high - low) or 1.0
-        self.greedy.set_ylim(low - pad, high + pad)
+        low, high = low - pad, high + pad
+        shown_low, shown_high = self.greedy.get_ylim()
+        if shown_low <= low and high <= shown_high <= shown_low + 3 * (high - low):
+            return  # all in view, filling a third of it or more: the same axes
+        with mpl.rc_context({"axes.autolimit_mode": "round_numbers"}):
+            locator = self.greedy.yaxis.get_major_locator()
+            self.greedy.set_ylim(locator.view_limits(low, high))
+
+
+def _round_limits(ax: Axes) -> None:
+    """Autoscale ``ax`` now, with its limits on round numbers (tick marks)."""
+    with mpl.rc_context({"axes.autolimit_mode": "round_numbers"}):
+        ax.autoscale_view()
+        ax.get_xlim(), ax.get_ylim()  # settles a pending autoscale in this mode
 
 
 def _legend_dot(style: dict) -> Line2D:

@@ -139,3 +139,20 @@ def test_a_redraw_within_the_same_limits_reuses_the_background_pixel_for_pixel()
     fresh = ExperimentFigure()
     fresh.draw(second, window=1)
     assert redrawn == fresh.png()
+
+
+def test_a_similar_result_keeps_the_axes_and_their_background():
+    # Round-number limits, and greedy limits kept while they show every dot
+    # well: a slider's small step need not draw the axes again.
+    curves = np.linspace(-200, -120, 300).reshape(3, 100)
+    picture = ExperimentFigure()
+    picture.draw(fake_experiment(curves, [-178, -150, -136], threshold=-110.0))
+    picture.png()
+    background, limits = picture._background, picture.greedy.get_ylim()
+    picture.draw(fake_experiment(curves + 3, [-153, -134, -145], threshold=-110.0))
+    picture.png()
+    assert picture._background is background
+    assert picture.greedy.get_ylim() == limits and picture.curves.get_xlim() == (0, 100)
+    picture.draw(fake_experiment(curves, [-400, -150, -136], threshold=-110.0))
+    low, _ = picture.greedy.get_ylim()
+    assert low < -400  # a dot out of view moves the limits
