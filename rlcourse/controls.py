@@ -144,6 +144,14 @@ CONTROLS: dict[str, Control] = {
             step=1,
             label="bins per dimension",
         ),
+        Control(
+            "tilings",
+            "int",
+            low=1,
+            high=lambda n: max(16, 2 * n),
+            step=1,
+            label="tilings (offset grids)",
+        ),
         Control("is_slippery", "bool", sets="env", label="slippery ice"),
     )
 }

@@ -43,6 +43,7 @@ from matplotlib.transforms import Bbox
 from PIL import Image
 
 from rlcourse.curves import CurveLayers, curve_layers
+from rlcourse.environments import OBSERVATION_NAMES
 from rlcourse.evaluation import Evaluation
 from rlcourse.experiment import Experiment
 from rlcourse.figure_style import (
@@ -54,9 +55,14 @@ from rlcourse.figure_style import (
     text_points,
 )
 from rlcourse.plots import plot_learning_curves
+from rlcourse.tile_plots import value_grid
+from rlcourse.tiles import TileCoder
 
 #: The explorer figure's size in inches and its dpi: 900 x 324 pixels.
 FIGSIZE, DPI = (10.0, 3.6), 90
+
+#: Points per dimension of a tile coder's value map.
+MAP_POINTS = 48
 
 #: How a seed's greedy dot looks: reaching the threshold (or with no
 #: threshold), and not. The shape tells them apart, not only the colour.
@@ -117,6 +123,7 @@ class ExperimentFigure:
         self._background: Any = None  # see png()
         self._background_view: tuple[float, ...] | None = None
         self._sprites: dict[tuple, Any] = {}  # legend, place -> its pixels
+        self.values: Axes | None = None  # a tile coder's value map, if drawn
 
     def draw(self, experiment: Experiment, *, window: int = 100) -> Figure:
         """Show ``experiment`` (an :class:`~rlcourse.experiment.Experiment`).
@@ -131,6 +138,7 @@ class ExperimentFigure:
             evaluation.returns.shape[1],
             window,
             current_scale(),
+            _map_box(result),
         )
         layers = curve_layers(result.returns, window)
         if key != self._key:
@@ -140,6 +148,8 @@ class ExperimentFigure:
             self._update_curves(layers)
         self._update_greedy(evaluation)
         self.description = _describe(experiment, layers, window)
+        if self.values is not None:
+            self.description += self._update_map(result)
         return self.figure
 
     def png(self) -> bytes:
@@ -249,7 +259,10 @@ class ExperimentFigure:
         """The longest tick label of each axis, in characters (digits are
         equally wide in Matplotlib's default font)."""
         widths = []
-        for axis in (self.curves.xaxis, self.curves.yaxis, self.greedy.yaxis):
+        axes = [self.curves.xaxis, self.curves.yaxis, self.greedy.yaxis]
+        if self.values is not None:
+            axes.append(self._colorbar.ax.yaxis)
+        for axis in axes:
             low, high = sorted(axis.get_view_interval())
             locs = [x for x in axis.get_majorticklocs() if low <= x <= high]
             labels = axis.get_major_formatter().format_ticks(locs)
@@ -262,9 +275,13 @@ class ExperimentFigure:
         fig.clear()
         fig.set_layout_engine("constrained")
         self._layout = None
-        grid = fig.add_gridspec(1, 2, width_ratios=(3, 1))
+        maps = _map_box(result) is not None
+        grid = fig.add_gridspec(
+            1, 2 + maps, width_ratios=(1.9, 1.3, 1.25) if maps else (3, 1)
+        )
         self.curves = fig.add_subplot(grid[0])
         self.greedy = fig.add_subplot(grid[1])
+        self.values = fig.add_subplot(grid[2]) if maps else None
         plot_learning_curves(
             result.returns, self.curves, window=window, threshold=evaluation.threshold
         )
@@ -307,6 +324,15 @@ class ExperimentFigure:
         if handles:
             greedy.legend(handles=handles, loc="best", framealpha=1.0)  # few vertices
         legible(greedy)
+        if self.values is not None:
+            xs, ys, values = value_grid(result.q[0], result.discretizer, MAP_POINTS)
+            self._mesh = self.values.pcolormesh(xs, ys, -values, cmap="cividis")
+            self._colorbar = fig.colorbar(self._mesh, ax=self.values)
+            names = OBSERVATION_NAMES.get(result.env_id, ("x", "y"))
+            self.values.set(xlabel=names[0], ylabel=names[1])
+            self.values.set_title(f"cost to go, seed {result.seeds[0]}", **title)
+            legible(self.values)
+            legible(self._colorbar.ax)
 
     def _update_curves(self, layers: CurveLayers) -> None:
         ax = self.curves
@@ -337,13 +363,44 @@ class ExperimentFigure:
             values.append(evaluation.threshold)
         low, high = min(values), max(values)
         pad = 0.1 * (high - low) or 1.0
-        low, high = low - pad, high + pad
-        shown_low, shown_high = self.greedy.get_ylim()
-        if shown_low <= low and high <= shown_high <= shown_low + 3 * (high - low):
-            return  # all in view, filling a third of it or more: the same axes
-        with mpl.rc_context({"axes.autolimit_mode": "round_numbers"}):
-            locator = self.greedy.yaxis.get_major_locator()
-            self.greedy.set_ylim(locator.view_limits(low, high))
+        shown = self.greedy.get_ylim()
+        self.greedy.set_ylim(_sticky(shown, low - pad, high + pad, self.greedy))
+
+    def _update_map(self, result) -> str:
+        """Show seed 0's cost to go; return the alt text's sentence for it."""
+        _, _, values = value_grid(result.q[0], result.discretizer, MAP_POINTS)
+        cost = -values
+        self._mesh.set_array(cost)
+        low, high = float(cost.min()), float(cost.max())
+        shown = self._mesh.get_clim()
+        self._mesh.set_clim(
+            _sticky(shown, low, high + (high == low), self._colorbar.ax)
+        )
+        x, y = self.values.get_xlabel(), self.values.get_ylabel()
+        return (
+            f" Far right: the cost to go -max_a Q(s, a) of seed {result.seeds[0]}'s "
+            f"weights over {x} and {y}, from {low:.3g} to {high:.3g}."
+        )
+
+
+def _map_box(result) -> tuple | None:
+    """The box of a 2-D tile coder, whose value map is drawn; else None."""
+    coder = getattr(result, "discretizer", None)
+    if not isinstance(coder, TileCoder) or coder.low.size != 2:
+        return None
+    return (*coder.low, *coder.high)
+
+
+def _sticky(shown: tuple[float, float], low: float, high: float, ax: Axes) -> tuple:
+    """Round limits for ``low .. high``: ``shown`` while it holds them well.
+
+    ``shown`` is kept while it holds ``low .. high`` and they fill at least a
+    third of it, so that a similar result keeps the axes (and the background).
+    """
+    if shown[0] <= low and high <= shown[1] <= shown[0] + 3 * (high - low):
+        return shown
+    with mpl.rc_context({"axes.autolimit_mode": "round_numbers"}):
+        return ax.yaxis.get_major_locator().view_limits(low, high)
 
 
 def _round_limits(ax: Axes) -> None:

@@ -391,3 +391,22 @@ def test_an_unknown_environment_is_shown_in_the_panel(config):
     assert "NoSuchWorld" in str(explorer.last_error)
     assert said(explorer).startswith("<b style='color:#b00'>Error:</b>")
     assert "NoSuchWorld" in explorer.status.value
+
+
+def test_a_tile_explorer_has_a_tilings_control_and_draws_the_value_map():
+    from rlcourse.config import TILES_MOUNTAINCAR
+
+    config = dataclasses.replace(TILES_MOUNTAINCAR, episodes=20, tilings=4, bins=(4, 4))
+    panel = widgets.explorer(
+        "MountainCar-v0", config, seeds=(0,), eval_episodes=1,
+        controls=("tilings", "bins", "alpha", "gamma"),
+    )  # fmt: skip
+    assert panel.last_error is None and panel.picture.values is not None
+    assert "cost to go" in panel.picture.description
+    panel.sliders["tilings"].value = 8
+    coder = panel.result.discretizer
+    assert coder.tilings == 8 and panel.result.q.shape[1] == coder.n_features
+    mesh = panel.picture.values.collections[0]
+    assert mesh.get_array().size == 48 * 48  # the map redrawn, in place
+    panel.sliders["tilings"].value = 1  # one tiling is a plain grid: no map
+    assert panel.last_error is None and panel.picture.values is None
