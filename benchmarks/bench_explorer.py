@@ -8,11 +8,15 @@ Usage::
 
 It starts a real Jupyter kernel (as a notebook would), builds the course's
 three explorers there with the notebooks' own arguments, and times, kernel
-side, each change of ``explorer.sliders["alpha"].value`` (to a new value)
-until the callback has finished: the new figure has been sent to the
-explorer's figure widget. For each explorer it prints the median, min
-and max over the changes, where the time went (train / evaluate / draw, as
-the explorer's status line reports it), and a yardstick measured in the
+side, each change of ``explorer.sliders["alpha"].value`` to a value it has
+not had until the callback has finished: the new figure has been sent to
+the explorer's figure widget. Then it goes back to each of those values (a
+revisit, drawn from the explorer's memory) and times that too. For each
+explorer it prints the median, min and max over the changes, the kernel's
+CPU seconds per new release (``time.process_time``, all threads: training,
+the referee, drawing, PNG encoding and the comm message), where the time
+went (train / evaluate / draw, as the status line reports it), and a
+yardstick measured in the
 same kernel: the seed tutorial's loop (``benchmarks/tutorial_loop.py``,
 CartPole-v1), as how many of its transitions fit in one redraw and how long
 it would take for the transitions the redraw trains and evaluates. A last
@@ -24,11 +28,14 @@ The explorers, as the notebooks build them:
 * MountainCar-v0 light: the preset with 40 x 40 bins and 10,000 episodes,
   seeds 0-3, 20 evaluation episodes, window 500 (notebook 05);
 * CliffWalking-v1: notebook 02's configuration, seeds 0-3, alpha and gamma,
-  one evaluation episode, window 20.
+  one evaluation episode, window 20;
+* MountainCar-v0 tiles: notebook 07's tile explorer, the tile preset with 8
+  tilings of 8 x 8 tiles and 1,000 episodes, seeds 0-3, 20 evaluation
+  episodes, controls tilings, tiles, alpha and gamma.
 
 Targets on the 2-core machine: CartPole <= 0.3 s, MountainCar light <= 0.5 s,
-CliffWalking <= 0.15 s (medians). This is a script, not a test: timings do
-not belong in the test suite.
+CliffWalking <= 0.15 s, tiles <= 0.3 s (medians of new settings). This is a
+script, not a test: timings do not belong in the test suite.
 """
 
 from __future__ import annotations
@@ -47,7 +54,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-TARGETS = {"CartPole-v1": 0.3, "MountainCar-v0 light": 0.5, "CliffWalking-v1": 0.15}
+TARGETS = {
+    "CartPole-v1": 0.3,
+    "MountainCar-v0 light": 0.5,
+    "CliffWalking-v1": 0.15,
+    "MountainCar-v0 tiles": 0.3,
+}
 
 #: What runs in the kernel: this module's :func:`measure`, printed as JSON.
 KERNEL_CODE = """
@@ -61,6 +73,7 @@ print("BENCH " + json.dumps(measure({changes}, {tutorial_episodes})))
 def explorers() -> dict:
     """Name -> a function that builds that explorer as its notebook does."""
     from rlcourse import QLearningConfig, config_for, widgets
+    from rlcourse.config import TILES_MOUNTAINCAR
 
     cliff = QLearningConfig(  # notebook 02's `cliff`
         episodes=500,
@@ -72,6 +85,9 @@ def explorers() -> dict:
     )
     light = dataclasses.replace(  # notebook 05's `light`
         config_for("MountainCar-v0"), bins=(40, 40), episodes=10_000
+    )
+    tiles = dataclasses.replace(  # notebook 07's `quick_tiles`
+        TILES_MOUNTAINCAR, episodes=1000, tilings=8, bins=(8, 8)
     )
     return {
         "CartPole-v1": lambda: widgets.explorer(  # notebook 04
@@ -97,6 +113,13 @@ def explorers() -> dict:
             eval_episodes=1,
             window=20,
         ),
+        "MountainCar-v0 tiles": lambda: widgets.explorer(  # notebook 07
+            "MountainCar-v0",
+            tiles,
+            seeds=(0, 1, 2, 3),
+            controls=("tilings", "bins", "alpha", "gamma"),
+            eval_episodes=20,
+        ),
     }
 
 
@@ -117,16 +140,25 @@ def measure(changes: int, tutorial_episodes: int) -> dict:
         if panel.last_error is not None:
             raise panel.last_error
         alpha = panel.sliders["alpha"]
-        waits, parts = [], []
-        for k in range(changes):
-            value = round(alpha.value + (0.01 if k % 2 == 0 else -0.02), 2)
-            runs = panel.runs
+        start_value, waits, cpu, parts, revisits = alpha.value, [], [], [], []
+        values = [  # +0.01, -0.01, +0.02, ...: each new to this explorer
+            round(start_value + 0.01 * (k // 2 + 1) * (-1) ** k, 2)
+            for k in range(changes)
+        ]
+        for k, value in enumerate(values + values):
+            runs, clock = panel.runs, time.process_time()
             start = time.perf_counter()
             alpha.value = value  # the callback retrains, redraws and displays
-            waits.append(time.perf_counter() - start)
-            if panel.runs != runs + 1 or panel.last_error is not None:
+            wait = time.perf_counter() - start
+            expected = "trained" if k < changes else "memory"
+            if panel.runs != runs + 1 or panel.source != expected:
                 raise RuntimeError(f"{name}: alpha={value} did not redraw")
-            parts.append(panel.seconds)
+            if k < changes:
+                waits.append(wait)
+                cpu.append(time.process_time() - clock)
+                parts.append(panel.seconds)
+            else:
+                revisits.append(wait)
         steps = int(panel.result.steps + panel.evaluation.lengths.sum())
         median = statistics.median(waits)
         figures[name] = {
@@ -134,6 +166,9 @@ def measure(changes: int, tutorial_episodes: int) -> dict:
             "min_s": min(waits),
             "max_s": max(waits),
             "waits_s": waits,
+            "cpu_median_s": statistics.median(cpu),
+            "revisit_median_s": statistics.median(revisits),
+            "revisit_max_s": max(revisits),
             "first_build_s": first,
             **{
                 f"{part}_median_s": statistics.median(p[part] for p in parts)
@@ -231,6 +266,10 @@ def main(argv: list[str] | None = None) -> dict:
             f"{name:22s} median {f['median_s']:.3f} s (min {f['min_s']:.3f}, "
             f"max {f['max_s']:.3f}) over {figures['changes']} changes; "
             f"{verdict} the {target} s target"
+        )
+        print(
+            f"{'':22s} CPU {f['cpu_median_s']:.3f} s per new release (median); "
+            f"revisits {f['revisit_median_s']:.3f} s (max {f['revisit_max_s']:.3f})"
         )
         print(
             f"{'':22s} train {f['train_median_s']:.3f}, evaluate "

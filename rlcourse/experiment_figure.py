@@ -39,6 +39,7 @@ from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.spines import Spine
+from matplotlib.ticker import MaxNLocator
 from matplotlib.transforms import Bbox
 from PIL import Image
 
@@ -395,12 +396,14 @@ def _sticky(shown: tuple[float, float], low: float, high: float, ax: Axes) -> tu
     """Round limits for ``low .. high``: ``shown`` while it holds them well.
 
     ``shown`` is kept while it holds ``low .. high`` and they fill at least a
-    third of it, so that a similar result keeps the axes (and the background).
+    sixth of it, so that a similar result keeps the axes (and the background).
     """
-    if shown[0] <= low and high <= shown[1] <= shown[0] + 3 * (high - low):
+    if shown[0] <= low and high <= shown[1] <= shown[0] + 6 * (high - low):
         return shown
+    ax.yaxis.set_major_locator(MaxNLocator(steps=[1, 2, 5, 10]))  # no 2.5s
+    margin = (high - low) / 4  # room for the next, similar, result
     with mpl.rc_context({"axes.autolimit_mode": "round_numbers"}):
-        return ax.yaxis.get_major_locator().view_limits(low, high)
+        return ax.yaxis.get_major_locator().view_limits(low - margin, high + margin)
 
 
 def _round_limits(ax: Axes) -> None:
