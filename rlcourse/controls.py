@@ -144,14 +144,7 @@ CONTROLS: dict[str, Control] = {
             step=1,
             label="bins per dimension",
         ),
-        Control(
-            "tilings",
-            "int",
-            low=1,
-            high=lambda n: max(16, 2 * n),
-            step=1,
-            label="tilings (offset grids)",
-        ),
+        Control("tilings", "int", 1, lambda n: max(16, 2 * n), 1, label="tilings"),
         Control("is_slippery", "bool", sets="env", label="slippery ice"),
     )
 }
