@@ -144,7 +144,7 @@ CONTROLS: dict[str, Control] = {
             step=1,
             label="bins per dimension",
         ),
-        Control("tilings", "int", 1, lambda n: max(16, 2 * n), 1, label="tilings"),
+        Control("tilings", "int", 1, 32, 1, label="number of tilings"),
         Control("is_slippery", "bool", sets="env", label="slippery ice"),
     )
 }
