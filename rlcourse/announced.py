@@ -53,7 +53,11 @@ MAX_SETTINGS, MAX_INDEX_CHARS = 256, 4 * 2**20
 #: The environment variable that names the file for every explorer.
 ENVIRONMENT_VARIABLE = "RLCOURSE_ANNOUNCED"
 #: The evaluation's arrays in the index, with their dtypes.
-_EVALUATION = {"returns": np.float64, "lengths": np.int64, "terminated": np.bool_}
+_EVALUATION: dict[str, type] = {
+    "returns": np.float64,
+    "lengths": np.int64,
+    "terminated": np.bool_,
+}
 
 
 def precompute(
@@ -93,7 +97,8 @@ def precompute(
         )
         for setting in settings
     ]
-    index = {"format": FORMAT, "version": VERSION, "settings": []}
+    entries: list[dict] = []
+    index = {"format": FORMAT, "version": VERSION, "settings": entries}
     with tempfile.TemporaryDirectory() as folder:
         members = {}
         for k, experiment in enumerate(experiments):
@@ -101,7 +106,7 @@ def precompute(
             members[f"{k}.npz"] = (Path(folder) / f"{k}.npz").read_bytes()
             e = experiment.evaluation
             arrays = {n: getattr(e, n).tolist() for n in _EVALUATION}
-            index["settings"].append(
+            entries.append(
                 {"member": f"{k}.npz", "eval_episodes": eval_episodes,
                  "engine": engine, "threshold": e.threshold,
                  "evaluation_engine": e.engine,
@@ -186,7 +191,9 @@ def _read(archive: zipfile.ZipFile, max_bytes: int) -> dict[tuple, Experiment]:
             copy.write_bytes(data := _bounded(archive, entry["member"], budget))
             budget -= len(data)
             result = load(copy, max_bytes=max_bytes)
-            arrays = {n: np.array(entry[n], dtype=t) for n, t in _EVALUATION.items()}
+            arrays: dict[str, np.ndarray] = {
+                n: np.array(entry[n], t) for n, t in _EVALUATION.items()
+            }
             episodes = check_int("eval_episodes", entry["eval_episodes"], minimum=1)
             shape = (len(result.seeds), episodes)
             if any(a.shape != shape for a in arrays.values()):

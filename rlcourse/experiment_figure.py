@@ -133,13 +133,14 @@ class ExperimentFigure:
             The Matplotlib figure.
         """
         result, evaluation = experiment.result, experiment.evaluation
+        coder = _map_coder(result)
         key = (
             result.env_id,
             result.seeds,
             evaluation.returns.shape[1],
             window,
             current_scale(),
-            _map_box(result),
+            None if coder is None else (*coder.low, *coder.high),
         )
         layers = curve_layers(result.returns, window)
         if key != self._key:
@@ -149,8 +150,8 @@ class ExperimentFigure:
             self._update_curves(layers)
         self._update_greedy(evaluation)
         self.description = _describe(experiment, layers, window)
-        if self.values is not None:
-            self.description += self._update_map(result)
+        if self.values is not None and coder is not None:
+            self.description += self._update_map(self.values, result, coder)
         return self.figure
 
     def png(self) -> bytes:
@@ -276,7 +277,8 @@ class ExperimentFigure:
         fig.clear()
         fig.set_layout_engine("constrained")
         self._layout = None
-        maps = _map_box(result) is not None
+        coder = _map_coder(result)
+        maps = coder is not None
         grid = fig.add_gridspec(
             1, 2 + maps, width_ratios=(1.9, 1.3, 1.25) if maps else (3, 1)
         )
@@ -325,8 +327,8 @@ class ExperimentFigure:
         if handles:
             greedy.legend(handles=handles, loc="best", framealpha=1.0)  # few vertices
         legible(greedy)
-        if self.values is not None:
-            xs, ys, values = value_grid(result.q[0], result.discretizer, MAP_POINTS)
+        if self.values is not None and coder is not None:
+            xs, ys, values = value_grid(result.q[0], coder, MAP_POINTS)
             self._mesh = self.values.pcolormesh(xs, ys, -values, cmap="cividis")
             self._colorbar = fig.colorbar(self._mesh, ax=self.values)
             names = OBSERVATION_NAMES.get(result.env_id, ("x", "y"))
@@ -367,9 +369,9 @@ class ExperimentFigure:
         shown = self.greedy.get_ylim()
         self.greedy.set_ylim(_sticky(shown, low - pad, high + pad, self.greedy))
 
-    def _update_map(self, result) -> str:
+    def _update_map(self, ax: Axes, result, coder: TileCoder) -> str:
         """Show seed 0's cost to go; return the alt text's sentence for it."""
-        _, _, values = value_grid(result.q[0], result.discretizer, MAP_POINTS)
+        _, _, values = value_grid(result.q[0], coder, MAP_POINTS)
         cost = -values
         self._mesh.set_array(cost)
         low, high = float(cost.min()), float(cost.max())
@@ -377,19 +379,17 @@ class ExperimentFigure:
         self._mesh.set_clim(
             _sticky(shown, low, high + (high == low), self._colorbar.ax)
         )
-        x, y = self.values.get_xlabel(), self.values.get_ylabel()
+        x, y = ax.get_xlabel(), ax.get_ylabel()
         return (
             f" Far right: the cost to go -max_a Q(s, a) of seed {result.seeds[0]}'s "
             f"weights over {x} and {y}, from {low:.3g} to {high:.3g}."
         )
 
 
-def _map_box(result) -> tuple | None:
-    """The box of a 2-D tile coder, whose value map is drawn; else None."""
+def _map_coder(result) -> TileCoder | None:
+    """The result's tile coder if it is 2-D (its value map is drawn), else None."""
     coder = getattr(result, "discretizer", None)
-    if not isinstance(coder, TileCoder) or coder.low.size != 2:
-        return None
-    return (*coder.low, *coder.high)
+    return coder if isinstance(coder, TileCoder) and coder.low.size == 2 else None
 
 
 def _sticky(shown: tuple[float, float], low: float, high: float, ax: Axes) -> tuple:
