@@ -253,7 +253,7 @@ class Explorer(widgets.VBox):
     def _described(self) -> tuple[QLearningConfig, dict]:
         if self.defaults is None:  # the environment could not be set up
             raise ValueError(f"This explorer has no configuration: {self._setup_error}")
-        values = {name: w.value for name, w in self.sliders.items()}
+        values = {name: _shown_value(w) for name, w in self.sliders.items()}
         return apply(values, self.defaults, self._env_kwargs)
 
     def update(self) -> None:
@@ -357,6 +357,18 @@ class Explorer(widgets.VBox):
         trace = "".join(traceback.format_exception(error))
         self.error.value = f"<pre>{html.escape(trace)}</pre>"
         self.image.layout.display = "none"  # not the figure of another setting
+
+
+def _shown_value(widget: widgets.Widget) -> Any:
+    """A control's value as its readout shows it.
+
+    A browser's slider may send 0.30000000000000004 for 0.3: rounded to the
+    readout's decimals, the same setting gives the same config (and finds its
+    result in memory or among the announced ones).
+    """
+    if isinstance(widget, widgets.FloatSlider):
+        return round(widget.value, int(widget.readout_format[1:-1]))  # ".2f"
+    return widget.value
 
 
 def _bytes(experiment: Experiment, png: bytes) -> int:

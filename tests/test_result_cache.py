@@ -88,3 +88,13 @@ def test_an_explorer_keeps_within_its_cache_bytes():
     assert 0 < len(panel.cache) < 6  # some were forgotten to keep the bound
     panel.sliders["alpha"].value = 0.1  # forgotten: trained again, the same
     assert panel.source == "trained"
+
+
+def test_a_browser_rounding_error_is_the_same_setting():
+    panel = widgets.explorer(
+        "CliffWalking-v1", CLIFF, seeds=(0,), controls=("alpha",), eval_episodes=1
+    )
+    panel.sliders["alpha"].value = 0.30000000000000004  # as a front end may send
+    assert panel.config.alpha == 0.3
+    panel.sliders["alpha"].value = 0.3
+    assert panel.source == "memory"
