@@ -330,6 +330,7 @@ class ExperimentFigure:
         if self.values is not None and coder is not None:
             xs, ys, values = value_grid(result.q[0], coder, MAP_POINTS)
             self._mesh = self.values.pcolormesh(xs, ys, -values, cmap="cividis")
+            self._mesh.set_clim(0, 0)  # _update_map puts them on round numbers
             self._colorbar = fig.colorbar(self._mesh, ax=self.values)
             names = OBSERVATION_NAMES.get(result.env_id, ("x", "y"))
             self.values.set(xlabel=names[0], ylabel=names[1])
@@ -365,7 +366,9 @@ class ExperimentFigure:
         if evaluation.threshold is not None:
             values.append(evaluation.threshold)
         low, high = min(values), max(values)
-        pad = 0.1 * (high - low) or 1.0
+        # A tenth of the spread, and at least 5% of the scale: bunched dots
+        # do not narrow the axes to a sliver that the next result leaves.
+        pad = max(0.1 * (high - low), 0.05 * max(abs(low), abs(high))) or 1.0
         shown = self.greedy.get_ylim()
         self.greedy.set_ylim(_sticky(shown, low - pad, high + pad, self.greedy))
 
