@@ -4,8 +4,9 @@ An explorer redraws it at every slider change, so it is built once and then
 updated in place: :class:`ExperimentFigure` moves the data of its existing
 artists and rescales the axes, and renders only what changed. It also
 writes the figure's alt text (:attr:`ExperimentFigure.description`), which
-changes with every result. (About 330 lines: the in-place redraw and its
-blitting are what keep an explorer's update near its 0.3 s target.)
+changes with every result. (About 450 lines: the in-place redraw and its
+blitting are what keep an explorer's update near its 0.3 s target; with a
+2-D tile coder it also draws the cost-to-go map.)
 
 Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
     >>> import matplotlib
@@ -166,9 +167,9 @@ class ExperimentFigure:
           once and kept as a background image, reused until the axes' limits
           change. A redraw copies it back and draws the lines, band, dots
           and legends over it: Matplotlib's "blitting". It is kept because
-          it halves a CartPole redraw, whose limits rarely move: measured
-          under load, 0.18 s against 0.39 s at best, the median 0.43 s
-          against 0.49 s (benchmarks/bench_explorer.py has the whole update).
+          a full render of the CartPole figure took 120-150 ms of CPU, this
+          path 21-28 ms (2026-12-17, under load 5-9; a redraw's train and
+          evaluate parts are about 0.3 s of CPU).
           The axes' limits are round numbers (ticks), so that a similar
           result keeps them, and the background.
         * A legend does not change with the data: it is drawn once over the
