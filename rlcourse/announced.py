@@ -18,6 +18,17 @@ with all its checks: no pickle, sizes bounded, every field validated. A
 student could plant a file for the others, so :func:`load_announced` refuses
 one that anybody but its owner may write, or whose owner is neither the
 current user nor root, and says why.
+
+Example:
+    >>> import pathlib, tempfile
+    >>> from rlcourse.config import QLearningConfig
+    >>> cliff = QLearningConfig(episodes=30, alpha=0.5, gamma=1.0,
+    ...                         epsilon_start=0.1, epsilon_decay=1.0)
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "lesson.zip"
+    >>> _ = precompute(path, "CliffWalking-v1", [{"alpha": 0.3}], cliff,
+    ...                seeds=(0, 1), eval_episodes=1)
+    >>> [key[2].alpha for key in load_announced(path)]
+    [0.3]
 """
 
 from __future__ import annotations
@@ -74,7 +85,8 @@ def precompute(
     """Train and evaluate each setting, and write them all to ``path``.
 
     Args:
-        path: The results file to write (replaced whole, or left as it was).
+        path: The results file to write (replaced whole, or left as it was;
+            writable by its owner only).
         env_id: The Gymnasium environment.
         settings: Each a mapping of config fields to change in ``base``.
         base: The explorer's starting config; None takes the preset.
@@ -120,6 +132,7 @@ def precompute(
                     archive.writestr(name, data)
 
         write_atomically(path, write)
+    os.chmod(path, os.stat(path).st_mode & 0o755)  # only its owner may write it
     return experiments
 
 

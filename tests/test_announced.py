@@ -147,3 +147,15 @@ def test_the_command_writes_a_file_the_explorer_reads(tmp_path, capsys):
     assert len(load_announced(path)) == 1
     with pytest.raises(SystemExit):
         announced.main(["precompute", str(path), "CliffWalking-v1", "[1]"])
+
+
+def test_the_file_is_written_for_its_owner_only_whatever_the_umask(tmp_path):
+    old = os.umask(0o002)  # a group-writable default
+    try:
+        path = tmp_path / "lesson.zip"
+        precompute(path, "CliffWalking-v1", SETTINGS[:1], CLIFF, seeds=(0,),
+                   eval_episodes=1)  # fmt: skip
+    finally:
+        os.umask(old)
+    assert os.stat(path).st_mode & 0o022 == 0
+    assert len(load_announced(path)) == 1
