@@ -144,6 +144,7 @@ CONTROLS: dict[str, Control] = {
             step=1,
             label="bins per dimension",
         ),
+        Control("tilings", "int", 1, 32, 1, label="number of tilings"),
         Control("is_slippery", "bool", sets="env", label="slippery ice"),
     )
 }

@@ -4,8 +4,9 @@ An explorer redraws it at every slider change, so it is built once and then
 updated in place: :class:`ExperimentFigure` moves the data of its existing
 artists and rescales the axes, and renders only what changed. It also
 writes the figure's alt text (:attr:`ExperimentFigure.description`), which
-changes with every result. (About 330 lines: the in-place redraw and its
-blitting are what keep an explorer's update near its 0.3 s target.)
+changes with every result. (About 450 lines: the in-place redraw and its
+blitting are what keep an explorer's update near its 0.3 s target; with a
+2-D tile coder it also draws the cost-to-go map.)
 
 Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
     >>> import matplotlib
@@ -29,6 +30,7 @@ import io
 from collections.abc import Iterator
 from typing import Any
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
@@ -38,9 +40,12 @@ from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.spines import Spine
+from matplotlib.ticker import MaxNLocator
+from matplotlib.transforms import Bbox
 from PIL import Image
 
 from rlcourse.curves import CurveLayers, curve_layers
+from rlcourse.environments import OBSERVATION_NAMES
 from rlcourse.evaluation import Evaluation
 from rlcourse.experiment import Experiment
 from rlcourse.figure_style import (
@@ -52,9 +57,14 @@ from rlcourse.figure_style import (
     text_points,
 )
 from rlcourse.plots import plot_learning_curves
+from rlcourse.tile_plots import value_grid
+from rlcourse.tiles import TileCoder
 
 #: The explorer figure's size in inches and its dpi: 900 x 324 pixels.
 FIGSIZE, DPI = (10.0, 3.6), 90
+
+#: Points per dimension of a tile coder's value map.
+MAP_POINTS = 48
 
 #: How a seed's greedy dot looks: reaching the threshold (or with no
 #: threshold), and not. The shape tells them apart, not only the colour.
@@ -114,6 +124,8 @@ class ExperimentFigure:
         self._layout: tuple[int, ...] | None = None  # tick label widths laid out
         self._background: Any = None  # see png()
         self._background_view: tuple[float, ...] | None = None
+        self._sprites: dict[tuple, Any] = {}  # legend, place -> its pixels
+        self.values: Axes | None = None  # a tile coder's value map, if drawn
 
     def draw(self, experiment: Experiment, *, window: int = 100) -> Figure:
         """Show ``experiment`` (an :class:`~rlcourse.experiment.Experiment`).
@@ -122,12 +134,14 @@ class ExperimentFigure:
             The Matplotlib figure.
         """
         result, evaluation = experiment.result, experiment.evaluation
+        coder = _map_coder(result)
         key = (
             result.env_id,
             result.seeds,
             evaluation.returns.shape[1],
             window,
             current_scale(),
+            None if coder is None else (*coder.low, *coder.high),
         )
         layers = curve_layers(result.returns, window)
         if key != self._key:
@@ -137,6 +151,8 @@ class ExperimentFigure:
             self._update_curves(layers)
         self._update_greedy(evaluation)
         self.description = _describe(experiment, layers, window)
+        if self.values is not None and coder is not None:
+            self.description += self._update_map(self.values, result, coder)
         return self.figure
 
     def png(self) -> bytes:
@@ -151,9 +167,14 @@ class ExperimentFigure:
           once and kept as a background image, reused until the axes' limits
           change. A redraw copies it back and draws the lines, band, dots
           and legends over it: Matplotlib's "blitting". It is kept because
-          it halves a CartPole redraw, whose limits rarely move: measured
-          under load, 0.18 s against 0.39 s at best, the median 0.43 s
-          against 0.49 s (benchmarks/bench_explorer.py has the whole update).
+          a full render of the CartPole figure took 120-150 ms of CPU, this
+          path 21-28 ms (2026-12-17, under load 5-9; a redraw's train and
+          evaluate parts are about 0.3 s of CPU).
+          The axes' limits are round numbers (ticks), so that a similar
+          result keeps them, and the background.
+        * A legend does not change with the data: it is drawn once over the
+          background, opaque, and those pixels are pasted at later redraws
+          (again when it moves, as ``loc="best"`` may make it).
         """
         fig = self.figure
         widths = self._tick_label_widths()
@@ -166,9 +187,16 @@ class ExperimentFigure:
             self._draw_background()
         else:
             self._canvas.restore_region(self._background)
+        sprites = self._legend_sprites()  # made on the clean background
         for ax, artists in self._data_artists():
             for artist in artists:
-                ax.draw_artist(artist)
+                if not isinstance(artist, Legend):
+                    ax.draw_artist(artist)
+        for sprite in sprites:
+            self._canvas.restore_region(sprite)
+        for ax in self.figure.axes:  # a sprite's rim covers the spine it touches
+            for spine in ax.spines.values():
+                ax.draw_artist(spine)
         size = self._canvas.get_width_height()
         image = Image.frombuffer("RGBA", size, self._canvas.buffer_rgba()).convert(
             "RGB"
@@ -177,6 +205,22 @@ class ExperimentFigure:
         # Level 1: a few percent larger than the default level 6, and quicker.
         image.save(buffer, format="png", compress_level=1)
         return buffer.getvalue()
+
+    def _legend_sprites(self) -> list:
+        """Each legend's pixels where it is now: drawn once over the background."""
+        renderer, sprites = self._canvas.get_renderer(), []
+        for legend in filter(None, (ax.get_legend() for ax in self.figure.axes)):
+            box = legend.get_window_extent(renderer)
+            (x0, y0), (x1, y1) = np.floor(box.p0) - 2, np.ceil(box.p1) + 2  # its rim
+            key = (id(legend), x0, y0, x1, y1)
+            if key not in self._sprites:
+                legend.axes.draw_artist(legend)
+                self._sprites[key] = self._canvas.copy_from_bbox(
+                    Bbox([[x0, y0], [x1, y1]])
+                )
+                self._canvas.restore_region(self._background)
+            sprites.append(self._sprites[key])
+        return sprites
 
     def _data_artists(self) -> Iterator[tuple[Axes, list[Artist]]]:
         """Per Axes, what a redraw changes, in the order Matplotlib draws it.
@@ -201,6 +245,7 @@ class ExperimentFigure:
                 artist.set_animated(False)
         self._background = self._canvas.copy_from_bbox(self.figure.bbox)
         self._background_view = self._view()
+        self._sprites.clear()
 
     def _view(self) -> tuple[float, ...]:
         """Where each Axes sits and what it shows: the background depends on it.
@@ -217,7 +262,10 @@ class ExperimentFigure:
         """The longest tick label of each axis, in characters (digits are
         equally wide in Matplotlib's default font)."""
         widths = []
-        for axis in (self.curves.xaxis, self.curves.yaxis, self.greedy.yaxis):
+        axes = [self.curves.xaxis, self.curves.yaxis, self.greedy.yaxis]
+        if self.values is not None:
+            axes.append(self._colorbar.ax.yaxis)
+        for axis in axes:
             low, high = sorted(axis.get_view_interval())
             locs = [x for x in axis.get_majorticklocs() if low <= x <= high]
             labels = axis.get_major_formatter().format_ticks(locs)
@@ -230,14 +278,21 @@ class ExperimentFigure:
         fig.clear()
         fig.set_layout_engine("constrained")
         self._layout = None
-        grid = fig.add_gridspec(1, 2, width_ratios=(3, 1))
+        coder = _map_coder(result)
+        maps = coder is not None
+        grid = fig.add_gridspec(
+            1, 2 + maps, width_ratios=(1.9, 1.3, 1.25) if maps else (3, 1)
+        )
         self.curves = fig.add_subplot(grid[0])
         self.greedy = fig.add_subplot(grid[1])
+        self.values = fig.add_subplot(grid[2]) if maps else None
         plot_learning_curves(
             result.returns, self.curves, window=window, threshold=evaluation.threshold
         )
+        self.curves.set_xmargin(0)  # from the first episode to the last
+        _round_limits(self.curves)
         # A fixed place: "best" searches every vertex at every draw (~50 ms).
-        self.curves.legend(loc="lower right")
+        self.curves.legend(loc="lower right", framealpha=1.0)
         legible(self.curves)
         # y=1.0, where Matplotlib would put them anyway: a title given its place
         # is not placed again at every draw (which measures every tick label).
@@ -271,8 +326,18 @@ class ExperimentFigure:
             f"greedy mean\n{episodes} episode{'s' * (episodes > 1)} per seed", **title
         )
         if handles:
-            greedy.legend(handles=handles, loc="best")  # few vertices: cheap
+            greedy.legend(handles=handles, loc="best", framealpha=1.0)  # few vertices
         legible(greedy)
+        if self.values is not None and coder is not None:
+            xs, ys, values = value_grid(result.q[0], coder, MAP_POINTS)
+            self._mesh = self.values.pcolormesh(xs, ys, -values, cmap="cividis")
+            self._mesh.set_clim(0, 0)  # _update_map puts them on round numbers
+            self._colorbar = fig.colorbar(self._mesh, ax=self.values)
+            names = OBSERVATION_NAMES.get(result.env_id, ("x", "y"))
+            self.values.set(xlabel=names[0], ylabel=names[1])
+            self.values.set_title(f"cost to go, seed {result.seeds[0]}", **title)
+            legible(self.values)
+            legible(self._colorbar.ax)
 
     def _update_curves(self, layers: CurveLayers) -> None:
         ax = self.curves
@@ -286,7 +351,7 @@ class ExperimentFigure:
             band.set_data(x, lower, upper)
             ax.update_datalim(np.column_stack([x, lower]))
             ax.update_datalim(np.column_stack([x, upper]))
-        ax.autoscale_view()
+        _round_limits(ax)
 
     def _update_greedy(self, evaluation: Evaluation) -> None:
         means = evaluation.seed_means
@@ -302,8 +367,54 @@ class ExperimentFigure:
         if evaluation.threshold is not None:
             values.append(evaluation.threshold)
         low, high = min(values), max(values)
-        pad = 0.1 * (high - low) or 1.0
-        self.greedy.set_ylim(low - pad, high + pad)
+        # A tenth of the spread, and at least 5% of the scale: bunched dots
+        # do not narrow the axes to a sliver that the next result leaves.
+        pad = max(0.1 * (high - low), 0.05 * max(abs(low), abs(high))) or 1.0
+        shown = self.greedy.get_ylim()
+        self.greedy.set_ylim(_sticky(shown, low - pad, high + pad, self.greedy))
+
+    def _update_map(self, ax: Axes, result, coder: TileCoder) -> str:
+        """Show seed 0's cost to go; return the alt text's sentence for it."""
+        _, _, values = value_grid(result.q[0], coder, MAP_POINTS)
+        cost = -values
+        self._mesh.set_array(cost)
+        low, high = float(cost.min()), float(cost.max())
+        shown = self._mesh.get_clim()
+        self._mesh.set_clim(
+            _sticky(shown, low, high + (high == low), self._colorbar.ax)
+        )
+        x, y = ax.get_xlabel(), ax.get_ylabel()
+        return (
+            f" Far right: the cost to go -max_a Q(s, a) of seed {result.seeds[0]}'s "
+            f"weights over {x} and {y}, from {low:.3g} to {high:.3g}."
+        )
+
+
+def _map_coder(result) -> TileCoder | None:
+    """The result's tile coder if it is 2-D (its value map is drawn), else None."""
+    coder = getattr(result, "discretizer", None)
+    return coder if isinstance(coder, TileCoder) and coder.low.size == 2 else None
+
+
+def _sticky(shown: tuple[float, float], low: float, high: float, ax: Axes) -> tuple:
+    """Round limits for ``low .. high``: ``shown`` while it holds them well.
+
+    ``shown`` is kept while it holds ``low .. high`` and they fill at least a
+    sixth of it, so that a similar result keeps the axes (and the background).
+    """
+    if shown[0] <= low and high <= shown[1] <= shown[0] + 6 * (high - low):
+        return shown
+    ax.yaxis.set_major_locator(MaxNLocator(steps=[1, 2, 5, 10]))  # no 2.5s
+    margin = (high - low) / 4  # room for the next, similar, result
+    with mpl.rc_context({"axes.autolimit_mode": "round_numbers"}):
+        return ax.yaxis.get_major_locator().view_limits(low - margin, high + margin)
+
+
+def _round_limits(ax: Axes) -> None:
+    """Autoscale ``ax`` now, with its limits on round numbers (tick marks)."""
+    with mpl.rc_context({"axes.autolimit_mode": "round_numbers"}):
+        ax.autoscale_view()
+        ax.get_xlim(), ax.get_ylim()  # settles a pending autoscale in this mode
 
 
 def _legend_dot(style: dict) -> Line2D:
