@@ -1,21 +1,22 @@
 """The machinery shared by every exercise check.
 
-A check is a list of *cases*: functions of no arguments, each of which calls
-the student's function on one known input and compares the answer.
+A check is a list of *cases*, functions of no arguments that each call the
+student's function on one known input and judge the answer.
 
-* :func:`_run_check` refuses the package's own answer (:func:`_refuse_package_answer`),
-  runs the cases in order and returns the one-line :class:`Verdict`;
-* :func:`_call` calls the student's function: ``NotImplementedError`` (the
-  stub of a student copy) becomes the quiet "not written yet" line, any other
-  crash an :class:`ExerciseError` that names the case and the call;
-* :func:`_fail` raises the :class:`ExerciseError` for a wrong answer, always
-  in the same shape: input, expected, got, and a hint;
-* :func:`_td_error` judges the TD error an update returns (any real scalar);
+* :func:`_run_check` refuses the package's own answer, runs the cases in order,
+  each under a time limit, and returns the one-line :class:`Verdict`;
+* :class:`Case` names one case and its input: :meth:`Case.call` calls the
+  student's function (``NotImplementedError`` becomes the quiet "not written
+  yet" line, any other crash an :class:`ExerciseError` naming the case), and
+  :meth:`Case.fail` raises the :class:`ExerciseError` for a wrong answer,
+  always in one shape: input, expected, got, and a hint;
+* :meth:`Case.number` and :meth:`Case.td_error` judge a scalar result,
+  :func:`_judge_update` a table updated in place, and :func:`_diagnose` names
+  the mistake made by finding the small buggy function that gives the same
+  answer;
 * :class:`_WatchedEnv` wraps a real environment for the checks that let the
-  student's loop play episodes (:mod:`rlcourse.checks.episode`,
-  :mod:`rlcourse.checks.evaluation`);
-* :func:`_read_only` makes the checks' modules refuse new values, so that a
-  notebook cannot swap the functions the answers come from.
+  student's loop play it; :func:`_read_only` makes the checks' modules refuse
+  new values, so that a notebook cannot swap the functions the answers come from.
 """
 
 from __future__ import annotations
@@ -29,7 +30,8 @@ import signal
 import sys
 import threading
 import types
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from typing import Any, NoReturn
 
 import gymnasium as gym
 import numpy as np
@@ -103,11 +105,11 @@ class Verdict:
 
 def _run_check(
     name: str,
-    fn: Callable,
-    cases: list[Callable[[], None]],
+    fn: Callable[..., Any],
+    cases: Sequence[Callable[[], object]],
     *,
     check: str | None = None,
-    answers: Iterable = (),
+    answers: Iterable[object] = (),
 ) -> Verdict:
     """Run every case in order, each under a time limit; return the verdict.
 
@@ -115,16 +117,16 @@ def _run_check(
         name: The student's function's name (``"q_update"``).
         fn: The student's function.
         cases: The cases, each a function of no arguments.
-        check: The name of the public check (``"check_q_update"``), quoted
-            when ``fn`` is not a function.
+        check: The public check's name (``"check_q_update"``), quoted when
+            ``fn`` is not a function.
         answers: The package's own answers to this exercise, refused as
             ``fn`` (see :func:`_refuse_package_answer`).
 
     Returns:
-        A true :class:`Verdict` if every case passes. A false one if ``fn``
-        is not written yet (it raises ``NotImplementedError``); under
-        nbgrader that raises :class:`ExerciseError` instead, since nbgrader
-        gives full marks to a graded cell that does not raise.
+        A true :class:`Verdict` if every case passes; a false one if ``fn``
+        raises ``NotImplementedError`` (not written yet). Under nbgrader that
+        raises :class:`ExerciseError` instead, since nbgrader gives full
+        marks to a graded cell that does not raise.
 
     Raises:
         ExerciseError: On the first wrong answer, or when ``fn`` is the
@@ -162,7 +164,9 @@ _PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 _UNWRAP_DEPTH = 4
 
 
-def _refuse_package_answer(name: str, fn: Callable, answers: Iterable) -> None:
+def _refuse_package_answer(
+    name: str, fn: Callable[..., Any], answers: Iterable[object]
+) -> None:
     """Raise :class:`ExerciseError` if ``fn`` is, or merely calls, the answer.
 
     ``fn`` is refused when it *is* a function of the package (by its code,
@@ -181,7 +185,9 @@ def _refuse_package_answer(name: str, fn: Callable, answers: Iterable) -> None:
         )
 
 
-def _package_answer(obj, name: str, answers: tuple, depth: int, seen: set):
+def _package_answer(
+    obj: object, name: str, answers: tuple[object, ...], depth: int, seen: set[int]
+) -> str | None:
     """The package function that ``obj`` is or wraps, named; else None."""
     if depth < 0 or id(obj) in seen:
         return None
@@ -219,7 +225,7 @@ def _in_package(code: types.CodeType) -> bool:
     return os.path.abspath(code.co_filename).startswith(_PACKAGE_DIR + os.sep)
 
 
-def _is_answer(obj, name: str, answers: tuple) -> bool:
+def _is_answer(obj: object, name: str, answers: tuple[object, ...]) -> bool:
     if any(obj is a for a in answers):
         return True
     if any(isinstance(a, type) and isinstance(obj, a) for a in answers):
@@ -232,7 +238,7 @@ def _is_answer(obj, name: str, answers: tuple) -> bool:
     )
 
 
-def _referenced(fn: types.FunctionType) -> list:
+def _referenced(fn: Any) -> list[Any]:
     """What ``fn``'s code can call: its closure, and the globals it names
     (with one attribute of each: ``rlcourse.q_update``), nested code too."""
     found = []
@@ -253,14 +259,14 @@ def _referenced(fn: types.FunctionType) -> list:
     return found
 
 
-def _has(obj, attribute: str) -> bool:
+def _has(obj: object, attribute: str) -> bool:
     try:
         return attribute in vars(obj)
     except TypeError:
         return False
 
 
-def _qualified_name(obj) -> str:
+def _qualified_name(obj: Any) -> str:
     if not hasattr(obj, "__qualname__"):
         obj = type(obj)
     module = getattr(obj, "__module__", None) or "rlcourse"
@@ -298,12 +304,12 @@ _GIVE_UP_MESSAGE = (
 _UNTRACED = (os.path.dirname(os.path.abspath(__file__)), contextlib.__file__)
 
 
-def _is_the_checks(frame) -> bool:
+def _is_the_checks(frame: types.FrameType) -> bool:
     return frame.f_code.co_filename.startswith(_UNTRACED)
 
 
 @contextlib.contextmanager
-def _time_limit(seconds: float, name: str, case: int):
+def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
     """Stop the block after ``seconds`` with an :class:`ExerciseError`.
 
     Uses ``SIGALRM`` (``signal.setitimer``), so it works in the main thread
@@ -335,14 +341,14 @@ def _time_limit(seconds: float, name: str, case: int):
     fired = [0]  # time-outs raised; all but the last were caught
     traced = [False]
 
-    def raise_on_next_line(frame, event, arg):
+    def raise_on_next_line(frame: types.FrameType, event: str, arg: object) -> Any:
         if not armed[0] or _is_the_checks(frame):
             return None
         if event == "line":
             raise _TimedOut()
         return raise_on_next_line
 
-    def stop(signum, frame):
+    def stop(signum: int, frame: types.FrameType | None) -> None:
         if not armed[0]:
             return
         fired[0] += 1
@@ -400,7 +406,9 @@ def _time_limit(seconds: float, name: str, case: int):
 _CURRENT_CASE: dict[str, str] = {}
 
 
-def _call(name: str, case: str, fn: Callable, *args, **kwargs):
+def _call(
+    name: str, case: str, fn: Callable[..., Any], *args: Any, **kwargs: Any
+) -> Any:
     """Call the student's ``fn``; report its crashes as the case that caused them."""
     _CURRENT_CASE[name] = repr(case)
     try:
@@ -418,24 +426,200 @@ def _call(name: str, case: str, fn: Callable, *args, **kwargs):
         ) from exc
 
 
-def _fail(name: str, case: str, given: str, expected, got, hint: str = "") -> None:
-    message = (
-        f"{name}, case {case!r}:\n"
-        f"  input:    {given}\n"
-        f"  expected: {expected}\n"
-        f"  got:      {got}"
+def _fail(
+    name: str, case: str, given: str, expected: object, got: object, hint: str = ""
+) -> NoReturn:
+    message = f"{name}, case {case!r}:\n  input:    {given}\n"
+    message += f"  expected: {expected}\n  got:      {got}"
+    raise ExerciseError(message + (f"\n  hint: {hint}" if hint else ""))
+
+
+@dataclasses.dataclass
+class Case:
+    """One case of a check: the exercise, the case's name and the input shown.
+
+    Example:
+        >>> case = Case("f", "a zero table", "f(q=[[0, 0]])")
+        >>> case.require(1 + 1 == 2, "2", "2")  # passes: nothing happens
+        >>> case.fail("q[0, 0] == 1", "q[0, 0] == 0", "add one")
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: f, case 'a zero table':
+          input:    f(q=[[0, 0]])
+          expected: q[0, 0] == 1
+          got:      q[0, 0] == 0
+          hint: add one
+    """
+
+    exercise: str
+    name: str
+    given: str = ""
+
+    def call(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+        """``fn(*args, **kwargs)``, its crashes reported as this case's."""
+        return _call(self.exercise, self.name, fn, *args, **kwargs)
+
+    def fail(self, expected: object, got: object, hint: str = "") -> NoReturn:
+        """Raise the :class:`ExerciseError` for a wrong answer in this case."""
+        _fail(self.exercise, self.name, self.given, expected, got, hint)
+
+    def require(self, ok: bool, expected: object, got: object, hint: str = "") -> None:
+        """:meth:`fail` unless ``ok``."""
+        if not ok:
+            self.fail(expected, got, hint)
+
+    def number(self, value: object, expected: str, hint: str = "") -> float:
+        """``value`` as a float if it is one real number (:func:`_real`), else fail."""
+        got = _real(value)
+        if got is None:
+            self.fail(expected, repr(value), hint)
+        return got
+
+    def td_error(self, td: object, expected: float, table: str = "q") -> None:
+        """Judge the TD error an update returned: one real number, ``expected``."""
+        got = self.number(
+            td,
+            f"the TD error returned: {expected:g} (one number)",
+            f"end with `return td_error`, where td_error = target - "
+            f"{table}[state, action] computed before the update",
+        )
+        self.require(
+            _close(got, expected),
+            f"TD error {expected:g}"
+            + (f" (of {table}, which was updated)" * (table != "q")),
+            f"{got:g}",
+            f"return target - {table}[state, action], with the value BEFORE the update",
+        )
+
+
+def _td_error(
+    name: str, case: str, given: str, td: object, expected: float, table: str = "q"
+) -> None:
+    """:meth:`Case.td_error`, for the checks that do not build a :class:`Case`."""
+    Case(name, case, given).td_error(td, expected, table)
+
+
+#: A mistake: a small buggy version of the answer, and the hint for it.
+Mistake = tuple[Callable[..., Any], str]
+
+
+def _diagnose(
+    mistakes: Iterable[Mistake],
+    matches: Callable[[Callable[..., Any]], bool],
+    default: str,
+) -> str:
+    """The hint of the first mistake whose buggy function ``matches`` the answer.
+
+    Example:
+        >>> mistakes = [(lambda x: x - 1, "off by one"), (lambda x: -x, "sign")]
+        >>> _diagnose(mistakes, lambda buggy: buggy(3) == -3, "look again")
+        'sign'
+    """
+    for buggy, hint in mistakes:
+        with contextlib.suppress(Exception):
+            if matches(buggy):
+                return hint
+    return default
+
+
+def _judge_update(
+    case: Case,
+    fn: Callable[..., Any],
+    reference: Callable[..., Any],
+    start: np.ndarray,
+    args: Sequence[Any],
+    mistakes: Iterable[Mistake],
+    default: str,
+    *,
+    entry: tuple[int, ...],
+    label: str = "q",
+) -> None:
+    """Judge ``fn(table, *args)``, an update of ``table[entry]`` in place that
+    returns its TD error, against the package's ``reference`` (same signature).
+
+    The table must change in place, exactly as the reference changes it, and
+    the TD error must match. A wrong table gets the hint of the first of
+    ``mistakes`` (buggy versions of the reference) that changes it the same way.
+    """
+    expected = start.copy()
+    expected_td = reference(expected, *args)
+    table = start.copy()
+    td = case.call(fn, table, *args)
+    where = f"{label}[{', '.join(map(str, entry))}]"
+    case.require(
+        not (isinstance(td, np.ndarray) and td.shape == table.shape),
+        f"the TD error {expected_td:g} (a number), with {label} changed in place",
+        "an array of the table's shape",
+        f"update {where} in place and `return td_error`, not the table",
     )
-    if hint:
-        message += f"\n  hint: {hint}"
-    raise ExerciseError(message)
+    case.require(
+        not np.array_equal(table, start) or np.array_equal(expected, start),
+        f"{where} changed in place to {expected[entry]:g}",
+        f"{label} unchanged: {start.tolist()}",
+        f"write into the table you were given ({label}[...] += ...); a copy does "
+        f"not reach the caller",
+    )
+    wrong = np.argwhere(~np.isclose(table, expected, rtol=1e-9, atol=1e-12))
+    if wrong.size:
+        first = tuple(int(i) for i in wrong[0])
+
+        def same(buggy: Callable[..., Any]) -> bool:
+            replayed = start.copy()
+            buggy(replayed, *args)
+            return np.allclose(replayed, table, rtol=1e-9, atol=1e-12)
+
+        if first != entry:
+            default = f"only {where} may change"
+        shown = f"{label}[{', '.join(map(str, first))}]"
+        case.fail(
+            f"{shown} == {expected[first]:g} afterwards",
+            f"{shown} == {table[first]:g}",
+            _diagnose(mistakes, same, default),
+        )
+    case.td_error(td, expected_td, label)
 
 
-def _describe_call(name: str, args: tuple, kwargs: dict) -> str:
+def _counts(
+    case: Case, draw: Callable[[], Any], n_actions: int, calls: int, expected: str
+) -> np.ndarray:
+    """How often ``draw()`` returned each action over ``calls`` calls; each
+    answer must be an int action (``expected`` says which)."""
+    counts = np.zeros(n_actions, dtype=int)
+    for _ in range(calls):
+        action = draw()
+        case.require(
+            _is_int(action) and 0 <= int(action) < n_actions,
+            f"an int action in 0..{n_actions - 1}",
+            repr(action),
+            expected,
+        )
+        counts[int(action)] += 1
+    return counts
+
+
+def _observations(env_id: str, seed: int, steps: int = 200) -> list[np.ndarray]:
+    """The observations of one episode of random actions, seeded."""
+    env = gym.make(env_id)
+    try:
+        obs, _ = env.reset(seed=seed)
+        env.action_space.seed(seed)
+        observations = [obs]
+        for _ in range(steps):
+            obs, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            observations.append(obs)
+            if terminated or truncated:
+                break
+    finally:
+        env.close()
+    return observations
+
+
+def _describe_call(name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> str:
     parts = [_short(a) for a in args] + [f"{k}={_short(v)}" for k, v in kwargs.items()]
     return f"{name}({', '.join(parts)})"
 
 
-def _short(value) -> str:
+def _short(value: object) -> str:
     if isinstance(value, np.ndarray):
         return np.array2string(value, precision=4, separator=", ")
     if isinstance(value, gym.Env):
@@ -447,7 +631,7 @@ def _short(value) -> str:
     return repr(value)
 
 
-def _is_int(value) -> bool:
+def _is_int(value: object) -> bool:
     return isinstance(value, (int, np.integer)) and not isinstance(
         value, (bool, np.bool_)
     )
@@ -457,7 +641,7 @@ def _close(a: float, b: float) -> bool:
     return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=1e-12)
 
 
-def _real(value) -> float | None:
+def _real(value: object) -> float | None:
     """``value`` as a float if it is one real number, else None.
 
     A Python or numpy int or float, or a numpy array holding one of them
@@ -473,83 +657,49 @@ def _real(value) -> float | None:
     return float(value)
 
 
-def _td_error(name, case, given, td, expected: float, table: str = "q") -> None:
-    """Judge the TD error an update returned: one real number, ``expected``.
-
-    Args:
-        name, case, given: As for :func:`_fail`.
-        td: What the student's update returned.
-        expected: The package's TD error for the case.
-        table: The table that was updated (``"q"``, ``"q1"``), for the hint.
-    """
-    got = _real(td)
-    if got is None:
-        _fail(
-            name,
-            case,
-            given,
-            f"the TD error returned: {expected:g} (one number)",
-            repr(td),
-            f"end with `return td_error`, where td_error = target - "
-            f"{table}[state, action] computed before the update",
-        )
-    if not _close(got, expected):
-        _fail(
-            name,
-            case,
-            given,
-            f"TD error {expected:g}"
-            + (f" (of {table}, which was updated)" if table != "q" else ""),
-            f"{got:g}",
-            f"return target - {table}[state, action], with the value BEFORE the update",
-        )
-
-
 class _WatchedEnv(gym.Wrapper):
     """Wraps a real environment: records resets, refuses steps after the end."""
 
-    def __init__(self, env, name, case, max_steps=100_000, max_resets=10_000):
+    def __init__(
+        self,
+        env: gym.Env,
+        name: str,
+        case: str,
+        max_steps: int = 100_000,
+        max_resets: int = 10_000,
+    ):
         super().__init__(env)
-        self._name, self._case = name, case
+        self._case = Case(name, case, f"{env.spec.id if env.spec else env}")
         self.reset_seeds: list[int | None] = []
         self._over = True
         self._steps = 0
         self._max_steps = max_steps
         self._max_resets = max_resets
 
-    def reset(self, *, seed=None, options=None):
-        if len(self.reset_seeds) >= self._max_resets:
-            _fail(
-                self._name,
-                self._case,
-                f"{self.env.spec.id}",
-                f"at most {self._max_resets} env.reset calls in this case",
-                "more resets than that: the loop keeps starting new episodes",
-            )
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
+        self._case.require(
+            len(self.reset_seeds) < self._max_resets,
+            f"at most {self._max_resets} env.reset calls in this case",
+            "more resets than that: the loop keeps starting new episodes",
+        )
         self.reset_seeds.append(seed)
         self._over = False
         return self.env.reset(seed=seed, options=options)
 
-    def step(self, action):
-        if self._over:
-            _fail(
-                self._name,
-                self._case,
-                f"{self.env.spec.id}",
-                "env.reset() after an episode ends (terminated or truncated), "
-                "before stepping again",
-                "env.step was called on an episode that had already ended",
-                "stop each episode when `terminated or truncated` is True",
-            )
+    def step(self, action: Any) -> Any:
+        self._case.require(
+            not self._over,
+            "env.reset() after an episode ends (terminated or truncated), "
+            "before stepping again",
+            "env.step was called on an episode that had already ended",
+            "stop each episode when `terminated or truncated` is True",
+        )
         self._steps += 1
-        if self._steps > self._max_steps:
-            _fail(
-                self._name,
-                self._case,
-                f"{self.env.spec.id}",
-                f"at most {self._max_steps} steps in this case",
-                "more steps than that: the loop never stops",
-            )
+        self._case.require(
+            self._steps <= self._max_steps,
+            f"at most {self._max_steps} steps in this case",
+            "more steps than that: the loop never stops",
+        )
         obs, reward, terminated, truncated, info = self.env.step(action)
         self._over = bool(terminated or truncated)
         return obs, reward, terminated, truncated, info
@@ -558,10 +708,10 @@ class _WatchedEnv(gym.Wrapper):
 class _ReadOnlyModule(types.ModuleType):
     """A module whose names cannot be given new values (see :func:`_read_only`)."""
 
-    def __setattr__(self, attribute, value):
+    def __setattr__(self, attribute: str, value: object) -> None:
         raise _ReadOnlyError(self.__name__, attribute)
 
-    def __delattr__(self, attribute):
+    def __delattr__(self, attribute: str) -> None:
         raise _ReadOnlyError(self.__name__, attribute)
 
 
