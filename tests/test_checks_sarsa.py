@@ -4,8 +4,11 @@ import numpy as np
 import pytest
 
 from rlcourse.checks import ExerciseError
-from rlcourse.checks.sarsa import MISTAKE_HINTS, check_sarsa_update
+from rlcourse.checks.sarsa import MISTAKES, check_sarsa_update
 from rlcourse.update import sarsa_update
+
+KEYS = ["max", "same action", "terminal bootstrap", "next pair updated"]
+MISTAKE_HINTS = dict(zip(KEYS, (hint for _, hint in MISTAKES), strict=True))
 
 
 def with_if(

@@ -13,24 +13,67 @@ next state, ``q1``'s best action, ``q2``'s best action and the best action of
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from rlcourse.checks._framework import (
+    Case,
     Verdict,
-    _call,
     _close,
-    _fail,
-    _is_int,
+    _counts,
+    _diagnose,
     _run_check,
-    _td_error,
 )
 from rlcourse.double_q import double_q_update
 
 #: Coin flips tried per case: a fair coin updates q1 between 35% and 65% of
 #: the time (a band more than 4 standard deviations wide each side).
 COIN_FLIPS = 200
+
+# The next state's rows: q1 picks action 1, q2 picks action 0, q1 + q2
+# picks action 2, and every candidate target differs.
+Q1 = [[0.0, 0.0, 0.0], [1.0, 3.0, 2.5], [0.0, 0.0, 0.0]]
+Q2 = [[0.0, 0.0, 0.0], [5.0, 0.5, 4.0], [0.0, 0.0, 0.0]]
+
+# (case, q1, q2, state, action, reward, next_state, terminated, alpha, gamma)
+UPDATE_CASES = [
+    ("one update: the updated table picks, the other evaluates",
+     Q1, Q2, 0, 1, 1.0, 1, False, 0.5, 0.9),
+    ("negative values and gamma = 1",
+     [[-1.0, -2.0, 0.0], [-4.0, -1.0, -3.0], [0.0, 0.0, 0.0]],
+     [[-2.0, 0.5, 0.0], [-0.5, -6.0, -2.0], [0.0, 0.0, 0.0]],
+     0, 0, -1.0, 1, False, 0.25, 1.0),
+    ("terminal transition: no bootstrap", Q1, Q2, 0, 2, 2.0, 1, True, 0.5, 0.9),
+    ("a time-limit cut (terminated=False): bootstrap",
+     Q2, Q1, 2, 0, 0.0, 1, False, 1.0, 0.99),
+    ("self-loop: next_state == state, with alpha = 1",
+     [[2.0, 0.0], [0.0, 0.0]], [[1.0, 4.0], [0.0, 0.0]],
+     0, 1, -1.0, 0, False, 1.0, 0.5),
+]  # fmt: skip
+
+#: The classic mistakes: the value bootstrapped from the next state's rows of
+#: the updated table (``own``) and the other one, with their hints.
+MISTAKES = [
+    (lambda own, other: own.max(),
+     "the target bootstraps from the updated table's own max, which is plain "
+     "Q-learning and keeps its bias: let the updated table PICK the next action, "
+     "best = argmax(update[next_state]), and let the OTHER table say what it is "
+     "worth, other[next_state, best]"),
+    (lambda own, other: other.max(),
+     "the target takes the other table's max: its own pick, valued by itself. The "
+     "updated table picks, best = argmax(update[next_state]), and the other table "
+     "evaluates that action"),
+    (lambda own, other: (own + other).max(),
+     "the target uses q1 + q2; in the update the two tables play different roles: "
+     "the updated one picks the action, the other evaluates it"),
+    (lambda own, other: own[np.argmax(other)],
+     "the roles are swapped: the OTHER table picked the action and the updated "
+     "table valued it. The table being updated picks, best = "
+     "argmax(update[next_state]); the other evaluates"),
+]  # fmt: skip
 
 
 class _Coin:
@@ -44,85 +87,26 @@ class _Coin:
         return self._draw
 
 
-def _both_updates(q1, q2, state, action, reward, next_state, terminated, alpha, gamma):
-    """The two correct outcomes, by the package's own update:
-    ``{table index: (new value, TD error)}``."""
-    outcomes = {}
-    for i, draw in ((0, 0.0), (1, 0.99)):
-        tables = (q1.copy(), q2.copy())
-        transition = (state, action, reward, next_state, terminated, alpha, gamma)
-        td = double_q_update(*tables, *transition, _Coin(draw))
-        outcomes[i] = (tables[i][state, action], td)
-    return outcomes
-
-
-def _mistaken_targets(q1, q2, i, reward, next_state, gamma):
-    """What the updated table ``i``'s target is under each classic mistake."""
-    own, other = (q1, q2) if i == 0 else (q2, q1)
-    row_own, row_other = own[next_state], other[next_state]
-    return {
-        "own": reward + gamma * row_own.max(),
-        "other_max": reward + gamma * row_other.max(),
-        "sum": reward + gamma * (q1[next_state] + q2[next_state]).max(),
-        "other_picks": reward + gamma * row_own[np.argmax(row_other)],
-    }
-
-
-_MISTAKE_HINTS = {
-    "own": (
-        "the target bootstraps from the updated table's own max, which is plain "
-        "Q-learning and keeps its bias: let the updated table PICK the next "
-        "action, best = argmax(update[next_state]), and let the OTHER table "
-        "say what it is worth, other[next_state, best]"
-    ),
-    "other_max": (
-        "the target takes the other table's max: its own pick, valued by "
-        "itself. The updated table picks, best = argmax(update[next_state]), "
-        "and the other table evaluates that action"
-    ),
-    "sum": (
-        "the target uses q1 + q2; in the update the two tables play different "
-        "roles: the updated one picks the action, the other evaluates it"
-    ),
-    "other_picks": (
-        "the roles are swapped: the OTHER table picked the action and the "
-        "updated table valued it. The table being updated picks, "
-        "best = argmax(update[next_state]); the other evaluates"
-    ),
-}
-
-
-def check_double_q_update(fn: Callable) -> Verdict:
+def check_double_q_update(fn: Callable[..., Any]) -> Verdict:
     """Check the student's ``double_q_update``, one table updated per call.
 
     ``double_q_update(q1, q2, state, action, reward, next_state, terminated,
-    alpha, gamma, rng)``.
-
-    The exercise of notebook 06, with the signature of
-    :func:`rlcourse.double_q.double_q_update`. The student's function must
-    flip a fair coin drawn from ``rng`` and update exactly *one* table in
-    place, at ``[state, action]``: the chosen table's argmax over the next
-    state picks the action, and the *other* table's value of that action is
-    bootstrapped (nothing when ``terminated``). It returns the TD error of
-    the updated table, from the value before the update.
-
-    Either coin outcome is accepted on a single call; over
-    :data:`COIN_FLIPS` calls both tables must be updated about equally often,
-    and two generators seeded alike must give the same answers.
+    alpha, gamma, rng)``, the signature of
+    :func:`rlcourse.double_q.double_q_update`, must flip a fair coin drawn
+    from ``rng`` and update exactly *one* table in place, at
+    ``[state, action]``: the chosen table's argmax over the next state picks
+    the action, and the *other* table's value of that action is bootstrapped
+    (nothing when ``terminated``). It returns the TD error of the updated
+    table, from the value before the update. Either coin outcome is accepted
+    on a single call; over :data:`COIN_FLIPS` calls both tables must be
+    updated about equally often, and two generators seeded alike must agree.
 
     Args:
-        fn: The student's ``double_q_update``.
+        fn: The student's ``double_q_update``; the package's is refused.
 
     Returns:
-        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
-        one if ``fn`` raises ``NotImplementedError``.
-
-    Raises:
-        ExerciseError: On the first wrong answer, naming the case and the
-            mistake: updating both tables, bootstrapping from the table's own
-            max, swapping the tables' roles, ignoring ``terminated``, or a
-            coin that is unfair or not drawn from ``rng``; and on
-            :func:`rlcourse.double_q.double_q_update` itself.
+        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
+        :class:`~rlcourse.checks.ExerciseError` naming the case and the mistake.
 
     Example:
         >>> def double_q_update(q1, q2, state, action, reward, next_state,
@@ -136,178 +120,154 @@ def check_double_q_update(fn: Callable) -> Verdict:
         >>> check_double_q_update(double_q_update)
         ✓ double_q_update passes all 7 checks
     """
-    name = "double_q_update"
-    # The next state's rows: q1 picks action 1, q2 picks action 0, q1 + q2
-    # picks action 2, and every candidate target differs.
-    q1 = [[0.0, 0.0, 0.0], [1.0, 3.0, 2.5], [0.0, 0.0, 0.0]]
-    q2 = [[0.0, 0.0, 0.0], [5.0, 0.5, 4.0], [0.0, 0.0, 0.0]]
-    # (case, q1, q2, state, action, reward, next_state, terminated, alpha, gamma)
-    scripts = [
-        ("one update: the updated table picks, the other evaluates",
-         q1, q2, 0, 1, 1.0, 1, False, 0.5, 0.9),
-        ("negative values and gamma = 1",
-         [[-1.0, -2.0, 0.0], [-4.0, -1.0, -3.0], [0.0, 0.0, 0.0]],
-         [[-2.0, 0.5, 0.0], [-0.5, -6.0, -2.0], [0.0, 0.0, 0.0]],
-         0, 0, -1.0, 1, False, 0.25, 1.0),
-        ("terminal transition: no bootstrap",
-         q1, q2, 0, 2, 2.0, 1, True, 0.5, 0.9),
-        ("a time-limit cut (terminated=False): bootstrap",
-         q2, q1, 2, 0, 0.0, 1, False, 1.0, 0.99),
-    ]  # fmt: skip
-    cases = [lambda s=script: _update_case(fn, name, *s) for script in scripts]
-    cases.append(lambda: _coin_case(fn, name, q1, q2))
-    cases.append(lambda: _seeded_case(fn, name, q1, q2))
-    cases.append(lambda: _self_loop_case(fn, name))
+    cases = [functools.partial(_update_case, fn, *row) for row in UPDATE_CASES]
+    cases.insert(4, functools.partial(_coin_case, fn))
+    cases.insert(5, functools.partial(_seeded_case, fn))
     return _run_check(
-        name, fn, cases, check="check_double_q_update", answers=[double_q_update]
+        "double_q_update",
+        fn,
+        cases,
+        check="check_double_q_update",
+        answers=[double_q_update],
     )
 
 
 def _update_case(
-    fn, name, case, q1, q2, state, action, reward, next_state, terminated, alpha, gamma
-):
-    start1, start2 = np.array(q1, dtype=float), np.array(q2, dtype=float)
-    given = (
-        f"q1={start1.tolist()}, q2={start2.tolist()}, state={state}, "
-        f"action={action}, reward={reward}, next_state={next_state}, "
-        f"terminated={terminated}, alpha={alpha}, gamma={gamma}, rng"
+    fn: Callable[..., Any], name: str, q1: Any, q2: Any, *args: Any
+) -> None:
+    state, action, reward, next_state, terminated, alpha, gamma = args
+    starts = (np.array(q1, dtype=float), np.array(q2, dtype=float))
+    case = Case(
+        "double_q_update",
+        name,
+        (
+            f"q1={starts[0].tolist()}, q2={starts[1].tolist()}, state={state}, "
+            f"action={action}, reward={reward}, next_state={next_state}, "
+            f"terminated={terminated}, alpha={alpha}, gamma={gamma}, rng"
+        ),
     )
-    outcomes = _both_updates(
-        start1, start2, state, action, reward, next_state, terminated, alpha, gamma
-    )
+    outcomes = []  # the package's (new value, TD error) for either coin outcome
+    for i, draw in enumerate((0.0, 0.99)):
+        tables = (starts[0].copy(), starts[1].copy())
+        td = double_q_update(*tables, *args, _Coin(draw))
+        outcomes.append((tables[i][state, action], td))
     rng = np.random.default_rng(0)
     for _ in range(8):  # a few flips, so both coin outcomes are seen
-        t1, t2 = start1.copy(), start2.copy()
-        args = (t1, t2, state, action, reward, next_state, terminated, alpha, gamma)
-        td = _call(name, case, fn, *args, rng)
-        _judge(name, case, given, start1, start2, t1, t2, td, outcomes, args)
-
-
-def _judge(name, case, given, start1, start2, t1, t2, td, outcomes, args):
-    _, _, state, action, reward, next_state, terminated, alpha, gamma = args
-    changed = [not np.array_equal(t1, start1), not np.array_equal(t2, start2)]
-    if all(changed):
-        _fail(
-            name,
-            case,
-            given,
+        tables = (starts[0].copy(), starts[1].copy())
+        td = case.call(fn, *tables, *args, rng)
+        changed = [
+            not np.array_equal(t, s) for t, s in zip(tables, starts, strict=True)
+        ]
+        case.require(
+            not all(changed),
             "exactly one table changed: q1 OR q2, chosen by a coin flip",
             "both q1 and q2 changed",
-            "update only one table per step: if rng.random() < 0.5 update q1 "
-            "(valued by q2), else update q2 (valued by q1). Updating both from "
-            "the same sample makes them copies of one another, and the bias "
-            "comes back",
+            "update only one table per step: if rng.random() < 0.5 update q1 (valued "
+            "by q2), else update q2 (valued by q1). Updating both from the same "
+            "sample makes them copies of one another, and the bias comes back",
         )
-    if not any(changed):
-        _fail(
-            name,
-            case,
-            given,
+        case.require(
+            any(changed),
             f"q1[{state}, {action}] or q2[{state}, {action}] changed in place",
             "both tables unchanged",
             "write into the table you were given (update[state, action] += ...); "
             "a copy does not reach the caller",
         )
-    i = changed.index(True)
-    table, start, label = (t1, start1, "q1") if i == 0 else (t2, start2, "q2")
-    expected, expected_td = outcomes[i]
-    moved = [tuple(int(x) for x in w) for w in np.argwhere(table != start)]
-    others = [entry for entry in moved if entry != (state, action)]
-    if others:
-        _fail(
-            name,
-            case,
-            given,
+        i = changed.index(True)
+        label, table, start = f"q{i + 1}", tables[i], starts[i]
+        moved = [tuple(int(x) for x in w) for w in np.argwhere(table != start)]
+        others = [entry for entry in moved if entry != (state, action)]
+        case.require(
+            not others,
             f"only {label}[{state}, {action}] changes",
-            f"{label}{list(others[0])} changed too",
+            f"{label}{list(others[:1])} changed too",
             f"only entry [{state}, {action}] of the updated table may change",
         )
-    got = table[state, action]
-    if not _close(got, expected):
-        hint = (
+        got, old = table[state, action], start[state, action]
+        rows = start[next_state], starts[1 - i][next_state]
+        hint = _diagnose(
+            MISTAKES,
+            lambda bootstrap, rows=rows, got=got, old=old: _close(
+                got, old + alpha * (reward + gamma * bootstrap(*rows) - old)
+            ),
             "the target is reward + gamma * other[next_state, best] with best = "
             "argmax(update[next_state]); then update[state, action] += alpha * "
-            "(target - update[state, action])"
+            "(target - update[state, action])",
         )
         if terminated:
             hint = (
                 "a terminal transition has no future: the target is just the "
                 "reward (do not bootstrap from either table)"
             )
-        else:
-            old = start[state, action]
-            for mistake, target in _mistaken_targets(
-                start1, start2, i, reward, next_state, gamma
-            ).items():
-                if _close(got, old + alpha * (target - old)):
-                    hint = _MISTAKE_HINTS[mistake]
-                    break
-        _fail(
-            name,
-            case,
-            given,
-            f"{label}[{state}, {action}] == {expected:g} after updating {label}",
+        case.require(
+            _close(got, outcomes[i][0]),
+            f"{label}[{state}, {action}] == {outcomes[i][0]:g} after updating {label}",
             f"{label}[{state}, {action}] == {got:g}",
             hint,
         )
-    _td_error(name, case, given, td, expected_td, table=label)
+        case.td_error(td, outcomes[i][1], table=label)
 
 
-def _coin_case(fn, name, q1, q2):
-    case = f"a fair coin: {COIN_FLIPS} updates from one seeded rng"
-    start1, start2 = np.array(q1, dtype=float), np.array(q2, dtype=float)
-    rng = np.random.default_rng(2024)
-    first = 0
-    for _ in range(COIN_FLIPS):
-        t1, t2 = start1.copy(), start2.copy()
-        _call(name, case, fn, t1, t2, 0, 1, 1.0, 1, False, 0.5, 0.9, rng)
-        first += not np.array_equal(t1, start1)
-    share = first / COIN_FLIPS
-    if not 0.35 <= share <= 0.65:
-        _fail(
-            name,
-            case,
-            f"the transition of case 1, {COIN_FLIPS} times with rng = "
-            f"np.random.default_rng(2024)",
-            "q1 updated about half of the time (between 35% and 65%)",
-            f"q1 updated in {first} of {COIN_FLIPS} calls ({share:.0%})",
-            "flip a fair coin from the generator you are given: "
-            "`if rng.random() < 0.5:` update q1, else update q2",
-        )
+def _first_updated(
+    fn: Callable[..., Any], case: Case, rng: Any, calls: int
+) -> list[int]:
+    """1 where a call of case 1's transition updated q1, 0 where it did not."""
+    picks = []
+    for _ in range(calls):
+        t1, t2 = np.array(Q1), np.array(Q2)
+        case.call(fn, t1, t2, 0, 1, 1.0, 1, False, 0.5, 0.9, rng)
+        picks.append(int(not np.array_equal(t1, Q1)))
+    return picks
 
 
-def _seeded_case(fn, name, q1, q2):
-    case = "the coin comes from rng: two generators seeded alike agree"
-    start1, start2 = np.array(q1, dtype=float), np.array(q2, dtype=float)
-    runs = []
-    for _ in range(2):
-        rng = np.random.default_rng(7)
-        picks = []
-        for _ in range(20):
-            t1, t2 = start1.copy(), start2.copy()
-            _call(name, case, fn, t1, t2, 0, 1, 1.0, 1, False, 0.5, 0.9, rng)
-            picks.append(int(not np.array_equal(t1, start1)))
-        runs.append(picks)
-    if runs[0] != runs[1]:
-        _fail(
-            name,
-            case,
-            "20 calls with rng = np.random.default_rng(7), twice",
-            "the same tables updated in the same order both times",
-            f"q1 updated (1) or not (0): {runs[0]} then {runs[1]}",
-            "draw the coin from `rng` (rng.random()), never from np.random or "
-            "the random module: a seeded run must be repeatable",
-        )
+def _coin_case(fn: Callable[..., Any]) -> None:
+    case = Case(
+        "double_q_update",
+        f"a fair coin: {COIN_FLIPS} updates from one seeded rng",
+        f"the transition of case 1, {COIN_FLIPS} times with "
+        "rng = np.random.default_rng(2024)",
+    )
+    first = sum(_first_updated(fn, case, np.random.default_rng(2024), COIN_FLIPS))
+    case.require(
+        0.35 <= first / COIN_FLIPS <= 0.65,
+        "q1 updated about half of the time (between 35% and 65%)",
+        f"q1 updated in {first} of {COIN_FLIPS} calls ({first / COIN_FLIPS:.0%})",
+        "flip a fair coin from the generator you are given: "
+        "`if rng.random() < 0.5:` update q1, else update q2",
+    )
 
 
-def _self_loop_case(fn, name):
-    case = "self-loop: next_state == state, with alpha = 1"
-    q1 = [[2.0, 0.0], [0.0, 0.0]]
-    q2 = [[1.0, 4.0], [0.0, 0.0]]
-    _update_case(fn, name, case, q1, q2, 0, 1, -1.0, 0, False, 1.0, 0.5)
+def _seeded_case(fn: Callable[..., Any]) -> None:
+    case = Case(
+        "double_q_update",
+        "the coin comes from rng: two generators seeded alike agree",
+        "20 calls with rng = np.random.default_rng(7), twice",
+    )
+    runs = [_first_updated(fn, case, np.random.default_rng(7), 20) for _ in range(2)]
+    case.require(
+        runs[0] == runs[1],
+        "the same tables updated in the same order both times",
+        f"q1 updated (1) or not (0): {runs[0]} then {runs[1]}",
+        "draw the coin from `rng` (rng.random()), never from np.random or "
+        "the random module: a seeded run must be repeatable",
+    )
 
 
-def check_double_q_action(fn: Callable) -> Verdict:
+# Row 1: q1 prefers action 0, q2 action 1, max(q1, q2) action 1 too; the sum
+# prefers action 2. (case, q1, q2, state, epsilon, expected share of each action)
+Q1_A = [[0.0] * 4, [4.0, 0.0, 3.0, -1.0]]
+Q2_A = [[0.0] * 4, [-3.0, 5.0, 3.0, 0.0]]
+ACTION_CASES = [
+    ("greedy: the best of q1 + q2", Q1_A, Q2_A, 1, 0.0, [0, 0, 1, 0]),
+    ("greedy, the tables swapped", Q2_A, Q1_A, 1, 0.0, [0, 0, 1, 0]),
+    ("a zero table: ties broken at random", Q1_A, Q2_A, 0, 0.0, [0.25] * 4),
+    ("epsilon 1: uniform over all actions", Q1_A, Q2_A, 1, 1.0, [0.25] * 4),
+    ("epsilon 0.2: greedy 0.8 of the time, plus its share of the random 0.2",
+     Q1_A, Q2_A, 1, 0.2, [0.05, 0.05, 0.85, 0.05]),
+]  # fmt: skip
+
+
+def check_double_q_action(fn: Callable[..., Any]) -> Verdict:
     """Check ``double_q_action(q1, q2, state, epsilon, rng) -> int``.
 
     Double Q-learning acts epsilon-greedily on the *sum* of its tables,
@@ -320,12 +280,9 @@ def check_double_q_action(fn: Callable) -> Verdict:
         fn: The student's ``double_q_action``.
 
     Returns:
-        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
-        one if ``fn`` raises ``NotImplementedError``.
-
-    Raises:
-        ExerciseError: On the first wrong answer, naming the case; acting on
-            one table only (or on the larger of the two) has its own hint.
+        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
+        :class:`~rlcourse.checks.ExerciseError`; acting on one table only (or
+        on the larger of the two) has its own hint.
 
     Example:
         >>> from rlcourse import epsilon_greedy
@@ -334,121 +291,54 @@ def check_double_q_action(fn: Callable) -> Verdict:
         >>> check_double_q_action(double_q_action)
         ✓ double_q_action passes all 5 checks
     """
-    name = "double_q_action"
-    # Row 1: q1 prefers action 0, q2 action 1, max(q1, q2) action 1 too; the
-    # sum prefers action 2.
-    q1 = [[0.0, 0.0, 0.0, 0.0], [4.0, 0.0, 3.0, -1.0]]
-    q2 = [[0.0, 0.0, 0.0, 0.0], [-3.0, 5.0, 3.0, 0.0]]
-    cases = [
-        lambda: _greedy_case(fn, name, "greedy: the best of q1 + q2", q1, q2, 1),
-        lambda: _greedy_case(
-            fn,
-            name,
-            "greedy, the tables swapped",
-            q2,
-            q1,
-            1,
-        ),
-        lambda: _share_case(
-            fn,
-            name,
-            "a zero table: ties broken at random",
-            q1,
-            q2,
-            0,
-            0.0,
-            [0.25] * 4,
-        ),
-        lambda: _share_case(
-            fn,
-            name,
-            "epsilon 1: uniform over all actions",
-            q1,
-            q2,
-            1,
-            1.0,
-            [0.25] * 4,
-        ),
-        lambda: _share_case(
-            fn,
-            name,
-            "epsilon 0.2: greedy 0.8 of the time, plus its share of the random 0.2",
-            q1,
-            q2,
-            1,
-            0.2,
-            [0.05, 0.05, 0.85, 0.05],
-        ),
-    ]
-    return _run_check(name, fn, cases, check="check_double_q_action")
+    cases = [functools.partial(_action_case, fn, *row) for row in ACTION_CASES]
+    return _run_check("double_q_action", fn, cases, check="check_double_q_action")
 
 
-def _greedy_case(fn, name, case, q1, q2, state):
+def _action_case(fn: Callable[..., Any], name: str, q1: Any, q2: Any, state: int,
+                 epsilon: float, shares: list[float]) -> None:  # fmt: skip
     t1, t2 = np.array(q1, dtype=float), np.array(q2, dtype=float)
-    given = f"q1={t1.tolist()}, q2={t2.tolist()}, state={state}, epsilon=0.0, rng"
-    best = int(np.argmax(t1[state] + t2[state]))
-    got = _action(fn, name, case, given, t1, t2, state, 0.0, np.random.default_rng(0))
-    if got != best:
-        if got == int(np.argmax(t1[state])):
-            hint = "that is q1's best action alone: act on q1[state] + q2[state]"
-        elif got == int(np.argmax(t2[state])):
-            hint = (
-                "that is q2's best action alone (or the larger of the two "
-                "tables): act on their sum, q1[state] + q2[state]"
-            )
-        else:
-            hint = "with epsilon 0, return argmax(q1[state] + q2[state])"
-        _fail(name, case, given, f"action {best}", f"action {got}", hint)
-
-
-def _share_case(fn, name, case, q1, q2, state, epsilon, shares, calls=2000):
-    t1, t2 = np.array(q1, dtype=float), np.array(q2, dtype=float)
-    given = (
-        f"q1={t1.tolist()}, q2={t2.tolist()}, state={state}, epsilon={epsilon}, "
-        f"{calls} calls with one seeded rng"
+    greedy = max(shares) == 1
+    calls = 1 if greedy else 2000
+    case = Case(
+        "double_q_action",
+        name,
+        f"q1={t1.tolist()}, q2={t2.tolist()}, "
+        f"state={state}, epsilon={epsilon}, "
+        + ("rng" if greedy else f"{calls} calls with one seeded rng"),
     )
-    rng = np.random.default_rng(11)
-    counts = np.zeros(len(shares), dtype=int)
-    for _ in range(calls):
-        counts[_action(fn, name, case, given, t1, t2, state, epsilon, rng)] += 1
+    rng = np.random.default_rng(0 if greedy else 11)
+    counts = _counts(
+        case,
+        lambda: case.call(fn, t1, t2, state, epsilon, rng),
+        t1.shape[1],
+        calls,
+        "return int(action), one action index",
+    )
+    case.require(
+        np.array_equal(t1, q1) and np.array_equal(t2, q2),
+        "the tables unchanged (choosing an action learns nothing)",
+        "q1 or q2 changed",
+        "only read the tables here; the update changes them",
+    )
+    if greedy:
+        best, got = int(np.argmax(shares)), int(np.argmax(counts))
+        hint = {
+            int(np.argmax(t1[state])): "that is q1's best action alone: act on "
+            "q1[state] + q2[state]",
+            int(np.argmax(t2[state])): "that is q2's best "
+            "action alone (or the larger of the two tables): act on their sum, "
+            "q1[state] + q2[state]",
+        }.get(got, "with epsilon 0, return argmax(q1[state] + q2[state])")
+        case.require(got == best, f"action {best}", f"action {got}", hint)
+        return
     expected = np.array(shares) * calls
-    # Five binomial standard deviations each side.
-    width = 5 * np.sqrt(calls * np.array(shares) * (1 - np.array(shares)))
-    if np.any(np.abs(counts - expected) > width + 0.5):
-        hint = (
-            "with probability epsilon take a uniformly random action (any of "
-            "them), otherwise the best action of q1[state] + q2[state], "
-            "choosing at random among ties: rlcourse.epsilon_greedy does both"
-        )
-        _fail(
-            name,
-            case,
-            given,
-            f"each action chosen about {np.round(expected).astype(int).tolist()} times",
-            f"{counts.tolist()}",
-            hint,
-        )
-
-
-def _action(fn, name, case, given, t1, t2, state, epsilon, rng):
-    before1, before2 = t1.copy(), t2.copy()
-    got = _call(name, case, fn, t1, t2, state, epsilon, rng)
-    if not (np.array_equal(t1, before1) and np.array_equal(t2, before2)):
-        _fail(
-            name,
-            case,
-            given,
-            "the tables unchanged (choosing an action learns nothing)",
-            "q1 or q2 changed",
-            "only read the tables here; the update changes them",
-        )
-    if not _is_int(got) or not 0 <= int(got) < t1.shape[1]:
-        _fail(
-            name,
-            case,
-            given,
-            f"an int action in 0..{t1.shape[1] - 1}",
-            repr(got),
-            "return int(action), one action index",
-        )
-    return int(got)
+    width = 5 * np.sqrt(calls * np.array(shares) * (1 - np.array(shares)))  # 5 sd
+    case.require(
+        bool(np.all(np.abs(counts - expected) <= width + 0.5)),
+        f"each action chosen about {np.round(expected).astype(int).tolist()} times",
+        f"{counts.tolist()}",
+        "with probability epsilon take a uniformly random action (any of "
+        "them), otherwise the best action of q1[state] + q2[state], choosing "
+        "at random among ties: rlcourse.epsilon_greedy does both",
+    )
