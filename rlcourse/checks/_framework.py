@@ -579,22 +579,25 @@ def _judge_update(
     case.td_error(td, expected_td, label)
 
 
-def _counts(
-    case: Case, draw: Callable[[], Any], n_actions: int, calls: int, expected: str
-) -> np.ndarray:
-    """How often ``draw()`` returned each action over ``calls`` calls; each
-    answer must be an int action (``expected`` says which)."""
-    counts = np.zeros(n_actions, dtype=int)
+def _frequencies(
+    case: Case, draw: Callable[[], Any], shares: Sequence[float], calls: int, hint: str
+) -> tuple[np.ndarray, bool]:
+    """Count the actions ``draw()`` returns over ``calls`` calls (each must be an
+    int action, else fail with ``hint``); say whether each count lies within
+    five binomial standard deviations of its expected share."""
+    p = np.asarray(shares, dtype=float)
+    counts = np.zeros(p.size, dtype=int)
     for _ in range(calls):
         action = draw()
         case.require(
-            _is_int(action) and 0 <= int(action) < n_actions,
-            f"an int action in 0..{n_actions - 1}",
+            _is_int(action) and 0 <= int(action) < p.size,
+            f"an int action in 0..{p.size - 1}",
             repr(action),
-            expected,
+            hint,
         )
         counts[int(action)] += 1
-    return counts
+    width = 5 * np.sqrt(calls * p * (1 - p)) + 1e-9 * calls
+    return counts, bool(np.all(np.abs(counts - calls * p) <= width))
 
 
 def _observations(env_id: str, seed: int, steps: int = 200) -> list[np.ndarray]:

@@ -23,8 +23,8 @@ from rlcourse.checks._framework import (
     Case,
     Verdict,
     _close,
-    _counts,
     _diagnose,
+    _frequencies,
     _run_check,
 )
 from rlcourse.double_q import double_q_update
@@ -295,50 +295,49 @@ def check_double_q_action(fn: Callable[..., Any]) -> Verdict:
     return _run_check("double_q_action", fn, cases, check="check_double_q_action")
 
 
-def _action_case(fn: Callable[..., Any], name: str, q1: Any, q2: Any, state: int,
-                 epsilon: float, shares: list[float]) -> None:  # fmt: skip
+def _action_case(
+    fn: Callable[..., Any],
+    name: str,
+    q1: Any,
+    q2: Any,
+    state: int,
+    epsilon: float,
+    shares: list[float],
+    calls: int = 2000,
+) -> None:
     t1, t2 = np.array(q1, dtype=float), np.array(q2, dtype=float)
-    greedy = max(shares) == 1
-    calls = 1 if greedy else 2000
     case = Case(
         "double_q_action",
         name,
         f"q1={t1.tolist()}, q2={t2.tolist()}, "
-        f"state={state}, epsilon={epsilon}, "
-        + ("rng" if greedy else f"{calls} calls with one seeded rng"),
+        f"state={state}, epsilon={epsilon}, {calls} calls with one seeded rng",
     )
-    rng = np.random.default_rng(0 if greedy else 11)
-    counts = _counts(
-        case,
-        lambda: case.call(fn, t1, t2, state, epsilon, rng),
-        t1.shape[1],
-        calls,
-        "return int(action), one action index",
-    )
+    rng = np.random.default_rng(11)
+    draw = functools.partial(case.call, fn, t1, t2, state, epsilon, rng)
+    counts, ok = _frequencies(case, draw, shares, calls, "return int(action)")
     case.require(
         np.array_equal(t1, q1) and np.array_equal(t2, q2),
         "the tables unchanged (choosing an action learns nothing)",
         "q1 or q2 changed",
         "only read the tables here; the update changes them",
     )
-    if greedy:
-        best, got = int(np.argmax(shares)), int(np.argmax(counts))
-        hint = {
+    hint = (
+        {
             int(np.argmax(t1[state])): "that is q1's best action alone: act on "
             "q1[state] + q2[state]",
-            int(np.argmax(t2[state])): "that is q2's best "
-            "action alone (or the larger of the two tables): act on their sum, "
-            "q1[state] + q2[state]",
-        }.get(got, "with epsilon 0, return argmax(q1[state] + q2[state])")
-        case.require(got == best, f"action {best}", f"action {got}", hint)
-        return
-    expected = np.array(shares) * calls
-    width = 5 * np.sqrt(calls * np.array(shares) * (1 - np.array(shares)))  # 5 sd
+            int(np.argmax(t2[state])): "that is q2's best action alone (or the larger "
+            "of the two tables): act on their sum, q1[state] + q2[state]",
+        }.get(int(np.argmax(counts)), "")
+        if max(shares) == 1
+        else ""
+    )
     case.require(
-        bool(np.all(np.abs(counts - expected) <= width + 0.5)),
-        f"each action chosen about {np.round(expected).astype(int).tolist()} times",
-        f"{counts.tolist()}",
-        "with probability epsilon take a uniformly random action (any of "
-        "them), otherwise the best action of q1[state] + q2[state], choosing "
-        "at random among ties: rlcourse.epsilon_greedy does both",
+        ok,
+        f"each action chosen about {(np.array(shares) * calls).round()} times",
+        f"{counts}",
+        hint
+        or "with probability epsilon take a "
+        "uniformly random action (any of them), otherwise the best action of "
+        "q1[state] + q2[state], choosing at random among ties: "
+        "rlcourse.epsilon_greedy does both",
     )

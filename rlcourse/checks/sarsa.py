@@ -115,5 +115,6 @@ def _case(
         "terminated); then q[state, action] += alpha * (target - q[state, action])"
     )
     case = Case("sarsa_update", name, given)
-    _judge_update(case, fn, sarsa_update, start, args, MISTAKES, default,
-                  entry=(state, action))  # fmt: skip
+    _judge_update(
+        case, fn, sarsa_update, start, args, MISTAKES, default, entry=(state, action)
+    )

@@ -106,5 +106,13 @@ def _case(
         "q[state, action])"
     )
     case = Case("q_update", name, given)
-    _judge_update(case, fn, reference_q_update, start, args, MISTAKES, default,
-                  entry=(state, action))  # fmt: skip
+    _judge_update(
+        case,
+        fn,
+        reference_q_update,
+        start,
+        args,
+        MISTAKES,
+        default,
+        entry=(state, action),
+    )
