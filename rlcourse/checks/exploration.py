@@ -7,39 +7,46 @@ seeded calls against the share each action should get, and refuses
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _call, _fail, _is_int, _run_check
+from rlcourse.checks._framework import Case, Verdict, _frequencies, _run_check
 from rlcourse.exploration import epsilon_greedy
 
+# (case, q_values, epsilon, the expected share of each action)
+CASES = [
+    ("epsilon 0, one best action", [0.1, 0.5, -0.2], 0.0, [0, 1, 0]),
+    ("epsilon 0, negative values", [-3.0, -1.0, -2.0], 0.0, [0, 1, 0]),
+    ("epsilon 0, a tie between actions 0 and 2", [1.0, 0.0, 1.0], 0.0, [0.5, 0, 0.5]),
+    ("epsilon 0, a zero table (every action ties)", [0.0] * 4, 0.0, [0.25] * 4),
+    ("epsilon 1: uniform over ALL actions, the greedy one included",
+     [0.0, 10.0, 0.0], 1.0, [1 / 3] * 3),
+    ("epsilon 0.3: greedy 0.7 of the time, plus its share of the random 0.3",
+     [0.0, 0.0, 5.0], 0.3, [0.1, 0.1, 0.8]),
+]  # fmt: skip
 
-def check_epsilon_greedy(fn: Callable) -> Verdict:
+
+def check_epsilon_greedy(fn: Callable[..., Any]) -> Verdict:
     """Check ``epsilon_greedy(q_values, epsilon, rng) -> int``.
 
-    The first exercise of notebook 03, with the signature of
-    :func:`rlcourse.epsilon_greedy`. With probability ``epsilon`` the
-    student's function returns a uniformly random action (any of them,
-    the greedy one included); otherwise an action with the largest Q-value,
-    choosing *at random among ties*. All randomness comes from ``rng`` (a
-    :class:`numpy.random.Generator`), never from ``np.random`` or
-    ``random``, and the result is an int.
-
-    The cases count the actions chosen over thousands of calls (the bounds
-    are five standard deviations wide, and the generators are seeded, so the
-    check itself is deterministic).
+    With probability ``epsilon`` the student's function returns a uniformly
+    random action (any of them, the greedy one included); otherwise an action
+    with the largest Q-value, choosing *at random among ties*. All randomness
+    comes from ``rng`` (a :class:`numpy.random.Generator`), never from
+    ``np.random`` or ``random``, and the result is an int. The cases count
+    the actions chosen over 4,000 seeded calls (bounds five standard
+    deviations wide), so the check itself is deterministic.
 
     Args:
-        fn: The student's ``epsilon_greedy``.
+        fn: The student's ``epsilon_greedy``; :func:`rlcourse.epsilon_greedy`
+            is refused.
 
     Returns:
-        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
-        one if ``fn`` raises ``NotImplementedError``.
-
-    Raises:
-        ExerciseError: On the first wrong answer, naming the case, and on
-            :func:`rlcourse.epsilon_greedy` itself.
+        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
+        :class:`~rlcourse.checks.ExerciseError` naming the case.
 
     Example:
         >>> def epsilon_greedy(q_values, epsilon, rng):
@@ -49,69 +56,24 @@ def check_epsilon_greedy(fn: Callable) -> Verdict:
         >>> check_epsilon_greedy(epsilon_greedy)
         ✓ epsilon_greedy passes all 8 checks
     """
-    name = "epsilon_greedy"
-    scripts = [
-        # (case, q_values, epsilon, expected share of each action)
-        ("epsilon 0, one best action", [0.1, 0.5, -0.2], 0.0, [0, 1, 0]),
-        ("epsilon 0, negative values", [-3.0, -1.0, -2.0], 0.0, [0, 1, 0]),
-        (
-            "epsilon 0, a tie between actions 0 and 2",
-            [1.0, 0.0, 1.0],
-            0.0,
-            [0.5, 0, 0.5],
-        ),
-        ("epsilon 0, a zero table (every action ties)", [0.0] * 4, 0.0, [0.25] * 4),
-        (
-            "epsilon 1: uniform over ALL actions, the greedy one included",
-            [0.0, 10.0, 0.0],
-            1.0,
-            [1 / 3] * 3,
-        ),
-        (
-            "epsilon 0.3: greedy 0.7 of the time, plus its share of the random 0.3",
-            [0.0, 0.0, 5.0],
-            0.3,
-            [0.1, 0.1, 0.8],
-        ),
-    ]
-    cases = [
-        lambda s=script, i=i: _epsilon_greedy_frequency_case(fn, name, *s, rng_seed=i)
-        for i, script in enumerate(scripts)
-    ]
-    cases.append(lambda: _epsilon_greedy_rng_case(fn, name))
-    cases.append(lambda: _epsilon_greedy_array_case(fn, name))
+    cases = [functools.partial(_case, fn, i, *row) for i, row in enumerate(CASES)]
+    cases += [functools.partial(_rng_case, fn), functools.partial(_unchanged_case, fn)]
     return _run_check(
-        name, fn, cases, check="check_epsilon_greedy", answers=[epsilon_greedy]
-    )
+        "epsilon_greedy", fn, cases, check="check_epsilon_greedy",
+        answers=[epsilon_greedy],
+    )  # fmt: skip
 
 
-def _epsilon_greedy_frequency_case(
-    fn, name, case, q_values, epsilon, probs, rng_seed, n=4000
-):
+def _case(fn: Callable[..., Any], seed: int, name: str, q_values: list[float],
+          epsilon: float, shares: list[float], calls: int = 4000) -> None:  # fmt: skip
     q = np.array(q_values)
-    given = (
-        f"epsilon_greedy(q_values={q_values}, epsilon={epsilon}, rng) called {n} times"
-    )
-    rng = np.random.default_rng(rng_seed)
-    counts = np.zeros(len(q), dtype=int)
-    for _ in range(n):
-        action = _call(name, case, fn, q.copy(), epsilon, rng)
-        if not _is_int(action) or not 0 <= int(action) < len(q):
-            _fail(
-                name,
-                case,
-                given,
-                f"an int action in 0..{len(q) - 1}",
-                repr(action),
-                "return one action number, e.g. int(rng.integers(n_actions))",
-            )
-        counts[int(action)] += 1
-    probs = np.array(probs)
-    tolerance = 5 * np.sqrt(probs * (1 - probs) / n) + 1e-9
-    share = counts / n
-    if np.all(np.abs(share - probs) <= tolerance):
-        return
-    if epsilon == 0 and probs.max() < 1 and counts.max() == n:
+    given = f"epsilon_greedy(q_values={q_values}, epsilon={epsilon}, rng) called "
+    case = Case("epsilon_greedy", name, given + f"{calls} times")
+    rng = np.random.default_rng(seed)
+    draw = lambda: case.call(fn, q.copy(), epsilon, rng)  # noqa: E731
+    hint = "return one action number, e.g. int(rng.integers(n_actions))"
+    counts, ok = _frequencies(case, draw, shares, calls, hint)
+    if epsilon == 0 and max(shares) < 1 and counts.max() == calls:
         hint = (
             "break ties at random among the best actions (e.g. "
             "rng.choice(np.flatnonzero(q_values == q_values.max()))): with a "
@@ -126,66 +88,39 @@ def _epsilon_greedy_frequency_case(
         hint = "with epsilon 0, always pick an action with the largest Q-value"
     else:
         hint = "explore when rng.random() < epsilon (not >), otherwise act greedily"
-    _fail(
-        name,
-        case,
-        given,
-        "each action's share about " + _shares_text(probs),
-        "shares " + _shares_text(share) + f" (counts {counts.tolist()})",
-        hint,
-    )
+    case.require(ok, f"each action's share about {np.round(shares, 2).tolist()}",
+                 f"shares {np.round(counts / calls, 2).tolist()} (counts "
+                 f"{counts.tolist()})", hint)  # fmt: skip
 
 
-def _shares_text(shares) -> str:
-    return "[" + ", ".join(f"{s:.2f}" for s in shares) + "]"
-
-
-def _epsilon_greedy_rng_case(fn, name):
-    case = "all randomness comes from rng"
-    q = np.zeros(3)
+def _rng_case(fn: Callable[..., Any]) -> None:
     given = "60 calls with epsilon 0.5 on q_values [0, 0, 0], twice with the same seed"
+    case = Case("epsilon_greedy", "all randomness comes from rng", given)
 
-    def actions(rng_seed):
-        rng = np.random.default_rng(rng_seed)
-        return [int(_call(name, case, fn, q.copy(), 0.5, rng)) for _ in range(60)]
+    def actions(seed: int) -> list[int]:
+        rng = np.random.default_rng(seed)
+        return [int(case.call(fn, np.zeros(3), 0.5, rng)) for _ in range(60)]
 
     # Global generators move on between the two runs, so drawing from them
     # (instead of from `rng`) makes the runs differ.
     first, second, other = actions(7), actions(7), actions(8)
-    if first != second:
-        _fail(
-            name,
-            case,
-            given,
-            "the same 60 actions both times",
-            f"{first[:12]}... then {second[:12]}...",
-            "draw every random number from `rng` (rng.random(), rng.integers(...), "
-            "rng.choice(...)), not from np.random or random",
-        )
-    if first == other:
-        _fail(
-            name,
-            case,
-            "two differently seeded rngs",
-            "different action sequences",
-            f"the same 60 actions: {first[:12]}...",
-            "use the rng you are given; do not make a new generator inside",
-        )
+    case.require(first == second, "the same 60 actions both times",
+                 f"{first[:12]}... then {second[:12]}...",
+                 "draw every random number from `rng` (rng.random(), rng.integers"
+                 "(...), rng.choice(...)), not from np.random or random")  # fmt: skip
+    case.given = "two differently seeded rngs"
+    case.require(first != other, "different action sequences",
+                 f"the same 60 actions: {first[:12]}...",
+                 "use the rng you are given; do not make a new generator "
+                 "inside")  # fmt: skip
 
 
-def _epsilon_greedy_array_case(fn, name):
-    case = "q_values is not changed"
+def _unchanged_case(fn: Callable[..., Any]) -> None:
     q = np.array([0.0, 2.0, 2.0, 1.0])
-    before = q.copy()
+    case = Case("epsilon_greedy", "q_values is not changed", f"q_values={q.tolist()}")
     rng = np.random.default_rng(3)
     for _ in range(20):
-        _call(name, case, fn, q, 0.5, rng)
-    if not np.array_equal(q, before):
-        _fail(
-            name,
-            case,
-            f"q_values={before.tolist()}",
-            "q_values unchanged after choosing",
-            f"q_values={q.tolist()}",
-            "choosing an action must not modify the Q-table",
-        )
+        case.call(fn, q, 0.5, rng)
+    case.require(np.array_equal(q, [0.0, 2.0, 2.0, 1.0]),
+                 "q_values unchanged after choosing", f"q_values={q.tolist()}",
+                 "choosing an action must not modify the Q-table")  # fmt: skip
