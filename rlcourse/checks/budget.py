@@ -19,64 +19,62 @@ any correct method passes (bisection, Newton's method, ...).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
+from typing import Any
 
-from rlcourse.checks._framework import (
-    ExerciseError,
-    Verdict,
-    _call,
-    _fail,
-    _real,
-    _run_check,
-)
+from rlcourse.checks._framework import Case, ExerciseError, Verdict, _run_check
 from rlcourse.exploration import epsilon_schedule_values
 
 #: How close the student's schedule must come to the budget (relative).
 BUDGET_TOLERANCE = 1e-6
 
+# (case, budget, episodes, epsilon_start)
+CASES = [
+    ("2000 episodes, a budget of 200", 200.0, 2000, 1.0),
+    ("a short run: 100 episodes, a budget of 50", 50.0, 100, 1.0),
+    ("epsilon_start 0.5", 20.0, 100, 0.5),
+    ("a budget just above epsilon_start: a very fast decay", 1.01, 1000, 1.0),
+    ("a budget just below epsilon_start * episodes", 1999.0, 2000, 1.0),
+    ("the full budget: no decay at all", 300.0, 300, 1.0),
+]
+IMPOSSIBLE = [
+    ("a budget below epsilon_start", 0.5, 100, 1.0),
+    ("a budget of exactly epsilon_start (it would need d = 0)", 1.0, 100, 1.0),
+    ("a budget above epsilon_start * episodes", 2500.0, 2000, 1.0),
+]
+
 
 def schedule_budget(episodes: int, epsilon_start: float, epsilon_decay: float) -> float:
-    """The sum of the no-floor schedule's epsilons over ``episodes`` episodes.
-
-    Args:
-        episodes: The number of episodes, an int >= 1.
-        epsilon_start: Epsilon in episode 0, in [0, 1].
-        epsilon_decay: The factor applied after each episode, in (0, 1].
-
-    Returns:
-        ``sum(epsilon_start * epsilon_decay**k for k in range(episodes))``,
-        summed from the package's own schedule.
+    """The sum of the no-floor schedule's epsilons over ``episodes`` episodes,
+    summed from the package's own schedule.
 
     Example:
         >>> schedule_budget(3, 1.0, 0.5)  # 1 + 0.5 + 0.25
         1.75
     """
-    return float(
-        epsilon_schedule_values(episodes, epsilon_start, 0.0, epsilon_decay).sum()
-    )
+    values = epsilon_schedule_values(episodes, epsilon_start, 0.0, epsilon_decay)
+    return float(values.sum())
 
 
-def check_decay_for_budget(fn: Callable) -> Verdict:
+def check_decay_for_budget(fn: Callable[..., Any]) -> Verdict:
     """Check ``decay_for_budget(budget, episodes, epsilon_start=1.0) -> float``.
 
-    The second exercise of notebook 03. The student's function returns the
-    decay ``d`` in (0, 1] such that the schedule ``epsilon_start * d**k``,
-    with no floor, sums to ``budget`` over ``episodes`` episodes (to a
-    relative error of :data:`BUDGET_TOLERANCE`). A budget of exactly
-    ``epsilon_start * episodes`` needs ``d = 1``. A budget that no ``d`` in
-    (0, 1] can spend, at most ``epsilon_start`` (episode 0 alone spends that
-    much) or above ``epsilon_start * episodes``, must raise ``ValueError``.
+    The student's function returns the decay ``d`` in (0, 1] such that the
+    schedule ``epsilon_start * d**k``, with no floor, sums to ``budget`` over
+    ``episodes`` episodes (to a relative error of :data:`BUDGET_TOLERANCE`).
+    A budget of exactly ``epsilon_start * episodes`` needs ``d = 1``. A budget
+    that no ``d`` in (0, 1] can spend, at most ``epsilon_start`` (episode 0
+    alone spends that much) or above ``epsilon_start * episodes``, must raise
+    ``ValueError``.
 
     Args:
         fn: The student's ``decay_for_budget``.
 
     Returns:
-        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
-        one if ``fn`` raises ``NotImplementedError``.
-
-    Raises:
-        ExerciseError: On the first wrong answer, naming the case.
+        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
+        :class:`~rlcourse.checks.ExerciseError` naming the case.
 
     Example:
         >>> def decay_for_budget(budget, episodes, epsilon_start=1.0):
@@ -93,51 +91,23 @@ def check_decay_for_budget(fn: Callable) -> Verdict:
         >>> check_decay_for_budget(decay_for_budget)
         ✓ decay_for_budget passes all 9 checks
     """
-    name = "decay_for_budget"
-    scripts = [
-        # (case, budget, episodes, epsilon_start)
-        ("2000 episodes, a budget of 200", 200.0, 2000, 1.0),
-        ("a short run: 100 episodes, a budget of 50", 50.0, 100, 1.0),
-        ("epsilon_start 0.5", 20.0, 100, 0.5),
-        ("a budget just above epsilon_start: a very fast decay", 1.01, 1000, 1.0),
-        ("a budget just below epsilon_start * episodes", 1999.0, 2000, 1.0),
-        ("the full budget: no decay at all", 300.0, 300, 1.0),
-    ]
-    cases = [lambda s=script: _budget_case(fn, name, *s) for script in scripts]
-    impossible = [
-        ("a budget below epsilon_start", 0.5, 100, 1.0),
-        ("a budget of exactly epsilon_start (it would need d = 0)", 1.0, 100, 1.0),
-        ("a budget above epsilon_start * episodes", 2500.0, 2000, 1.0),
-    ]
-    cases += [lambda s=script: _impossible_case(fn, name, *s) for script in impossible]
-    return _run_check(name, fn, cases, check="check_decay_for_budget")
+    cases = [functools.partial(_case, fn, *row) for row in CASES]
+    cases += [functools.partial(_impossible_case, fn, *row) for row in IMPOSSIBLE]
+    return _run_check("decay_for_budget", fn, cases, check="check_decay_for_budget")
 
 
-def _given(budget, episodes, epsilon_start) -> str:
-    return (
-        f"decay_for_budget(budget={budget}, episodes={episodes}, "
-        f"epsilon_start={epsilon_start})"
-    )
-
-
-def _budget_case(fn, name, case, budget, episodes, epsilon_start):
-    given = _given(budget, episodes, epsilon_start)
-    got = _call(name, case, fn, budget, episodes, epsilon_start)
-    decay = _real(got)
-    if decay is None or not 0 < decay <= 1:
-        _fail(
-            name,
-            case,
-            given,
-            "a decay factor d with 0 < d <= 1",
-            repr(got),
-            "return one float; a decay above 1 would make epsilon grow",
-        )
+def _case(fn: Callable[..., Any], name: str, budget: float, episodes: int,
+          epsilon_start: float) -> None:  # fmt: skip
+    given = f"decay_for_budget(budget={budget}, episodes={episodes}, "
+    case = Case("decay_for_budget", name, given + f"epsilon_start={epsilon_start})")
+    got = case.call(fn, budget, episodes, epsilon_start)
+    hint = "return one float; a decay above 1 would make epsilon grow"
+    decay = case.number(got, "a decay factor d with 0 < d <= 1", hint)
+    case.require(0 < decay <= 1, "a decay factor d with 0 < d <= 1", repr(got), hint)
     spent = schedule_budget(episodes, epsilon_start, decay)
     if math.isclose(spent, budget, rel_tol=BUDGET_TOLERANCE):
         return
-    infinite_horizon = 1 - epsilon_start / budget
-    if math.isclose(decay, infinite_horizon, rel_tol=1e-9):
+    if math.isclose(decay, 1 - epsilon_start / budget, rel_tol=1e-9):
         hint = (
             f"1 - epsilon_start / budget is the answer for infinitely many "
             f"episodes; with {episodes} episodes the sum stops after {episodes} "
@@ -159,31 +129,22 @@ def _budget_case(fn, name, case, budget, episodes, epsilon_start):
             "epsilon_start * episodes (d = 1): halve the interval [0, 1] until "
             "the sum matches, a bounded number of times (200 halvings are plenty)"
         )
-    _fail(
-        name,
-        case,
-        given,
-        f"a d whose schedule sums to {budget:g}",
-        f"d = {decay!r}, whose schedule sums to {spent:.6g}",
-        hint,
-    )
+    case.fail(f"a d whose schedule sums to {budget:g}",
+              f"d = {decay!r}, whose schedule sums to {spent:.6g}", hint)  # fmt: skip
 
 
-def _impossible_case(fn, name, case, budget, episodes, epsilon_start):
-    given = _given(budget, episodes, epsilon_start)
+def _impossible_case(fn: Callable[..., Any], name: str, budget: float, episodes: int,
+                     epsilon_start: float) -> None:  # fmt: skip
+    given = f"decay_for_budget(budget={budget}, episodes={episodes}, "
+    case = Case("decay_for_budget", name, given + f"epsilon_start={epsilon_start})")
     try:
-        got = _call(name, case, fn, budget, episodes, epsilon_start)
-    except ExerciseError as error:  # _call reports the student's exceptions so
+        got = case.call(fn, budget, episodes, epsilon_start)
+    except ExerciseError as error:  # Case.call reports the student's exceptions
         if isinstance(error.__cause__, ValueError):
             return  # the ValueError asked for
         raise
-    _fail(
-        name,
-        case,
-        given,
-        "a ValueError: no decay in (0, 1] spends this budget",
-        f"returned {got!r}",
-        "the budgets that some d in (0, 1] spends lie above epsilon_start and "
-        "up to epsilon_start * episodes: outside that range, raise a ValueError "
-        "that names the budget",
-    )
+    case.fail("a ValueError: no decay in (0, 1] spends this budget",
+              f"returned {got!r}",
+              "the budgets that some d in (0, 1] spends lie above epsilon_start and "
+              "up to epsilon_start * episodes: outside that range, raise a "
+              "ValueError that names the budget")  # fmt: skip
