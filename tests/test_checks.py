@@ -9,10 +9,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from rlcourse import checks, evaluate
+from rlcourse import checks
 from rlcourse.checks import _framework
-from rlcourse.checks.evaluation import _evaluation_cases, _result_for
+from rlcourse.checks.evaluation import CASES as EVALUATION_CASES
 from rlcourse.environments import make_env
+from rlcourse.evaluation import evaluate_tables
 
 # ---------------------------------------------------------------------------
 # Helpers
@@ -532,8 +533,8 @@ def test_evaluate_agent_accepts_a_correct_evaluation():
 
 def test_evaluate_agent_expected_values_are_rlcourse_evaluate():
     # The check's expected figures come from rlcourse.evaluate on the same table.
-    (case, env_id, q, config, disc, n, seed) = _evaluation_cases()[1]
-    evaluation = evaluate(_result_for(env_id, q, config, disc), n, seed)
+    (case, env_id, q, disc, n, seed) = EVALUATION_CASES[1]
+    evaluation = evaluate_tables(q, env_id, disc, episodes=n, seed=seed)
     env = make_env(env_id)
     assert evaluate_agent(q, env, disc, n_episodes=n, seed=seed) == (
         evaluation.mean,
