@@ -96,8 +96,13 @@ def check_decay_for_budget(fn: Callable[..., Any]) -> Verdict:
     return _run_check("decay_for_budget", fn, cases, check="check_decay_for_budget")
 
 
-def _case(fn: Callable[..., Any], name: str, budget: float, episodes: int,
-          epsilon_start: float) -> None:  # fmt: skip
+def _case(
+    fn: Callable[..., Any],
+    name: str,
+    budget: float,
+    episodes: int,
+    epsilon_start: float,
+) -> None:
     given = f"decay_for_budget(budget={budget}, episodes={episodes}, "
     case = Case("decay_for_budget", name, given + f"epsilon_start={epsilon_start})")
     got = case.call(fn, budget, episodes, epsilon_start)
@@ -129,12 +134,20 @@ def _case(fn: Callable[..., Any], name: str, budget: float, episodes: int,
             "epsilon_start * episodes (d = 1): halve the interval [0, 1] until "
             "the sum matches, a bounded number of times (200 halvings are plenty)"
         )
-    case.fail(f"a d whose schedule sums to {budget:g}",
-              f"d = {decay!r}, whose schedule sums to {spent:.6g}", hint)  # fmt: skip
+    case.fail(
+        f"a d whose schedule sums to {budget:g}",
+        f"d = {decay!r}, whose schedule sums to {spent:.6g}",
+        hint,
+    )
 
 
-def _impossible_case(fn: Callable[..., Any], name: str, budget: float, episodes: int,
-                     epsilon_start: float) -> None:  # fmt: skip
+def _impossible_case(
+    fn: Callable[..., Any],
+    name: str,
+    budget: float,
+    episodes: int,
+    epsilon_start: float,
+) -> None:
     given = f"decay_for_budget(budget={budget}, episodes={episodes}, "
     case = Case("decay_for_budget", name, given + f"epsilon_start={epsilon_start})")
     try:
@@ -143,8 +156,10 @@ def _impossible_case(fn: Callable[..., Any], name: str, budget: float, episodes:
         if isinstance(error.__cause__, ValueError):
             return  # the ValueError asked for
         raise
-    case.fail("a ValueError: no decay in (0, 1] spends this budget",
-              f"returned {got!r}",
-              "the budgets that some d in (0, 1] spends lie above epsilon_start and "
-              "up to epsilon_start * episodes: outside that range, raise a "
-              "ValueError that names the budget")  # fmt: skip
+    case.fail(
+        "a ValueError: no decay in (0, 1] spends this budget",
+        f"returned {got!r}",
+        "the budgets that some d in (0, 1] spends lie above epsilon_start and "
+        "up to epsilon_start * episodes: outside that range, raise a "
+        "ValueError that names the budget",
+    )

@@ -116,9 +116,15 @@ def check_mountaincar_discretize(fn: Callable[..., Any]) -> Verdict:
     """
     cases = [functools.partial(_case, fn, *row) for row in CASES]
     real = "real float32 observations of a seeded MountainCar-v0 episode"
-    cases.append(functools.partial(_case, fn, real, _observations("MountainCar-v0", 5),
-                                   "cut [-1.2, 0.6] x [-0.07, 0.07] into 40 x 40 "
-                                   "equal bins"))  # fmt: skip
+    cases.append(
+        functools.partial(
+            _case,
+            fn,
+            real,
+            _observations("MountainCar-v0", 5),
+            "cut [-1.2, 0.6] x [-0.07, 0.07] into 40 x 40 equal bins",
+        )
+    )
     check = "check_mountaincar_discretize"
     return _run_check("discretize_mc", fn, cases, check=check, answers=[Discretizer])
 

@@ -67,23 +67,31 @@ class _ScriptedEnv(gym.Env):
         self.t, self.over = 0, True
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
-        self.case.require(len(self.reset_seeds) < self.max_resets,
+        self.case.require(
+            len(self.reset_seeds) < self.max_resets,
             "one env.reset(seed=seed), then steps until the episode ends",
             f"more than {self.max_resets} env.reset calls: the loop keeps starting "
-            f"new episodes", "play ONE episode: reset once, then step until "
-            "terminated or truncated, and return")  # fmt: skip
+            f"new episodes",
+            "play ONE episode: reset once, then step until "
+            "terminated or truncated, and return",
+        )
         self.reset_seeds.append(seed)
         self.t, self.over, self.actions = 0, False, []
         return np.array([0]), {}
 
     def step(self, action: Any) -> Any:
-        self.case.require(bool(self.reset_seeds), "env.reset(seed=seed) before the "
-                          "first env.step(...)", "env.step was called before any "
-                          "env.reset")  # fmt: skip
-        self.case.require(not self.over, "the loop stops as soon as terminated OR "
-            "truncated is True", f"env.step was called again after step {self.t}",
+        self.case.require(
+            bool(self.reset_seeds),
+            "env.reset(seed=seed) before the first env.step(...)",
+            "env.step was called before any env.reset",
+        )
+        self.case.require(
+            not self.over,
+            "the loop stops as soon as terminated OR truncated is True",
+            f"env.step was called again after step {self.t}",
             "end the loop with `if terminated or truncated: break`; a time limit "
-            "(truncated) ends the episode too")  # fmt: skip
+            "(truncated) ends the episode too",
+        )
         self.actions.append(action)
         reward = self.rewards[self.t]
         self.t += 1
@@ -151,37 +159,59 @@ def check_episode_return(fn: Callable[..., Any]) -> Verdict:
     cases = [functools.partial(_script_case, fn, *row) for row in CASES]
     cases.append(functools.partial(_cartpole_case, fn))
     answers = [_reference_episode, greedy_episode]
-    return _run_check("run_episode", fn, cases, check="check_episode_return",
-                      answers=answers)  # fmt: skip
+    return _run_check(
+        "run_episode", fn, cases, check="check_episode_return", answers=answers
+    )
 
 
-def _script_case(fn: Callable[..., Any], name: str, rewards: list[float],
-                 terminated: bool, truncated: bool, seed: int) -> None:  # fmt: skip
+def _script_case(
+    fn: Callable[..., Any],
+    name: str,
+    rewards: list[float],
+    terminated: bool,
+    truncated: bool,
+    seed: int,
+) -> None:
     paid = f"{rewards[0]} each" if len(set(rewards)) == 1 else str(rewards)[1:-1]
-    case = Case("run_episode", name, f"run_episode(env, policy, seed={seed}) on a "
-                f"scripted env whose {len(rewards)} steps pay {paid}, the last with "
-                f"terminated={terminated}, truncated={truncated}")  # fmt: skip
+    case = Case(
+        "run_episode",
+        name,
+        f"run_episode(env, policy, seed={seed}) on a "
+        f"scripted env whose {len(rewards)} steps pay {paid}, the last with "
+        f"terminated={terminated}, truncated={truncated}",
+    )
     env = _ScriptedEnv(case, rewards, terminated, truncated)
     got = _episode_tuple(case, case.call(fn, env, _alternating_policy, seed))
-    case.require(env.reset_seeds[:1] == [seed], f"env.reset(seed={seed}) first",
-                 f"the first reset got seed={env.reset_seeds[0]!r}",
-                 "call env.reset(seed=seed) with the seed you were given")  # fmt: skip
-    case.require(len(env.reset_seeds) == 1, "one env.reset",
-                 f"{len(env.reset_seeds)} resets")  # fmt: skip
+    case.require(
+        env.reset_seeds[:1] == [seed],
+        f"env.reset(seed={seed}) first",
+        f"the first reset got seed={env.reset_seeds[0]!r}",
+        "call env.reset(seed=seed) with the seed you were given",
+    )
+    case.require(
+        len(env.reset_seeds) == 1, "one env.reset", f"{len(env.reset_seeds)} resets"
+    )
     stale = [t for t, a in enumerate(env.actions) if a != t % 2][:1]
     for t in stale:
-        case.fail(f"at step {t} the action policy(obs) gives for the newest obs: "
-                  f"{t % 2}", f"action {env.actions[t]!r}", "after each step, keep "
-                  "the new observation (obs, reward, ... = env.step(action)) and "
-                  "give that to the policy")  # fmt: skip
+        case.fail(
+            f"at step {t} the action policy(obs) gives for the newest obs: {t % 2}",
+            f"action {env.actions[t]!r}",
+            "after each step, keep "
+            "the new observation (obs, reward, ... = env.step(action)) and "
+            "give that to the policy",
+        )
     _compare(case, (float(sum(rewards)), len(rewards), terminated), got)
 
 
 def _cartpole_case(fn: Callable[..., Any]) -> None:
     name = "a real CartPole-v1 episode with seed 42"
-    case = Case("run_episode", name, "run_episode(gym.make('CartPole-v1'), policy, "
-                "seed=42), with the policy 'push right when the pole's angular "
-                "velocity is positive'")  # fmt: skip
+    case = Case(
+        "run_episode",
+        name,
+        "run_episode(gym.make('CartPole-v1'), policy, "
+        "seed=42), with the policy 'push right when the pole's angular "
+        "velocity is positive'",
+    )
     env = _WatchedEnv(gym.make("CartPole-v1"), "run_episode", name, max_steps=600)
     reference_env = gym.make("CartPole-v1")
     try:
@@ -203,9 +233,12 @@ def _episode_tuple(case: Case, result: Any) -> tuple[float, int, bool]:
     episode_return, steps, terminated = result
     total = case.number(episode_return, "a number as episode_return")
     case.require(_is_int(steps), "an int as steps", repr(steps))
-    case.require(isinstance(terminated, (bool, np.bool_)), "True or False as "
-                 "terminated", repr(terminated), "return the `terminated` flag of "
-                 "the last step")  # fmt: skip
+    case.require(
+        isinstance(terminated, (bool, np.bool_)),
+        "True or False as terminated",
+        repr(terminated),
+        "return the `terminated` flag of the last step",
+    )
     return total, int(steps), bool(terminated)
 
 

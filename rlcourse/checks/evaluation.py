@@ -84,12 +84,20 @@ def check_evaluate_agent(fn: Callable[..., Any]) -> Verdict:
     """
     cases = [functools.partial(_case, fn, *row) for row in CASES]
     answers = [evaluate, evaluate_tables, greedy_episode]
-    return _run_check("evaluate_agent", fn, cases, check="check_evaluate_agent",
-                      answers=answers)  # fmt: skip
+    return _run_check(
+        "evaluate_agent", fn, cases, check="check_evaluate_agent", answers=answers
+    )
 
 
-def _case(fn: Callable[..., Any], name: str, env_id: str, q: np.ndarray,
-          disc: Discretizer | None, n: int, seed: int) -> None:  # fmt: skip
+def _case(
+    fn: Callable[..., Any],
+    name: str,
+    env_id: str,
+    q: np.ndarray,
+    disc: Discretizer | None,
+    n: int,
+    seed: int,
+) -> None:
     returns = evaluate_tables(q, env_id, disc, episodes=n, seed=seed).returns[0]
     mean, std = float(np.mean(returns)), float(np.std(returns))
     env = _WatchedEnv(make_env(env_id), "evaluate_agent", name, max_steps=2000 * n)
@@ -100,9 +108,12 @@ def _case(fn: Callable[..., Any], name: str, env_id: str, q: np.ndarray,
         result = case.call(fn, q.copy(), env, disc or int, n_episodes=n, seed=seed)
     finally:
         env.close()
-    case.require(isinstance(result, (tuple, list)) and len(result) == 2,
-                 f"a tuple (mean, std) = ({mean:g}, {std:g})", repr(result),
-                 "end with `return np.mean(returns), np.std(returns)`")  # fmt: skip
+    case.require(
+        isinstance(result, (tuple, list)) and len(result) == 2,
+        f"a tuple (mean, std) = ({mean:g}, {std:g})",
+        repr(result),
+        "end with `return np.mean(returns), np.std(returns)`",
+    )
     got = [case.number(v, "two numbers (mean, std)") for v in result]
     seeds = env.reset_seeds
     case.require(
@@ -111,14 +122,20 @@ def _case(fn: Callable[..., Any], name: str, env_id: str, q: np.ndarray,
         f"{len(seeds)} resets",
         "play exactly n_episodes episodes",
     )
-    case.require(seeds[0] == seed, f"the first episode starts with env.reset(seed="
-                 f"{seed})", f"env.reset(seed={seeds[0]!r})",
-                 "seed the first reset only: env.reset(seed=seed)")  # fmt: skip
+    case.require(
+        seeds[0] == seed,
+        f"the first episode starts with env.reset(seed={seed})",
+        f"env.reset(seed={seeds[0]!r})",
+        "seed the first reset only: env.reset(seed=seed)",
+    )
     later = [s for s in seeds[1:] if s is not None][:5]
-    case.require(not later, "plain env.reset() for episodes 2, 3, ... (continuing "
-                 "the seeded stream)", f"later resets with seeds {later}...",
-                 "reseeding every episode replays the same start (or different ones "
-                 "than rlcourse.evaluate); seed only the first reset")  # fmt: skip
+    case.require(
+        not later,
+        "plain env.reset() for episodes 2, 3, ... (continuing the seeded stream)",
+        f"later resets with seeds {later}...",
+        "reseeding every episode replays the same start (or different ones "
+        "than rlcourse.evaluate); seed only the first reset",
+    )
     if _close(got[0], mean) and _close(got[1], std):
         return
     hint = (
@@ -130,5 +147,8 @@ def _case(fn: Callable[..., Any], name: str, env_id: str, q: np.ndarray,
         hint = "std is np.std of the episode returns"
         if n > 1 and _close(got[1], float(np.std(returns, ddof=1))):
             hint = "use np.std(returns) (ddof=0), as rlcourse.evaluate does"
-    case.fail(f"(mean, std) = ({mean:.6g}, {std:.6g}) (rlcourse.evaluate)",
-              f"({got[0]:.6g}, {got[1]:.6g})", hint)  # fmt: skip
+    case.fail(
+        f"(mean, std) = ({mean:.6g}, {std:.6g}) (rlcourse.evaluate)",
+        f"({got[0]:.6g}, {got[1]:.6g})",
+        hint,
+    )

@@ -59,13 +59,23 @@ def check_epsilon_greedy(fn: Callable[..., Any]) -> Verdict:
     cases = [functools.partial(_case, fn, i, *row) for i, row in enumerate(CASES)]
     cases += [functools.partial(_rng_case, fn), functools.partial(_unchanged_case, fn)]
     return _run_check(
-        "epsilon_greedy", fn, cases, check="check_epsilon_greedy",
+        "epsilon_greedy",
+        fn,
+        cases,
+        check="check_epsilon_greedy",
         answers=[epsilon_greedy],
-    )  # fmt: skip
+    )
 
 
-def _case(fn: Callable[..., Any], seed: int, name: str, q_values: list[float],
-          epsilon: float, shares: list[float], calls: int = 4000) -> None:  # fmt: skip
+def _case(
+    fn: Callable[..., Any],
+    seed: int,
+    name: str,
+    q_values: list[float],
+    epsilon: float,
+    shares: list[float],
+    calls: int = 4000,
+) -> None:
     q = np.array(q_values)
     given = f"epsilon_greedy(q_values={q_values}, epsilon={epsilon}, rng) called "
     case = Case("epsilon_greedy", name, given + f"{calls} times")
@@ -88,9 +98,12 @@ def _case(fn: Callable[..., Any], seed: int, name: str, q_values: list[float],
         hint = "with epsilon 0, always pick an action with the largest Q-value"
     else:
         hint = "explore when rng.random() < epsilon (not >), otherwise act greedily"
-    case.require(ok, f"each action's share about {np.round(shares, 2).tolist()}",
-                 f"shares {np.round(counts / calls, 2).tolist()} (counts "
-                 f"{counts.tolist()})", hint)  # fmt: skip
+    case.require(
+        ok,
+        f"each action's share about {np.round(shares, 2).tolist()}",
+        f"shares {np.round(counts / calls, 2).tolist()} (counts {counts.tolist()})",
+        hint,
+    )
 
 
 def _rng_case(fn: Callable[..., Any]) -> None:
@@ -104,15 +117,20 @@ def _rng_case(fn: Callable[..., Any]) -> None:
     # Global generators move on between the two runs, so drawing from them
     # (instead of from `rng`) makes the runs differ.
     first, second, other = actions(7), actions(7), actions(8)
-    case.require(first == second, "the same 60 actions both times",
-                 f"{first[:12]}... then {second[:12]}...",
-                 "draw every random number from `rng` (rng.random(), rng.integers"
-                 "(...), rng.choice(...)), not from np.random or random")  # fmt: skip
+    case.require(
+        first == second,
+        "the same 60 actions both times",
+        f"{first[:12]}... then {second[:12]}...",
+        "draw every random number from `rng` (rng.random(), rng.integers"
+        "(...), rng.choice(...)), not from np.random or random",
+    )
     case.given = "two differently seeded rngs"
-    case.require(first != other, "different action sequences",
-                 f"the same 60 actions: {first[:12]}...",
-                 "use the rng you are given; do not make a new generator "
-                 "inside")  # fmt: skip
+    case.require(
+        first != other,
+        "different action sequences",
+        f"the same 60 actions: {first[:12]}...",
+        "use the rng you are given; do not make a new generator inside",
+    )
 
 
 def _unchanged_case(fn: Callable[..., Any]) -> None:
@@ -121,6 +139,9 @@ def _unchanged_case(fn: Callable[..., Any]) -> None:
     rng = np.random.default_rng(3)
     for _ in range(20):
         case.call(fn, q, 0.5, rng)
-    case.require(np.array_equal(q, [0.0, 2.0, 2.0, 1.0]),
-                 "q_values unchanged after choosing", f"q_values={q.tolist()}",
-                 "choosing an action must not modify the Q-table")  # fmt: skip
+    case.require(
+        np.array_equal(q, [0.0, 2.0, 2.0, 1.0]),
+        "q_values unchanged after choosing",
+        f"q_values={q.tolist()}",
+        "choosing an action must not modify the Q-table",
+    )

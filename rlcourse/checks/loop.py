@@ -8,30 +8,27 @@ A loop may draw its random numbers in any order (``rng.random() < epsilon``
 then ``rng.integers``, or ``rng.choice``, random or first-index ties), so the
 check never compares random streams. It runs the loop on the scripted worlds
 of :mod:`rlcourse.checks._scripted`, whose answers do not depend on that
-order:
-
-* one-action worlds, where the table is known exactly: a chain that
-  terminates and a loop cut by a time limit;
-* every action of every state tried (epsilon 1, alpha 1): the table is the
-  reward table;
-* a corridor explored at random with alpha 1: the table reaches q*, by
-  :func:`rlcourse.planning.value_iteration`;
-* a bandit whose share of random actions, episode by episode, must follow
-  the schedule.
-
-When a table is wrong, the check replays the classic bugs on the same world
-and names the one whose table it matches.
+order: one-action worlds, where the table is known exactly (a chain that
+terminates, a loop cut by a time limit); every action of every state tried
+(epsilon 1, alpha 1), where the table is the reward table; a corridor
+explored at random with alpha 1, where the table reaches q*
+(:func:`rlcourse.planning.value_iteration`); and a bandit whose share of
+random actions, episode by episode, must follow the schedule. A wrong table
+is compared with the classic bugs (:data:`MISTAKES`), replayed on the same
+world, to name the one it matches.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _call, _fail, _run_check
-from rlcourse.checks._scripted import BanditEnv, ContextEnv, TableEnv
+from rlcourse.checks._framework import Case, Verdict, _diagnose, _run_check
+from rlcourse.checks._scripted import BanditEnv, ContextEnv, ScriptedEnv, TableEnv
 from rlcourse.config import QLearningConfig
 from rlcourse.exploration import epsilon_greedy, epsilon_schedule
 from rlcourse.planning import value_iteration
@@ -39,34 +36,49 @@ from rlcourse.training import train_one_episode
 from rlcourse.update import q_update
 
 NAME = "q_learning"
-CHECK = "check_q_learning"
 
 #: The seed of the generator handed to the student's loop in every case.
 STUDENT_SEED = 12345
 
-#: The classic bugs the check can recognise from a table, with their hints.
-BUG_HINTS = {
-    "truncation": (
-        "bootstrapping cut on truncation: the update got `terminated or "
-        "truncated`. A time limit is not an end: pass `terminated` alone, so "
-        "the last step of a truncated episode still bootstraps"
-    ),
-    "next state": (
-        "updating with the next state in place of the current one: the "
-        "update must change q[state, action] for the state the action was "
-        "taken in; move on with `state = next_state` only after the update"
-    ),
-    "gamma ignored": (
-        "gamma ignored: the target is reward + config.gamma * max(q[next_state])"
-    ),
-    "terminal bootstrap": (
-        "a terminated step bootstrapped: pass `terminated` to the update, "
-        "whose target is then the reward alone"
-    ),
-}
+
+def _right(
+    q: np.ndarray,
+    s: int,
+    a: int,
+    r: float,
+    s2: int,
+    terminated: bool,
+    truncated: bool,
+    alpha: float,
+    gamma: float,
+) -> float:
+    """The update of one step, as the exercise asks for it."""
+    return q_update(q, s, a, r, s2, terminated, alpha, gamma)
 
 
-def check_q_learning(fn: Callable) -> Verdict:
+#: The classic bugs, as buggy versions of :func:`_right`, with their hints.
+MISTAKES = [
+    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
+     q_update(q, s, a, r, s2, term or trunc, alpha, gamma),
+     "bootstrapping cut on truncation: the update got `terminated or truncated`. "
+     "A time limit is not an end: pass `terminated` alone, so the last step of a "
+     "truncated episode still bootstraps"),
+    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
+     q_update(q, s2, a, r, s2, term, alpha, gamma),
+     "updating with the next state in place of the current one: the update must "
+     "change q[state, action] for the state the action was taken in; move on with "
+     "`state = next_state` only after the update"),
+    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
+     q_update(q, s, a, r, s2, term, alpha, 1.0),
+     "gamma ignored: the target is reward + config.gamma * max(q[next_state])"),
+    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
+     q_update(q, s, a, r, s2, False, alpha, gamma),
+     "a terminated step bootstrapped: pass `terminated` to the update, whose "
+     "target is then the reward alone"),
+]  # fmt: skip
+
+
+def check_q_learning(fn: Callable[..., Any]) -> Verdict:
     """Check the student's ``q_learning(env, config, rng) -> q``.
 
     The function must run ``config.episodes`` episodes, each starting with
@@ -77,16 +89,12 @@ def check_q_learning(fn: Callable) -> Verdict:
     shape ``(n_states, n_actions)``, started from zeros.
 
     Args:
-        fn: The student's ``q_learning``.
+        fn: The student's ``q_learning``; :func:`reference_q_learning` and a
+            loop of :func:`rlcourse.training.train_one_episode` are refused.
 
     Returns:
-        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
-        one if ``fn`` raises ``NotImplementedError``.
-
-    Raises:
-        ExerciseError: On the first wrong behaviour, naming the case and,
-            where it recognises one, the bug; and on :func:`reference_q_learning`
-            itself, or a loop of :func:`rlcourse.training.train_one_episode`.
+        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
+        :class:`~rlcourse.checks.ExerciseError` naming the case and the bug.
 
     Example:
         >>> check_q_learning(reference_q_learning)  # doctest: +ELLIPSIS
@@ -113,204 +121,174 @@ def check_q_learning(fn: Callable) -> Verdict:
         ...
           hint: a fixed epsilon: ...
     """
-    cases = [
-        lambda: _exact_case(fn, *_terminating_chain()),
-        lambda: _exact_case(fn, *_loop_with_time_limit()),
-        lambda: _every_pair_case(fn),
-        lambda: _corridor_case(fn),
-        lambda: _epsilon_case(fn),
-    ]
-    return _run_check(
-        NAME, fn, cases, check=CHECK, answers=[reference_q_learning, train_one_episode]
-    )
+    cases = [functools.partial(_exact_case, fn, *row) for row in ONE_ACTION]
+    cases += [functools.partial(c, fn) for c in (_every_pair_case, _corridor_case)]
+    cases.append(functools.partial(_epsilon_case, fn))
+    answers = [reference_q_learning, train_one_episode]
+    return _run_check(NAME, fn, cases, check="check_q_learning", answers=answers)
 
 
-def reference_q_learning(env, config: QLearningConfig, rng, *, bug: str | None = None):
-    """Q-learning as the exercise asks for it; ``bug`` replays one classic bug.
+def reference_q_learning(
+    env: Any,
+    config: QLearningConfig,
+    rng: np.random.Generator,
+    update: Callable[..., Any] = _right,
+) -> np.ndarray:
+    """Q-learning as the exercise asks for it; ``update`` may replay a bug.
 
-    ``bug`` is None or a key of :data:`BUG_HINTS`. The check uses the
-    variants to recognise a wrong table.
+    ``update(q, state, action, reward, next_state, terminated, truncated,
+    alpha, gamma)`` is one of :data:`MISTAKES`, which the check uses to
+    recognise a wrong table.
 
     Example:
-        >>> case, make, config = _terminating_chain()  # 0 -> 1 -> 2 -> end
-        >>> q = reference_q_learning(make(), config, np.random.default_rng(0))
+        >>> _, next_states, rewards, ends, limit, config = ONE_ACTION[0]
+        >>> env = TableEnv(NAME, "0 -> 1 -> 2 -> end", next_states, rewards, ends)
+        >>> q = reference_q_learning(env, config, np.random.default_rng(0))
         >>> q.ravel().tolist()  # 3 episodes, alpha = gamma = 0.5
         [1.46875, 2.5, 2.625]
     """
     q = np.zeros((env.observation_space.n, env.action_space.n))
-    gamma = 1.0 if bug == "gamma ignored" else config.gamma
     for epsilon in epsilon_schedule(config):
         state, _ = env.reset()
         while True:
             action = epsilon_greedy(q[state], epsilon, rng)
             next_state, reward, terminated, truncated, _ = env.step(action)
-            end = terminated
-            if bug == "truncation":
-                end = terminated or truncated
-            elif bug == "terminal bootstrap":
-                end = False
-            row = next_state if bug == "next state" else state
-            q_update(q, row, action, reward, next_state, end, config.alpha, gamma)
+            update(
+                q,
+                state,
+                action,
+                reward,
+                next_state,
+                terminated,
+                truncated,
+                config.alpha,
+                config.gamma,
+            )
             state = next_state
             if terminated or truncated:
                 break
     return q
 
 
-# The cases -------------------------------------------------------------------
-
-
-def _terminating_chain():
-    """One action: 0 -> 1 -> 2 -> end, paying 1, 2, 3 (the end shows state 0)."""
-    case = "a chain that terminates (one action)"
-
-    def make():
-        # A time limit it never reaches, for loops that read env.spec.
-        return TableEnv(
-            NAME,
-            case,
-            [[1], [2], [0]],
-            [[1.0], [2.0], [3.0]],
-            [[0], [0], [1]],
-            max_episode_steps=50,
-        )
-
-    config = QLearningConfig(
-        episodes=3, alpha=0.5, gamma=0.5, epsilon_start=0.5, epsilon_decay=0.5
+def _config(
+    episodes: int,
+    alpha: float,
+    gamma: float,
+    start: float,
+    decay: float,
+    end: float = 0.05,
+) -> QLearningConfig:
+    return QLearningConfig(
+        episodes=episodes,
+        alpha=alpha,
+        gamma=gamma,
+        epsilon_start=start,
+        epsilon_end=end,
+        epsilon_decay=decay,
     )
-    return case, make, config
 
 
-def _loop_with_time_limit():
-    """One action: 0 -> 1 -> 2 -> 0 ... paying 1, -1, 2, cut after 4 steps."""
-    case = "a loop cut by a time limit of 4 steps (one action)"
-
-    def make():
-        return TableEnv(
-            NAME,
-            case,
-            [[1], [2], [0]],
-            [[1.0], [-1.0], [2.0]],
-            [[0], [0], [0]],
-            max_episode_steps=4,
-        )
-
-    config = QLearningConfig(
-        episodes=3, alpha=0.5, gamma=0.9, epsilon_start=0.3, epsilon_decay=0.9
-    )
-    return case, make, config
+# One action, so nothing to choose: (case, next states, rewards, terminal,
+# time limit, config). The chain's time limit is never reached, for loops
+# that read env.spec.
+ONE_ACTION = [
+    ("a chain that terminates (one action)", [[1], [2], [0]], [[1.0], [2.0], [3.0]],
+     [[0], [0], [1]], 50, _config(3, 0.5, 0.5, 0.5, 0.5)),
+    ("a loop cut by a time limit of 4 steps (one action)", [[1], [2], [0]],
+     [[1.0], [-1.0], [2.0]], [[0], [0], [0]], 4, _config(3, 0.5, 0.9, 0.3, 0.9)),
+]  # fmt: skip
 
 
-def _exact_case(fn, case, make, config):
+def _exact_case(fn: Callable[..., Any], name: str, *world: Any) -> None:
     """A one-action world: the table is known exactly, whatever the random draws."""
-    env = make()
-    q = _run(fn, case, env, config)
+    *tables, limit, config = world
+    make = functools.partial(TableEnv, NAME, name, *tables, max_episode_steps=limit)
+    case, q = _run(fn, name, make(), config)
     expected = reference_q_learning(make(), config, np.random.default_rng(0))
     if np.allclose(q, expected, rtol=1e-9, atol=1e-12):
         return
-    for bug, hint in BUG_HINTS.items():
-        replayed = reference_q_learning(
-            make(), config, np.random.default_rng(0), bug=bug
-        )
-        if not np.allclose(replayed, expected) and np.allclose(q, replayed):
-            _fail(NAME, case, _given(env, config), _table(expected), _table(q), hint)
-    _fail(
-        NAME,
-        case,
-        _given(env, config),
-        _table(expected),
-        _table(q),
-        "with one action there is nothing to choose: after every step, "
-        "q_update(q, state, action, reward, next_state, terminated, "
-        "config.alpha, config.gamma), then state = next_state",
+    hint = (
+        "with one action there is nothing to choose: after every step, q_update(q, "
+        "state, action, reward, next_state, terminated, config.alpha, config.gamma),"
+        " then state = next_state"
     )
+    rng = np.random.default_rng
+    same = lambda bug: np.allclose(reference_q_learning(make(), config, rng(0), bug), q)  # noqa: E731
+    case.fail(_table(expected), _table(q), _diagnose(MISTAKES, same, hint))
 
 
-def _every_pair_case(fn):
+def _every_pair_case(fn: Callable[..., Any]) -> None:
     """Epsilon 1 and alpha 1 on one-step episodes: q becomes the reward table."""
-    case = "every action of every state tried (epsilon 1, alpha 1)"
-    n_states, n_actions = 3, 4
-    env = ContextEnv(NAME, case, n_states, n_actions)
+    name = "every action of every state tried (epsilon 1, alpha 1)"
     # 80 visits of each state: some action is never tried with probability
     # below 3 * 4 * 0.75**80, about 1e-9.
-    config = QLearningConfig(
-        episodes=240, alpha=1.0, gamma=0.9, epsilon_start=1.0, epsilon_decay=1.0
+    case, q = _run(fn, name, ContextEnv(NAME, name, 3, 4), _config(240, 1, 0.9, 1, 1))
+    case.given += "; action a in state s pays 10 * s + a and ends"
+    expected = 10.0 * np.arange(3)[:, None] + np.arange(4)
+    case.require(
+        np.allclose(q, expected, rtol=1e-9, atol=1e-12),
+        _table(expected),
+        _table(q),
+        "update the entry of the action actually taken, q[state, "
+        "action], and with epsilon 1 take a uniformly random action every "
+        "step",
     )
-    q = _run(fn, case, env, config)
-    expected = 10.0 * np.arange(n_states)[:, None] + np.arange(n_actions)
-    if not np.allclose(q, expected, rtol=1e-9, atol=1e-12):
-        _fail(
-            NAME,
-            case,
-            _given(env, config) + "; action a in state s pays 10 * s + a and ends",
-            _table(expected),
-            _table(q),
-            "update the entry of the action actually taken, q[state, action], "
-            "and with epsilon 1 take a uniformly random action every step",
-        )
 
 
-def _corridor_case(fn):
+def _corridor_case(fn: Callable[..., Any]) -> None:
     """A corridor explored at random with alpha 1: the table reaches q*."""
-    case = "a corridor explored at random (epsilon 1, alpha 1): q*"
+    name = "a corridor explored at random (epsilon 1, alpha 1): q*"
     # Cells 0..4, actions 0 left and 1 right; stepping right from cell 3
     # reaches cell 4 with reward 1 and ends the episode. Time limit 20 steps.
-    next_states = [[0, 1], [0, 2], [1, 3], [2, 4], [4, 4]]
-    rewards = [[0, 0], [0, 0], [0, 0], [0, 1], [0, 0]]
-    terminal = [[0, 0], [0, 0], [0, 0], [0, 1], [1, 1]]
-
-    def make():
-        return TableEnv(
-            NAME, case, next_states, rewards, terminal, max_episode_steps=20
-        )
-
-    env = make()
+    env = TableEnv(
+        NAME,
+        name,
+        [[0, 1], [0, 2], [1, 3], [2, 4], [4, 4]],
+        [[0, 0], [0, 0], [0, 0], [0, 1], [0, 0]],
+        [[0, 0], [0, 0], [0, 0], [0, 1], [1, 1]],
+        max_episode_steps=20,
+    )
     # The reference loop reached q* within 20 episodes on 3000 of 3000 seeds
     # (within 10 on 2949): 100 leave a wide margin.
-    config = QLearningConfig(
-        episodes=100, alpha=1.0, gamma=0.5, epsilon_start=1.0, epsilon_decay=1.0
+    case, q = _run(fn, name, env, _config(100, 1.0, 0.5, 1.0, 1.0))
+    case.given += "; cells 0-4, actions left/right, right from cell 3 pays 1 and ends"
+    q_star = value_iteration(env, 0.5)
+    case.require(
+        np.allclose(q[:4], q_star[:4], rtol=1e-9, atol=1e-12),
+        f"q* in the cells 0-3 (by value iteration): {_table(q_star[:4])}",
+        _table(q[:4]),
+        "bootstrap from the max of the next state's row, "
+        "reward + gamma * max(q[next_state]), unless terminated",
     )
-    q = _run(fn, case, env, config)
-    q_star = value_iteration(env, config.gamma)
-    if not np.allclose(q[:4], q_star[:4], rtol=1e-9, atol=1e-12):
-        _fail(
-            NAME,
-            case,
-            _given(env, config)
-            + "; cells 0-4, actions left/right, right from cell 3 pays 1 and ends",
-            f"q* in the cells 0-3 (by value iteration): {_table(q_star[:4])}",
-            _table(q[:4]),
-            "bootstrap from the max of the next state's row, "
-            "reward + gamma * max(q[next_state]), unless terminated",
-        )
 
 
-def _epsilon_case(fn):
+#: How a wrong share of random actions per episode can arise, with its hint.
+_EPSILON_HINTS = {
+    "fixed": "a fixed epsilon: epsilon must decay from episode to episode; in "
+    "episode k use epsilon_schedule(config)[k] (from rlcourse.exploration)",
+    "per step": "epsilon decayed per step instead of per episode: it must stay the "
+    "same for a whole episode, epsilon_schedule(config)[k] in episode k",
+    "shifted": "epsilon decayed once too often: episode 0 must use "
+    "config.epsilon_start, episode k epsilon_schedule(config)[k]",
+    "right": "in episode k use epsilon = epsilon_schedule(config)[k]",
+}
+
+
+def _epsilon_case(fn: Callable[..., Any]) -> None:
     """The share of random actions in each episode follows the schedule."""
-    case = "epsilon follows the per-episode schedule"
-    n_actions, length = 5, 400
-    config = QLearningConfig(
-        episodes=6,
-        alpha=1.0,
-        gamma=0.0,
-        epsilon_start=1.0,
-        epsilon_end=0.05,
-        epsilon_decay=0.5,
-    )
-    env = BanditEnv(NAME, case, n_actions, length, max_total_steps=6 * length + 1)
-    _run(fn, case, env, config)
+    name = "epsilon follows the per-episode schedule"
+    n_actions, length, config = 5, 400, _config(6, 1.0, 0.0, 1.0, 0.5)
+    env = BanditEnv(NAME, name, n_actions, length, max_total_steps=6 * length + 1)
+    case, _ = _run(fn, name, env, config)
     # Action 0 is the greedy one from the first time it is tried (it pays 1,
     # the others 0), so any other action is a random one: a random action is
     # not action 0 with probability (n_actions - 1) / n_actions.
     share = (n_actions - 1) / n_actions
     measured = np.array([np.count_nonzero(a) / (len(a) * share) for a in env.actions])
     wanted = epsilon_schedule(config)
-    steps = np.arange(config.episodes * length)
-    per_step = np.maximum(
-        config.epsilon_end, config.epsilon_start * config.epsilon_decay**steps
-    )
+    per_step = np.maximum(0.05, 0.5 ** np.arange(config.episodes * length))
     models = {
-        None: wanted,
+        "right": wanted,
         "fixed": np.full(config.episodes, config.epsilon_start),
         "per step": per_step.reshape(config.episodes, length).mean(axis=1),
         "shifted": epsilon_schedule(dataclasses.replace(config, episodes=7))[1:],
@@ -323,90 +301,56 @@ def _epsilon_case(fn):
     closest = min(
         models, key=lambda m: (np.abs(measured - models[m]) / tolerance).sum()
     )
-    hints = {
-        "fixed": (
-            "a fixed epsilon: epsilon must decay from episode to episode; in "
-            "episode k use epsilon_schedule(config)[k] "
-            "(from rlcourse.exploration)"
-        ),
-        "per step": (
-            "epsilon decayed per step instead of per episode: it must stay the "
-            "same for a whole episode, epsilon_schedule(config)[k] in episode k"
-        ),
-        "shifted": (
-            "epsilon decayed once too often: episode 0 must use "
-            "config.epsilon_start, episode k epsilon_schedule(config)[k]"
-        ),
-        None: "in episode k use epsilon = epsilon_schedule(config)[k]",
-    }
-    _fail(
-        NAME,
-        case,
-        _given(env, config) + f"; {length} steps an episode",
+    case.given += f"; {length} steps an episode"
+    case.fail(
         f"the share of random actions, episode by episode, near "
         f"{np.round(wanted, 3).tolist()}",
         f"measured {np.round(measured, 3).tolist()}",
-        hints[closest],
+        _EPSILON_HINTS[closest],
     )
 
 
-# Helpers ---------------------------------------------------------------------
-
-
-def _run(fn, case, env, config):
+def _run(
+    fn: Callable[..., Any], name: str, env: ScriptedEnv, config: QLearningConfig
+) -> tuple[Case, np.ndarray]:
     """Call the student's loop on a fresh generator; check the episodes and table."""
-    rng = np.random.default_rng(STUDENT_SEED)
-    q = _call(NAME, case, fn, env, config, rng)
-    given = _given(env, config)
-    if len(env.actions) != config.episodes:
-        _fail(
-            NAME,
-            case,
-            given,
-            f"{config.episodes} episodes, each started by env.reset()",
-            f"{len(env.actions)} resets",
-            "loop `for episode in range(config.episodes)` and reset the "
-            "environment at the start of each",
-        )
-    if len(env.endings) != config.episodes:
-        _fail(
-            NAME,
-            case,
-            given,
-            "every episode played until `terminated or truncated`",
-            f"{config.episodes - len(env.endings)} episode(s) stopped early",
-            "step until the episode ends: `if terminated or truncated: break`",
-        )
-    shape = (env.observation_space.n, env.action_space.n)
-    if not isinstance(q, np.ndarray) or q.shape != shape:
-        got = f"an array of shape {q.shape}" if isinstance(q, np.ndarray) else repr(q)
-        _fail(
-            NAME,
-            case,
-            given,
-            f"the Q-table, an array of shape {shape}",
-            got,
-            "start from np.zeros((env.observation_space.n, env.action_space.n)) "
-            "and `return q` at the end",
-        )
-    return q
-
-
-def _given(env, config) -> str:
-    return (
-        f"{env.spec.id}, {_count(env.observation_space.n, 'state')} x "
-        f"{_count(env.action_space.n, 'action')}, QLearningConfig("
-        f"episodes={config.episodes}, alpha={config.alpha}, gamma={config.gamma}, "
-        f"epsilon_start={config.epsilon_start}, "
-        f"epsilon_end={config.epsilon_end}, epsilon_decay={config.epsilon_decay})"
+    n, m = int(env.observation_space.n), int(env.action_space.n)
+    case = Case(
+        NAME,
+        name,
+        (
+            f"{env.spec.id}, {n} state{'s' * (n != 1)} x {m} action{'s' * (m != 1)}, "
+            f"QLearningConfig(episodes={config.episodes}, alpha={config.alpha}, "
+            f"gamma={config.gamma}, epsilon_start={config.epsilon_start}, "
+            f"epsilon_end={config.epsilon_end}, epsilon_decay={config.epsilon_decay})"
+        ),
     )
+    q = case.call(fn, env, config, np.random.default_rng(STUDENT_SEED))
+    case.require(
+        len(env.actions) == config.episodes,
+        f"{config.episodes} episodes, each started by env.reset()",
+        f"{len(env.actions)} resets",
+        "loop `for episode in range("
+        "config.episodes)` and reset the environment at the start of each",
+    )
+    case.require(
+        len(env.endings) == config.episodes,
+        "every episode played until `terminated or truncated`",
+        f"{config.episodes - len(env.endings)} episode(s) stopped early",
+        "step until the episode ends: `if terminated or truncated: break`",
+    )
+    shape = (n, m)
+    case.require(
+        isinstance(q, np.ndarray) and q.shape == shape,
+        f"the Q-table, an array of shape {shape}",
+        f"an array of shape {q.shape}" if isinstance(q, np.ndarray) else repr(q),
+        "start from np.zeros((env.observation_space.n, "
+        "env.action_space.n)) and `return q` at the end",
+    )
+    return case, q
 
 
-def _count(n: int, noun: str) -> str:
-    return f"{n} {noun}{'s' * (int(n) != 1)}"
-
-
-def _table(q) -> str:
+def _table(q: Any) -> str:
     q = np.asarray(q, dtype=float)
     if q.ndim == 2 and q.shape[1] == 1:  # one action: one value per state
         q = q[:, 0]

@@ -217,19 +217,48 @@ def _compare(fn, name, case, coder, obs, low, high, bins, tilings):
     except Exception:
         answer = None
     if answer is None or isinstance(got, (str, bytes)) or not all(map(_is_int, answer)):
-        _fail(name, case, given, f"one int per tiling: {expected}", repr(got),
-              "return a list (or array) of ints, one per tiling")  # fmt: skip
+        _fail(
+            name,
+            case,
+            given,
+            f"one int per tiling: {expected}",
+            repr(got),
+            "return a list (or array) of ints, one per tiling",
+        )
     if len(answer) != tilings:
-        _fail(name, case, given, f"{tilings} ints: {expected}", repr(got),
-              "one active feature per tiling, in tiling order")  # fmt: skip
+        _fail(
+            name,
+            case,
+            given,
+            f"{tilings} ints: {expected}",
+            repr(got),
+            "one active feature per tiling, in tiling order",
+        )
     answer = [int(v) for v in answer]
     if answer != expected:
-        _fail(name, case, given, expected, answer,
-              _hint(fn, answer, obs, low, high, bins, tilings))  # fmt: skip
+        _fail(
+            name,
+            case,
+            given,
+            expected,
+            answer,
+            _hint(fn, answer, obs, low, high, bins, tilings),
+        )
 
 
-def _tiles(obs, low, high, bins, tilings, *, offsets="asymmetric", sign=-1,
-           clip=True, number=True, tiles=None) -> list[int]:  # fmt: skip
+def _tiles(
+    obs,
+    low,
+    high,
+    bins,
+    tilings,
+    *,
+    offsets="asymmetric",
+    sign=-1,
+    clip=True,
+    number=True,
+    tiles=None,
+) -> list[int]:
     """The features, computed with one of the usual mistakes (for the hints)."""
     obs, low, high = (np.asarray(v, dtype=np.float64) for v in (obs, low, high))
     width = (high - low) / bins
@@ -308,8 +337,10 @@ def _hint(fn, answer, obs, low, high, bins, tilings) -> str:
     first = None
     for flags, hint in _MISTAKES:
         with contextlib.suppress(Exception):
-            same = [a == _tiles(p, low, high, bins, tilings, **flags)
-                    for p, a in zip(points, answers, strict=True)]  # fmt: skip
+            same = [
+                a == _tiles(p, low, high, bins, tilings, **flags)
+                for p, a in zip(points, answers, strict=True)
+            ]
             if all(same):
                 return hint
             if same[0] and first is None:
@@ -396,8 +427,9 @@ def check_semi_gradient_update(fn: Callable) -> Verdict:
     )
 
 
-def _update_variants(weights, features, action, reward, next_features, terminated,
-                     alpha, gamma) -> dict[str, tuple[np.ndarray, float]]:  # fmt: skip
+def _update_variants(
+    weights, features, action, reward, next_features, terminated, alpha, gamma
+) -> dict[str, tuple[np.ndarray, float]]:
     """The right update ("right") and the usual mistakes, on copies."""
     out = {}
     for kind in ("right", "undivided", "recomputed", "bootstraps", "single_max"):
@@ -430,8 +462,19 @@ _UPDATE_HINTS = {
 }
 
 
-def _update_case(fn, name, case, weights, features, action, reward, next_features,
-                 terminated, alpha, gamma):  # fmt: skip
+def _update_case(
+    fn,
+    name,
+    case,
+    weights,
+    features,
+    action,
+    reward,
+    next_features,
+    terminated,
+    alpha,
+    gamma,
+):
     args = (features, action, reward, next_features, terminated, alpha, gamma)
     variants = _update_variants(weights, *args)
     expected_w, expected_td = variants["right"]
@@ -441,19 +484,39 @@ def _update_case(fn, name, case, weights, features, action, reward, next_feature
         f"reward={reward}, next_features={next_features}, terminated={terminated}, "
         f"alpha={alpha}, gamma={gamma})"
     )
-    td = _call(name, case, fn, w, list(features), action, reward,
-               list(next_features), terminated, alpha, gamma)  # fmt: skip
+    td = _call(
+        name,
+        case,
+        fn,
+        w,
+        list(features),
+        action,
+        reward,
+        list(next_features),
+        terminated,
+        alpha,
+        gamma,
+    )
     if not np.allclose(w, expected_w, rtol=1e-9, atol=1e-12):
         hint = next(
-            (_UPDATE_HINTS[k] for k, (vw, _) in variants.items()
-             if k != "right" and np.allclose(w, vw, rtol=1e-9, atol=1e-12)),
+            (
+                _UPDATE_HINTS[k]
+                for k, (vw, _) in variants.items()
+                if k != "right" and np.allclose(w, vw, rtol=1e-9, atol=1e-12)
+            ),
             "only weights[f, action] of the active features f of s move, each by "
             "(alpha / len(features)) * delta",
-        )  # fmt: skip
+        )
         if np.array_equal(w, weights) and not np.array_equal(expected_w, weights):
             hint = "change the weights in place (weights[f, action] += ...)"
         moved = np.argwhere(~np.isclose(w, expected_w, rtol=1e-9, atol=1e-12))[0]
         f, a = (int(i) for i in moved)
-        _fail(name, case, given, f"weights[{f}, {a}] == {expected_w[f, a]:g}",
-              f"weights[{f}, {a}] == {w[f, a]:g}", hint)  # fmt: skip
+        _fail(
+            name,
+            case,
+            given,
+            f"weights[{f}, {a}] == {expected_w[f, a]:g}",
+            f"weights[{f}, {a}] == {w[f, a]:g}",
+            hint,
+        )
     _td_error(name, case, given, td, expected_td, table="weights")
