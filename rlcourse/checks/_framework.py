@@ -531,7 +531,7 @@ def _judge_update(
     mistakes: Iterable[Mistake],
     default: str,
     *,
-    entry: tuple[int, ...],
+    entry: tuple[int, ...] | None = None,
     label: str = "q",
 ) -> None:
     """Judge ``fn(table, *args)``, an update of ``table[entry]`` in place that
@@ -545,20 +545,22 @@ def _judge_update(
     expected_td = reference(expected, *args)
     table = start.copy()
     td = case.call(fn, table, *args)
-    where = f"{label}[{', '.join(map(str, entry))}]"
+    where = f"{label}[{', '.join(map(str, entry))}]" if entry else label
     case.require(
         not (isinstance(td, np.ndarray) and td.shape == table.shape),
         f"the TD error {expected_td:g} (a number), with {label} changed in place",
         "an array of the table's shape",
         f"update {where} in place and `return td_error`, not the table",
     )
-    case.require(
-        not np.array_equal(table, start) or np.array_equal(expected, start),
-        f"{where} changed in place to {expected[entry]:g}",
-        f"{label} unchanged: {start.tolist()}",
-        f"write into the table you were given ({label}[...] += ...); a copy does "
-        f"not reach the caller",
-    )
+    if np.array_equal(table, start) and not np.array_equal(expected, start):
+        first = tuple(int(i) for i in np.argwhere(expected != start)[0])
+        case.fail(
+            f"{label}[{', '.join(map(str, first))}] changed in place to "
+            f"{expected[first]:g}",
+            f"{label} unchanged: {start.tolist()}",
+            f"write into the table you were given ({label}[...] += ...); a copy "
+            f"does not reach the caller",
+        )
     wrong = np.argwhere(~np.isclose(table, expected, rtol=1e-9, atol=1e-12))
     if wrong.size:
         first = tuple(int(i) for i in wrong[0])
@@ -568,7 +570,7 @@ def _judge_update(
             buggy(replayed, *args)
             return np.allclose(replayed, table, rtol=1e-9, atol=1e-12)
 
-        if first != entry:
+        if entry and first != entry:
             default = f"only {where} may change"
         shown = f"{label}[{', '.join(map(str, first))}]"
         case.fail(

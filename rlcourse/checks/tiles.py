@@ -9,19 +9,21 @@ student's functions may not call them: the point is to write them.
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Callable
+import functools
+from collections.abc import Callable, Iterator
+from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
 from rlcourse.checks._framework import (
+    Case,
     ExerciseError,
     Verdict,
-    _call,
-    _fail,
+    _diagnose,
     _is_int,
+    _judge_update,
+    _observations,
     _run_check,
-    _td_error,
 )
 from rlcourse.tiles import TileCoder, semi_gradient_q_update
 
@@ -30,13 +32,27 @@ from rlcourse.tiles import TileCoder, semi_gradient_q_update
 #: either answer is right.
 EDGE_MARGIN = 1e-6
 
+_MC = ((-1.2, -0.07), (0.6, 0.07))  # MountainCar's box
+_CP = ((-2.4, -3.0, -0.21, -3.5), (2.4, 3.0, 0.21, 3.5))  # a CartPole box
 
-def check_tile_indices(fn: Callable) -> Verdict:
+# (case, low, high, bins, tilings, the points: None for 40 at random in the box)
+CASES = [
+    ("one dimension, 4 tiles, 2 tilings", (0.0,), (1.0,), 4, 2, None),
+    ("MountainCar's box, 8 x 8 tiles, 8 tilings", *_MC, 8, 8, None),
+    ("just inside the box's edges", *_MC, 6, 4, "edges"),
+    ("outside the box: the nearest edge tile", *_MC, 6, 4, "outside"),
+    ("four dimensions of different widths", *_CP, 3, 8, None),
+    ("real float32 observations of a seeded MountainCar-v0 episode", *_MC, 12, 16,
+     "episode"),
+]  # fmt: skip
+
+
+def check_tile_indices(fn: Callable[..., Any]) -> Verdict:
     """Check ``tile_indices(obs, low, high, bins, tilings) -> one int per tiling``.
 
-    The exercise of notebook 07. ``obs``, ``low`` and ``high`` are sequences
-    of ``d`` floats, ``bins`` an int (tiles per dimension across the box) and
-    ``tilings`` an int >= 2. With the tile width ``w = (high - low) / bins``:
+    ``obs``, ``low`` and ``high`` are sequences of ``d`` floats, ``bins`` an
+    int (tiles per dimension across the box) and ``tilings`` an int >= 2.
+    With the tile width ``w = (high - low) / bins``:
 
     * tiling ``t`` is shifted by ``offset_t = ((t * (1, 3, 5, ...)) mod
       tilings) / tilings * w``, the asymmetric displacement of Sutton & Barto
@@ -49,26 +65,16 @@ def check_tile_indices(fn: Callable) -> Verdict:
 
     The answer may be a list, tuple or array of ints, in tiling order. This
     is :meth:`rlcourse.tiles.TileCoder.indices`, which the function may not
-    call (it is switched off while the check runs).
-
-    The cases: one dimension, MountainCar's box, points just inside the box's
-    edges, points outside it, four dimensions of different widths, and real
-    float32 observations of a seeded MountainCar-v0 episode. No point lies
-    within a millionth of a tile of a tile edge, where rounding may go either
-    way. A wrong answer is compared with the usual mistakes (no offsets, the
-    same shift in every dimension, tilings that share features, no clipping,
-    ``bins`` tiles instead of ``bins + 1``, a shift in the wrong direction)
-    to name the one made.
+    call (it is switched off while the check runs). No point of the cases
+    (:data:`CASES`) lies within :data:`EDGE_MARGIN` of a tile edge. A wrong
+    answer is compared with the usual mistakes (:data:`MISTAKES`).
 
     Args:
         fn: The student's ``tile_indices``.
 
     Returns:
-        A :class:`~rlcourse.checks.Verdict`, true if every case passes, false
-        if ``fn`` still raises ``NotImplementedError``.
-
-    Raises:
-        ExerciseError: On the first wrong answer, naming the case.
+        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
+        :class:`~rlcourse.checks.ExerciseError` naming the case and the mistake.
 
     Example:
         >>> def tile_indices(obs, low, high, bins, tilings):
@@ -88,37 +94,21 @@ def check_tile_indices(fn: Callable) -> Verdict:
         >>> check_tile_indices(tile_indices)
         ✓ tile_indices passes all 6 checks
     """
-    name = "tile_indices"
     rng = np.random.default_rng(7)
-    mc_low, mc_high = (-1.2, -0.07), (0.6, 0.07)
-    cp_low, cp_high = (-2.4, -3.0, -0.21, -3.5), (2.4, 3.0, 0.21, 3.5)
-    scripts = [
-        ("one dimension, 4 tiles, 2 tilings", (0.0,), (1.0,), 4, 2, _inside(rng, 20)),
-        ("MountainCar's box, 8 x 8 tiles, 8 tilings", mc_low, mc_high, 8, 8, None),
-        ("just inside the box's edges", mc_low, mc_high, 6, 4, "edges"),
-        ("outside the box: the nearest edge tile", mc_low, mc_high, 6, 4, "outside"),
-        ("four dimensions of different widths", cp_low, cp_high, 3, 8, None),
-    ]
-    cases = [lambda s=script: _case(fn, name, rng, *s) for script in scripts]
-    cases.append(lambda: _real_case(fn, name))
+    cases = [functools.partial(_case, fn, rng, *row) for row in CASES]
+    answers = (TileCoder, TileCoder.index, TileCoder.indices)
     return _run_check(
-        name,
-        fn,
-        cases,
-        check="check_tile_indices",
-        answers=(TileCoder, TileCoder.index, TileCoder.indices),
+        "tile_indices", fn, cases, check="check_tile_indices", answers=answers
     )
 
 
-def _inside(rng, n, low=(0.0,), high=(1.0,)):
-    return rng.uniform(low, high, size=(n, len(low)))
-
-
-def _points(rng, low, high, kind):
+def _points(rng: np.random.Generator, low: Any, high: Any, kind: str | None) -> Any:
     low, high = np.asarray(low), np.asarray(high)
     span = high - low
     if kind is None:
-        return rng.uniform(low, high, size=(40, low.size))
+        return rng.uniform(low, high, size=(20 if low.size == 1 else 40, low.size))
+    if kind == "episode":
+        return _observations("MountainCar-v0", 5)  # float32, as the env gives them
     if kind == "edges":  # a ten-thousandth of the box inside each corner
         inner = 1e-4 * span
         return np.array(
@@ -149,49 +139,17 @@ def _away_from_edges(coder: TileCoder, obs: np.ndarray) -> bool:
     return True
 
 
-def _case(fn, name, rng, case, low, high, bins, tilings, points):
-    if not isinstance(points, np.ndarray):
-        points = _points(rng, low, high, points)
-    coder = TileCoder(low, high, bins, tilings)
-    for obs in points:
-        if _away_from_edges(coder, obs):
-            _compare(fn, name, case, coder, obs, low, high, bins, tilings)
-
-
-def _real_case(fn, name):
-    case = "real float32 observations of a seeded MountainCar-v0 episode"
-    low, high, bins, tilings = (-1.2, -0.07), (0.6, 0.07), 12, 16
-    coder = TileCoder(low, high, bins, tilings)
-    env = gym.make("MountainCar-v0")
-    try:
-        obs, _ = env.reset(seed=5)
-        env.action_space.seed(5)
-        observations = [obs]
-        for _ in range(200):
-            obs, _, terminated, truncated, _ = env.step(env.action_space.sample())
-            observations.append(obs)
-            if terminated or truncated:
-                break
-    finally:
-        env.close()
-    for obs in observations:
-        if _away_from_edges(coder, np.asarray(obs, dtype=np.float64)):
-            _compare(fn, name, case, coder, obs, low, high, bins, tilings)
-
-
 @contextlib.contextmanager
-def _package_switched_off():
+def _package_switched_off() -> Iterator[None]:
     """TileCoder's own answers raise while the student's function runs."""
 
-    def refuse(*args, **kwargs):
+    def refuse(*args: Any, **kwargs: Any) -> None:
         raise ExerciseError(
             "tile_indices must compute the tiles itself: it may not call "
             "rlcourse.tiles.TileCoder (that is the answer the check compares with)"
         )
 
-    saved = {
-        attr: getattr(TileCoder, attr) for attr in ("index", "indices", "__init__")
-    }
+    saved = {a: getattr(TileCoder, a) for a in ("index", "indices", "__init__")}
     try:
         for attr in saved:
             setattr(TileCoder, attr, refuse)
@@ -201,63 +159,74 @@ def _package_switched_off():
             setattr(TileCoder, attr, method)
 
 
-def _compare(fn, name, case, coder, obs, low, high, bins, tilings):
-    obs = np.asarray(obs)
-    expected = coder.indices(obs).tolist()
-    shown = np.array2string(
-        np.asarray(obs, dtype=np.float64), precision=8, separator=", "
-    )
-    given = (
-        f"tile_indices({shown}, low={low}, high={high}, bins={bins}, tilings={tilings})"
-    )
-    with _package_switched_off():
-        got = _call(name, case, fn, obs.copy(), low, high, bins, tilings)
-    try:
-        answer = [v.item() if isinstance(v, np.generic) else v for v in np.ravel(got)]
-    except Exception:
-        answer = None
-    if answer is None or isinstance(got, (str, bytes)) or not all(map(_is_int, answer)):
-        _fail(
+def _case(
+    fn: Callable[..., Any],
+    rng: np.random.Generator,
+    name: str,
+    low: Any,
+    high: Any,
+    bins: int,
+    tilings: int,
+    kind: str | None,
+) -> None:
+    coder = TileCoder(low, high, bins, tilings)
+    for obs in _points(rng, low, high, kind):
+        if not _away_from_edges(coder, np.asarray(obs, dtype=np.float64)):
+            continue
+        expected = coder.indices(obs).tolist()
+        shown = np.array2string(
+            np.asarray(obs, dtype=np.float64), precision=8, separator=", "
+        )
+        case = Case(
+            "tile_indices",
             name,
-            case,
-            given,
+            f"tile_indices({shown}, low={low}, "
+            f"high={high}, bins={bins}, tilings={tilings})",
+        )
+        with _package_switched_off():
+            got = case.call(fn, obs.copy(), low, high, bins, tilings)
+        answer = _ints(got)
+        case.require(
+            answer is not None,
             f"one int per tiling: {expected}",
             repr(got),
             "return a list (or array) of ints, one per tiling",
         )
-    if len(answer) != tilings:
-        _fail(
-            name,
-            case,
-            given,
+        case.require(
+            len(answer) == tilings,
             f"{tilings} ints: {expected}",
             repr(got),
             "one active feature per tiling, in tiling order",
         )
-    answer = [int(v) for v in answer]
-    if answer != expected:
-        _fail(
-            name,
-            case,
-            given,
-            expected,
-            answer,
-            _hint(fn, answer, obs, low, high, bins, tilings),
-        )
+        if answer != expected:
+            case.fail(
+                expected, answer, _hint(fn, answer, obs, low, high, bins, tilings)
+            )
+
+
+def _ints(got: Any) -> list[int] | None:
+    """The answer as a list of ints, or None if it is not a sequence of ints."""
+    if isinstance(got, (str, bytes)):
+        return None
+    try:
+        answer = [v.item() if isinstance(v, np.generic) else v for v in np.ravel(got)]
+    except Exception:
+        return None
+    return [int(v) for v in answer] if all(map(_is_int, answer)) else None
 
 
 def _tiles(
-    obs,
-    low,
-    high,
-    bins,
-    tilings,
+    obs: Any,
+    low: Any,
+    high: Any,
+    bins: int,
+    tilings: int,
     *,
-    offsets="asymmetric",
-    sign=-1,
-    clip=True,
-    number=True,
-    tiles=None,
+    offsets: str = "asymmetric",
+    sign: int = -1,
+    clip: bool = True,
+    number: bool = True,
+    tiles: str | None = None,
 ) -> list[int]:
     """The features, computed with one of the usual mistakes (for the hints)."""
     obs, low, high = (np.asarray(v, dtype=np.float64) for v in (obs, low, high))
@@ -283,78 +252,116 @@ _NO_OFFSETS = (
     "tilings) / tilings of a tile width, or the tilings add nothing"
 )
 
-_MISTAKES = [
+#: The usual mistakes, as buggy tile coders (:func:`_tiles` with a flag), with
+#: their hints.
+MISTAKES = [(functools.partial(_tiles, **flags), hint) for flags, hint in [
     ({"offsets": "none", "tiles": "bins"}, _NO_OFFSETS),
     ({"offsets": "none", "number": False}, _NO_OFFSETS),
     ({"offsets": "none"}, _NO_OFFSETS),
-    (
-        {"offsets": "uniform"},
-        "the same shift in every dimension lines the tilings up along the "
-        "diagonal; use the asymmetric displacement (1, 3, 5, ...) per dimension",
-    ),
-    (
-        {"number": False},
-        "the tilings share their features: number tiling t's tiles after the "
-        "t * (bins + 1)**d features of the tilings before it",
-    ),
-    (
-        {"clip": False},
-        "clip each tile coordinate to 0 .. bins: a value outside the box belongs "
-        "to the nearest edge tile (an unclipped index reads another tile's weight)",
-    ),
-    (
-        {"tiles": "bins"},
-        "a shifted tiling needs bins + 1 tiles per dimension to cover the box",
-    ),
-    (
-        {"sign": 1},
-        "tiling t starts at low - offset_t (shifted down, so it still covers low)",
-    ),
-]
+    ({"offsets": "uniform"}, "the same shift in every dimension lines the tilings up "
+     "along the diagonal; use the asymmetric displacement (1, 3, 5, ...) per "
+     "dimension"),
+    ({"number": False}, "the tilings share their features: number tiling t's tiles "
+     "after the t * (bins + 1)**d features of the tilings before it"),
+    ({"clip": False}, "clip each tile coordinate to 0 .. bins: a value outside the "
+     "box belongs to the nearest edge tile (an unclipped index reads another tile's "
+     "weight)"),
+    ({"tiles": "bins"}, "a shifted tiling needs bins + 1 tiles per dimension to cover "
+     "the box"),
+    ({"sign": 1}, "tiling t starts at low - offset_t (shifted down, so it still "
+     "covers low)"),
+]]  # fmt: skip
 
 
-def _hint(fn, answer, obs, low, high, bins, tilings) -> str:
+def _hint(fn: Callable[..., Any], answer: list[int], obs: Any, *box: Any) -> str:
     """Name the mistake: the one that gives every answer the function gives.
 
     One point may not tell two mistakes apart, so the function is also asked
     about a few more points (in and outside the box) of the same tilings.
     """
-    rng = np.random.default_rng(11)
-    lo, hi = np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
+    lo, hi = (np.asarray(v, dtype=np.float64) for v in box[:2])
     span = hi - lo
-    more = [np.asarray(obs, dtype=np.float64)]
-    more += list(rng.uniform(lo - 0.5 * span, hi + 0.5 * span, size=(12, span.size)))
+    rng = np.random.default_rng(11)
+    points = [np.asarray(obs, dtype=np.float64)]
+    points += list(rng.uniform(lo - 0.5 * span, hi + 0.5 * span, size=(12, lo.size)))
     answers = [answer]
     with _package_switched_off():
-        for point in more[1:]:
+        for point in points[1:]:
             try:
-                answers.append(
-                    [int(v) for v in np.ravel(fn(point, low, high, bins, tilings))]
-                )
+                answers.append([int(v) for v in np.ravel(fn(point, *box))])
             except Exception:
                 break
-    points = more[: len(answers)]
-    first = None
-    for flags, hint in _MISTAKES:
-        with contextlib.suppress(Exception):
-            same = [
-                a == _tiles(p, low, high, bins, tilings, **flags)
-                for p, a in zip(points, answers, strict=True)
-            ]
-            if all(same):
-                return hint
-            if same[0] and first is None:
-                first = hint
-    if first is not None:
-        return first
-    return (
+    pairs = list(zip(points, answers, strict=False))
+    default = (
         "tile coordinate i = clip(floor((x - (low - offset_t)) / width), 0, bins) "
         "per dimension, row-major over (bins + 1) tiles per dimension, plus "
         "t * (bins + 1)**d"
     )
+    first = _diagnose(MISTAKES, lambda buggy: buggy(obs, *box) == answer, default)
+    every = lambda buggy: all(buggy(p, *box) == a for p, a in pairs)  # noqa: E731
+    return _diagnose(MISTAKES, every, first)
 
 
-def check_semi_gradient_update(fn: Callable) -> Verdict:
+# (case, features, action, reward, next_features, terminated, alpha, gamma); the
+# weights are 12 x 3, zeros in the first case and a seeded spread in the others.
+UPDATE_CASES = [
+    ("zero weights, 4 tilings", [0, 4, 7, 10], 1, -1.0, [1, 5, 8, 11], False, 0.5, 1.0),
+    ("bootstrap from the best summed value of s'", [0, 3, 6, 9], 2, -1.0,
+     [1, 4, 7, 10], False, 0.4, 0.9),
+    ("a terminal transition: no bootstrap", [2, 5, 8, 11], 0, 1.0, [1, 4, 7, 10],
+     True, 0.4, 0.9),
+    ("s and s' share tiles: delta before the update", [0, 3, 6, 9], 1, -1.0,
+     [0, 3, 7, 10], False, 0.8, 1.0),
+    ("one tiling: the tabular update", [5], 2, 0.5, [6], False, 0.3, 0.9),
+]  # fmt: skip
+
+
+def _recomputed(
+    w: np.ndarray,
+    f: list[int],
+    a: int,
+    r: float,
+    nf: list[int],
+    t: bool,
+    alpha: float,
+    gamma: float,
+) -> None:
+    target = r if t else r + gamma * w[nf].sum(axis=0).max()
+    for feature in f:
+        w[feature, a] += alpha / len(f) * (target - w[f, a].sum())
+
+
+def _single_max(
+    w: np.ndarray,
+    f: list[int],
+    a: int,
+    r: float,
+    nf: list[int],
+    t: bool,
+    alpha: float,
+    gamma: float,
+) -> None:
+    target = r if t else r + gamma * w[nf].max()
+    w[f, a] += alpha / len(f) * (target - w[f, a].sum())
+
+
+#: The usual mistakes of the update, as buggy versions of it, with their hints.
+UPDATE_MISTAKES = [
+    (lambda w, f, a, r, nf, t, alpha, g:
+     semi_gradient_q_update(w, f, a, r, nf, t, alpha * len(f), g),
+     "divide alpha by the number of tilings: each of the n active weights moves "
+     "(alpha / n) * delta, so that Q(s, a) moves alpha * delta"),
+    (_recomputed, "compute delta once, before any weight moves: each active weight "
+     "moves by the same (alpha / n) * delta"),
+    (lambda w, f, a, r, nf, t, alpha, g:
+     semi_gradient_q_update(w, f, a, r, nf, False, alpha, g),
+     "a terminal transition has no future: the target is just the reward"),
+    (_single_max, "bootstrap from max over a' of Q(s', a'), each Q(s', a') the SUM of "
+     "the next features' weights of a', not the largest single weight"),
+]  # fmt: skip
+
+
+def check_semi_gradient_update(fn: Callable[..., Any]) -> Verdict:
     """Check ``semi_gradient_update(weights, features, action, reward,
     next_features, terminated, alpha, gamma) -> the TD error``.
 
@@ -372,22 +379,14 @@ def check_semi_gradient_update(fn: Callable) -> Verdict:
       ``(alpha / len(features)) * delta``; no other weight moves;
     * the function returns ``delta``.
 
-    The cases: zero weights, bootstrapping from the best action of the
-    summed next values, a terminal transition, ``s`` and ``s'`` sharing
-    tiles (the TD error must come before the update), and one tiling (the
-    tabular update). A wrong answer is compared with the usual mistakes
-    (alpha not divided by the number of tilings, a TD error recomputed after
-    each weight, a bootstrap at a termination, the max over ``s'`` of single
-    weights instead of summed values) to name the one made.
+    A wrong answer is compared with the usual mistakes (:data:`UPDATE_MISTAKES`).
 
     Args:
         fn: The student's ``semi_gradient_update``.
 
     Returns:
-        A :class:`~rlcourse.checks.Verdict`.
-
-    Raises:
-        ExerciseError: On the first wrong answer, naming the case.
+        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
+        :class:`~rlcourse.checks.ExerciseError` naming the case and the mistake.
 
     Example:
         >>> def semi_gradient_update(weights, features, action, reward,
@@ -402,121 +401,40 @@ def check_semi_gradient_update(fn: Callable) -> Verdict:
         >>> check_semi_gradient_update(semi_gradient_update)
         ✓ semi_gradient_update passes all 5 checks
     """
-    name = "semi_gradient_update"
-    rng = np.random.default_rng(3)
-    spread = rng.normal(size=(12, 3)).round(2)
-    # (case, weights, features, action, reward, next_features, terminated, alpha, gamma)
-    scripts = [
-        ("zero weights, 4 tilings", np.zeros((12, 3)), [0, 4, 7, 10], 1, -1.0,
-         [1, 5, 8, 11], False, 0.5, 1.0),
-        ("bootstrap from the best summed value of s'", spread, [0, 3, 6, 9], 2, -1.0,
-         [1, 4, 7, 10], False, 0.4, 0.9),
-        ("a terminal transition: no bootstrap", spread, [2, 5, 8, 11], 0, 1.0,
-         [1, 4, 7, 10], True, 0.4, 0.9),
-        ("s and s' share tiles: delta before the update", spread, [0, 3, 6, 9], 1,
-         -1.0, [0, 3, 7, 10], False, 0.8, 1.0),
-        ("one tiling: the tabular update", spread, [5], 2, 0.5, [6], False, 0.3, 0.9),
-    ]  # fmt: skip
-    cases = [lambda s=script: _update_case(fn, name, *s) for script in scripts]
-    return _run_check(
-        name,
-        fn,
-        cases,
-        check="check_semi_gradient_update",
-        answers=(semi_gradient_q_update,),
-    )
-
-
-def _update_variants(
-    weights, features, action, reward, next_features, terminated, alpha, gamma
-) -> dict[str, tuple[np.ndarray, float]]:
-    """The right update ("right") and the usual mistakes, on copies."""
-    out = {}
-    for kind in ("right", "undivided", "recomputed", "bootstraps", "single_max"):
-        w = weights.copy()
-        q = w[features, action].sum()
-        if terminated and kind != "bootstraps":
-            target = reward
-        elif kind == "single_max":
-            target = reward + gamma * w[next_features].max()
-        else:
-            target = reward + gamma * w[next_features].sum(axis=0).max()
-        delta = target - q
-        step = alpha if kind == "undivided" else alpha / len(features)
-        for f in features:
-            if kind == "recomputed":
-                delta = target - w[features, action].sum()
-            w[f, action] += step * delta
-        out[kind] = (w, float(target - q))
-    return out
-
-
-_UPDATE_HINTS = {
-    "undivided": "divide alpha by the number of tilings: each of the n active "
-    "weights moves (alpha / n) * delta, so that Q(s, a) moves alpha * delta",
-    "recomputed": "compute delta once, before any weight moves: each active weight "
-    "moves by the same (alpha / n) * delta",
-    "bootstraps": "a terminal transition has no future: the target is just the reward",
-    "single_max": "bootstrap from max over a' of Q(s', a'), each Q(s', a') the SUM "
-    "of the next features' weights of a', not the largest single weight",
-}
+    spread = np.random.default_rng(3).normal(size=(12, 3)).round(2)
+    cases = [
+        functools.partial(
+            _update_case, fn, np.zeros((12, 3)) if i == 0 else spread, *row
+        )
+        for i, row in enumerate(UPDATE_CASES)
+    ]
+    check, answers = "check_semi_gradient_update", (semi_gradient_q_update,)
+    return _run_check("semi_gradient_update", fn, cases, check=check, answers=answers)
 
 
 def _update_case(
-    fn,
-    name,
-    case,
-    weights,
-    features,
-    action,
-    reward,
-    next_features,
-    terminated,
-    alpha,
-    gamma,
-):
-    args = (features, action, reward, next_features, terminated, alpha, gamma)
-    variants = _update_variants(weights, *args)
-    expected_w, expected_td = variants["right"]
-    w = weights.copy()
-    given = (
-        f"{name}(weights (12 x 3), features={features}, action={action}, "
-        f"reward={reward}, next_features={next_features}, terminated={terminated}, "
-        f"alpha={alpha}, gamma={gamma})"
-    )
-    td = _call(
+    fn: Callable[..., Any], weights: np.ndarray, name: str, *args: Any
+) -> None:
+    features, action, reward, next_features, terminated, alpha, gamma = args
+    case = Case(
+        "semi_gradient_update",
         name,
+        f"semi_gradient_update(weights "
+        f"(12 x 3), features={features}, action={action}, reward={reward}, "
+        f"next_features={next_features}, terminated={terminated}, "
+        f"alpha={alpha}, gamma={gamma})",
+    )
+    default = (
+        "only weights[f, action] of the active features f of s move, each by "
+        "(alpha / len(features)) * delta"
+    )
+    _judge_update(
         case,
         fn,
-        w,
-        list(features),
-        action,
-        reward,
-        list(next_features),
-        terminated,
-        alpha,
-        gamma,
+        semi_gradient_q_update,
+        weights,
+        args,
+        UPDATE_MISTAKES,
+        default,
+        label="weights",
     )
-    if not np.allclose(w, expected_w, rtol=1e-9, atol=1e-12):
-        hint = next(
-            (
-                _UPDATE_HINTS[k]
-                for k, (vw, _) in variants.items()
-                if k != "right" and np.allclose(w, vw, rtol=1e-9, atol=1e-12)
-            ),
-            "only weights[f, action] of the active features f of s move, each by "
-            "(alpha / len(features)) * delta",
-        )
-        if np.array_equal(w, weights) and not np.array_equal(expected_w, weights):
-            hint = "change the weights in place (weights[f, action] += ...)"
-        moved = np.argwhere(~np.isclose(w, expected_w, rtol=1e-9, atol=1e-12))[0]
-        f, a = (int(i) for i in moved)
-        _fail(
-            name,
-            case,
-            given,
-            f"weights[{f}, {a}] == {expected_w[f, a]:g}",
-            f"weights[{f}, {a}] == {w[f, a]:g}",
-            hint,
-        )
-    _td_error(name, case, given, td, expected_td, table="weights")
