@@ -14,12 +14,14 @@ action outside the action space, or takes more steps than the case allows.
 
 from __future__ import annotations
 
+from typing import Any
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.registration import EnvSpec
 
-from rlcourse.checks._framework import _fail, _is_int
+from rlcourse.checks._framework import Case, _is_int
 
 
 class ScriptedEnv(gym.Env):
@@ -43,19 +45,14 @@ class ScriptedEnv(gym.Env):
         self.observation_space = spaces.Discrete(n_states)
         self.action_space = spaces.Discrete(n_actions)
         self.action_space.seed(0)
-        self.spec = EnvSpec(
-            id=f"rlcourse-check/{type(self).__name__.lstrip('_')}-v0",
-            entry_point=None,
-            max_episode_steps=max_episode_steps,
-        )
+        env_id = f"rlcourse-check/{type(self).__name__}-v0"
+        self.spec = EnvSpec(env_id, None, max_episode_steps=max_episode_steps)
         self.max_episode_steps = max_episode_steps
         self.actions: list[list[int]] = []
         self.endings: list[str] = []
-        self._name, self._case = name, case
-        self._max_total_steps = max_total_steps
-        self._total_steps = 0
-        self._state = 0
-        self._ended: str | None = None
+        self._case = Case(name, case)
+        self._max_total_steps, self._total_steps = max_total_steps, 0
+        self._state, self._ended = 0, ""
 
     def _start(self) -> int:
         raise NotImplementedError
@@ -63,37 +60,55 @@ class ScriptedEnv(gym.Env):
     def _move(self, state: int, action: int) -> tuple[int, float, bool]:
         raise NotImplementedError
 
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
         super().reset(seed=seed)
         self.actions.append([])
-        self._ended = None
+        self._ended = ""
         self._state = self._start()
         return self._state, {}
 
-    def step(self, action):
-        if not self.actions:
-            self._stop(
-                "env.reset() before the first env.step()",
-                "env.step() with no reset",
-                "start every episode with `state, _ = env.reset()`",
+    def step(self, action: Any) -> Any:
+        self._case.given = f"{self.spec.id}, episode {len(self.actions)}"
+        self._case.require(
+            bool(self.actions),
+            "env.reset() before the first env.step()",
+            "env.step() with no reset",
+            "start every episode with `state, _ = env.reset()`",
+        )
+        if self._ended == "truncated":
+            hint = (
+                "the episode went on after `truncated` was True. Reaching the time "
+                "limit ends the episode too: stop when `terminated or truncated` "
+                "(but bootstrap the update unless `terminated`)"
             )
-        if self._ended is not None:
-            self._stop_after_end()
-        if not _is_int(action) or not 0 <= action < self.action_space.n:
-            self._stop(
-                f"an action in range({self.action_space.n}), an int",
-                repr(action),
-                "an action is an int: a random one from rng.integers(n_actions), "
-                "the greedy one from int(np.argmax(q[state]))",
+        else:
+            hint = (
+                "never resetting between episodes? Every episode must start with "
+                "`state, _ = env.reset()` (and end when `terminated or truncated`)"
             )
+        self._case.require(
+            not self._ended,
+            "env.reset() before stepping again",
+            f"env.step() after the episode had {self._ended}, with no reset",
+            hint,
+        )
+        n = int(self.action_space.n)
+        self._case.require(
+            _is_int(action) and 0 <= action < n,
+            f"an action in range({n}), an int",
+            repr(action),
+            "an action is an "
+            "int: a random one from rng.integers(n_actions), the "
+            "greedy one from int(np.argmax(q[state]))",
+        )
         self._total_steps += 1
-        if self._total_steps > self._max_total_steps:
-            self._stop(
-                f"at most {self._max_total_steps} steps in this case",
-                "more steps than that",
-                "run exactly config.episodes episodes, each ending when "
-                "`terminated or truncated`",
-            )
+        self._case.require(
+            self._total_steps <= self._max_total_steps,
+            f"at most {self._max_total_steps} steps in this case",
+            "more steps than that",
+            "run exactly config.episodes "
+            "episodes, each ending when `terminated or truncated`",
+        )
         episode = self.actions[-1]
         episode.append(int(action))
         next_state, reward, terminated = self._move(self._state, int(action))
@@ -104,35 +119,6 @@ class ScriptedEnv(gym.Env):
             self.endings.append(self._ended)
         self._state = next_state
         return next_state, float(reward), terminated, truncated, {}
-
-    def _stop_after_end(self):
-        if self._ended == "truncated":
-            hint = (
-                "the episode went on after `truncated` was True. Reaching the "
-                "time limit ends the episode too: stop when `terminated or "
-                "truncated` (but bootstrap the update unless `terminated`)"
-            )
-        else:
-            hint = (
-                "never resetting between episodes? Every episode must start "
-                "with `state, _ = env.reset()` (and end when `terminated or "
-                "truncated`)"
-            )
-        self._stop(
-            "env.reset() before stepping again",
-            f"env.step() after the episode had {self._ended}, with no reset",
-            hint,
-        )
-
-    def _stop(self, expected, got, hint):
-        _fail(
-            self._name,
-            self._case,
-            f"{self.spec.id}, episode {len(self.actions)}",
-            expected,
-            got,
-            hint,
-        )
 
 
 class TableEnv(ScriptedEnv):
@@ -156,13 +142,13 @@ class TableEnv(ScriptedEnv):
 
     def __init__(
         self,
-        name,
-        case,
-        next_states,
-        rewards,
-        terminal,
-        max_episode_steps=None,
-        max_total_steps=10_000,
+        name: str,
+        case: str,
+        next_states: Any,
+        rewards: Any,
+        terminal: Any,
+        max_episode_steps: int | None = None,
+        max_total_steps: int = 10_000,
     ):
         self._next = np.array(next_states, dtype=np.int64)
         self._reward = np.array(rewards, dtype=np.float64)
@@ -172,27 +158,17 @@ class TableEnv(ScriptedEnv):
             name, case, n_states, n_actions, max_episode_steps, max_total_steps
         )
         self.P = {
-            s: {
-                a: [
-                    (
-                        1.0,
-                        int(self._next[s, a]),
-                        float(self._reward[s, a]),
-                        bool(self._terminal[s, a]),
-                    )
-                ]
-                for a in range(n_actions)
-            }
+            s: {a: [(1.0, *self._move(s, a))] for a in range(n_actions)}
             for s in range(n_states)
         }
 
-    def _start(self):
+    def _start(self) -> int:
         return 0
 
-    def _move(self, state, action):
+    def _move(self, state: int, action: int) -> tuple[int, float, bool]:
         return (
             int(self._next[state, action]),
-            self._reward[state, action],
+            float(self._reward[state, action]),
             bool(self._terminal[state, action]),
         )
 
@@ -203,26 +179,35 @@ class ContextEnv(ScriptedEnv):
     Action ``a`` in state ``s`` pays ``10 * s + a`` and ends the episode.
     """
 
-    def __init__(self, name, case, n_states, n_actions, max_total_steps=10_000):
+    def __init__(
+        self,
+        name: str,
+        case: str,
+        n_states: int,
+        n_actions: int,
+        max_total_steps: int = 10_000,
+    ):
         # A time limit it never reaches, for loops that read env.spec.
         super().__init__(name, case, n_states, n_actions, 10, max_total_steps)
 
-    def _start(self):
-        return (len(self.actions) - 1) % self.observation_space.n
+    def _start(self) -> int:
+        return (len(self.actions) - 1) % int(self.observation_space.n)
 
-    def _move(self, state, action):
+    def _move(self, state: int, action: int) -> tuple[int, float, bool]:
         return state, 10.0 * state + action, True
 
 
 class BanditEnv(ScriptedEnv):
     """One state; action 0 pays 1, the others 0; episodes end after ``length`` steps."""
 
-    def __init__(self, name, case, n_actions, length, max_total_steps):
+    def __init__(
+        self, name: str, case: str, n_actions: int, length: int, max_total_steps: int
+    ):
         super().__init__(name, case, 1, n_actions, 2 * length, max_total_steps)
         self.length = length
 
-    def _start(self):
+    def _start(self) -> int:
         return 0
 
-    def _move(self, state, action):
+    def _move(self, state: int, action: int) -> tuple[int, float, bool]:
         return 0, float(action == 0), len(self.actions[-1]) >= self.length
