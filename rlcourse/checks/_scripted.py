@@ -33,6 +33,10 @@ class ScriptedEnv(gym.Env):
             ``"truncated"``.
     """
 
+    observation_space: spaces.Discrete
+    action_space: spaces.Discrete
+    spec: EnvSpec
+
     def __init__(
         self,
         name: str,

@@ -38,7 +38,7 @@ def _at(*bins: float) -> np.ndarray:
 
 
 # (case, observations, hint)
-CASES = [
+CASES: list[tuple[Any, ...]] = [
     ("bin centres", [_at(i + 0.5, j + 0.5) for i, j in
                      [(0, 0), (5, 17), (20, 20), (39, 39), (33, 2)]],
      "each dimension's bin = floor((x - low) / width)"),
@@ -69,7 +69,7 @@ def _tutorial(obs: np.ndarray) -> int:
 
 def _swapped(obs: np.ndarray) -> int:
     p, v = divmod(_DISC(obs), MOUNTAINCAR_BINS)
-    return v * MOUNTAINCAR_BINS + p
+    return int(v * MOUNTAINCAR_BINS + p)
 
 
 #: The usual mistakes, as buggy discretizers, with their hints.

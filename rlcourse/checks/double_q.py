@@ -39,7 +39,7 @@ Q1 = [[0.0, 0.0, 0.0], [1.0, 3.0, 2.5], [0.0, 0.0, 0.0]]
 Q2 = [[0.0, 0.0, 0.0], [5.0, 0.5, 4.0], [0.0, 0.0, 0.0]]
 
 # (case, q1, q2, state, action, reward, next_state, terminated, alpha, gamma)
-UPDATE_CASES = [
+UPDATE_CASES: list[tuple[Any, ...]] = [
     ("one update: the updated table picks, the other evaluates",
      Q1, Q2, 0, 1, 1.0, 1, False, 0.5, 0.9),
     ("negative values and gamma = 1",
@@ -136,6 +136,7 @@ def _update_case(
     fn: Callable[..., Any], name: str, q1: Any, q2: Any, *args: Any
 ) -> None:
     state, action, reward, next_state, terminated, alpha, gamma = args
+    transition = (state, action, reward, next_state, terminated, alpha, gamma)
     starts = (np.array(q1, dtype=float), np.array(q2, dtype=float))
     case = Case(
         "double_q_update",
@@ -149,7 +150,8 @@ def _update_case(
     outcomes = []  # the package's (new value, TD error) for either coin outcome
     for i, draw in enumerate((0.0, 0.99)):
         tables = (starts[0].copy(), starts[1].copy())
-        td = double_q_update(*tables, *args, _Coin(draw))
+        coin: Any = _Coin(draw)
+        td = double_q_update(*tables, *transition, coin)
         outcomes.append((tables[i][state, action], td))
     rng = np.random.default_rng(0)
     for _ in range(8):  # a few flips, so both coin outcomes are seen
@@ -187,9 +189,7 @@ def _update_case(
         rows = start[next_state], starts[1 - i][next_state]
         hint = _diagnose(
             MISTAKES,
-            lambda bootstrap, rows=rows, got=got, old=old: _close(
-                got, old + alpha * (reward + gamma * bootstrap(*rows) - old)
-            ),
+            functools.partial(_gives, got, old, rows, reward, alpha, gamma),
             "the target is reward + gamma * other[next_state, best] with best = "
             "argmax(update[next_state]); then update[state, action] += alpha * "
             "(target - update[state, action])",
@@ -206,6 +206,19 @@ def _update_case(
             hint,
         )
         case.td_error(td, outcomes[i][1], table=label)
+
+
+def _gives(
+    got: float,
+    old: float,
+    rows: Any,
+    reward: float,
+    alpha: float,
+    gamma: float,
+    bootstrap: Callable[..., float],
+) -> bool:
+    """Whether updating ``old`` with this ``bootstrap`` of the rows gives ``got``."""
+    return _close(got, old + alpha * (reward + gamma * bootstrap(*rows) - old))
 
 
 def _first_updated(
@@ -257,7 +270,7 @@ def _seeded_case(fn: Callable[..., Any]) -> None:
 # prefers action 2. (case, q1, q2, state, epsilon, expected share of each action)
 Q1_A = [[0.0] * 4, [4.0, 0.0, 3.0, -1.0]]
 Q2_A = [[0.0] * 4, [-3.0, 5.0, 3.0, 0.0]]
-ACTION_CASES = [
+ACTION_CASES: list[tuple[Any, ...]] = [
     ("greedy: the best of q1 + q2", Q1_A, Q2_A, 1, 0.0, [0, 0, 1, 0]),
     ("greedy, the tables swapped", Q2_A, Q1_A, 1, 0.0, [0, 0, 1, 0]),
     ("a zero table: ties broken at random", Q1_A, Q2_A, 0, 0.0, [0.25] * 4),

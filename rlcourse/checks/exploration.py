@@ -17,7 +17,7 @@ from rlcourse.checks._framework import Case, Verdict, _frequencies, _run_check
 from rlcourse.exploration import epsilon_greedy
 
 # (case, q_values, epsilon, the expected share of each action)
-CASES = [
+CASES: list[tuple[Any, ...]] = [
     ("epsilon 0, one best action", [0.1, 0.5, -0.2], 0.0, [0, 1, 0]),
     ("epsilon 0, negative values", [-3.0, -1.0, -2.0], 0.0, [0, 1, 0]),
     ("epsilon 0, a tie between actions 0 and 2", [1.0, 0.0, 1.0], 0.0, [0.5, 0, 0.5]),

@@ -191,7 +191,7 @@ def _config(
 # One action, so nothing to choose: (case, next states, rewards, terminal,
 # time limit, config). The chain's time limit is never reached, for loops
 # that read env.spec.
-ONE_ACTION = [
+ONE_ACTION: list[tuple[Any, ...]] = [
     ("a chain that terminates (one action)", [[1], [2], [0]], [[1.0], [2.0], [3.0]],
      [[0], [0], [1]], 50, _config(3, 0.5, 0.5, 0.5, 0.5)),
     ("a loop cut by a time limit of 4 steps (one action)", [[1], [2], [0]],
@@ -201,8 +201,8 @@ ONE_ACTION = [
 
 def _exact_case(fn: Callable[..., Any], name: str, *world: Any) -> None:
     """A one-action world: the table is known exactly, whatever the random draws."""
-    *tables, limit, config = world
-    make = functools.partial(TableEnv, NAME, name, *tables, max_episode_steps=limit)
+    next_states, rewards, ends, limit, config = world
+    make = functools.partial(TableEnv, NAME, name, next_states, rewards, ends, limit)
     case, q = _run(fn, name, make(), config)
     expected = reference_q_learning(make(), config, np.random.default_rng(0))
     if np.allclose(q, expected, rtol=1e-9, atol=1e-12):

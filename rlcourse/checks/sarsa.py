@@ -26,7 +26,7 @@ from rlcourse.update import sarsa_update
 
 # (case, table rows, state, action, reward, next_state, next_action, terminated,
 #  alpha, gamma)
-CASES = [
+CASES: list[tuple[Any, ...]] = [
     ("zero table, one reward", [[0, 0], [0, 0]], 0, 1, 1.0, 1, 0, False, 0.5, 0.9),
     ("the next action is not the greedy one", [[0, 1, 0], [8, 2, -4], [0, 0, 0]],
      0, 1, 1.0, 1, 2, False, 0.5, 0.9),

@@ -36,7 +36,7 @@ _MC = ((-1.2, -0.07), (0.6, 0.07))  # MountainCar's box
 _CP = ((-2.4, -3.0, -0.21, -3.5), (2.4, 3.0, 0.21, 3.5))  # a CartPole box
 
 # (case, low, high, bins, tilings, the points: None for 40 at random in the box)
-CASES = [
+CASES: list[tuple[Any, ...]] = [
     ("one dimension, 4 tiles, 2 tilings", (0.0,), (1.0,), 4, 2, None),
     ("MountainCar's box, 8 x 8 tiles, 8 tilings", *_MC, 8, 8, None),
     ("just inside the box's edges", *_MC, 6, 4, "edges"),
@@ -186,12 +186,12 @@ def _case(
         with _package_switched_off():
             got = case.call(fn, obs.copy(), low, high, bins, tilings)
         answer = _ints(got)
-        case.require(
-            answer is not None,
-            f"one int per tiling: {expected}",
-            repr(got),
-            "return a list (or array) of ints, one per tiling",
-        )
+        if answer is None:
+            case.fail(
+                f"one int per tiling: {expected}",
+                repr(got),
+                "return a list (or array) of ints, one per tiling",
+            )
         case.require(
             len(answer) == tilings,
             f"{tilings} ints: {expected}",
@@ -254,7 +254,7 @@ _NO_OFFSETS = (
 
 #: The usual mistakes, as buggy tile coders (:func:`_tiles` with a flag), with
 #: their hints.
-MISTAKES = [(functools.partial(_tiles, **flags), hint) for flags, hint in [
+_FLAGS: list[tuple[dict[str, Any], str]] = [
     ({"offsets": "none", "tiles": "bins"}, _NO_OFFSETS),
     ({"offsets": "none", "number": False}, _NO_OFFSETS),
     ({"offsets": "none"}, _NO_OFFSETS),
@@ -270,7 +270,8 @@ MISTAKES = [(functools.partial(_tiles, **flags), hint) for flags, hint in [
      "the box"),
     ({"sign": 1}, "tiling t starts at low - offset_t (shifted down, so it still "
      "covers low)"),
-]]  # fmt: skip
+]  # fmt: skip
+MISTAKES = [(functools.partial(_tiles, **flags), hint) for flags, hint in _FLAGS]
 
 
 def _hint(fn: Callable[..., Any], answer: list[int], obs: Any, *box: Any) -> str:

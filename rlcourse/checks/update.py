@@ -16,7 +16,7 @@ from rlcourse.checks._framework import Case, Verdict, _judge_update, _run_check
 from rlcourse.update import q_update as reference_q_update
 
 # (case, table rows, state, action, reward, next_state, terminated, alpha, gamma)
-CASES = [
+CASES: list[tuple[Any, ...]] = [
     ("zero table, one reward", [[0, 0], [0, 0], [0, 0]], 0, 1, 1.0, 2, False, 0.5, 0.9),
     ("bootstrap from the max of the next state's row", [[0, 1], [0, 0], [5, 2]],
      0, 1, 1.0, 2, False, 0.5, 0.9),
