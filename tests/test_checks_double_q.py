@@ -224,7 +224,7 @@ def test_changing_another_entry_is_rejected():
         update[state] += alpha * td  # the whole row: wrong
         return td
 
-    assert_rejected(checks.check_double_q_update, whole_row, "changed too")
+    assert_rejected(checks.check_double_q_update, whole_row, "may change")
 
 
 # ---------------------------------------------------------------------------

@@ -54,31 +54,9 @@ What a check in the student's kernel can and cannot prevent:
   ``NBGRADER_EXECUTION``), but they run in the student's kernel too. Read
   the submissions whose scores surprise you.
 
-One module per exercise, with the signature its check expects:
-
-* :mod:`rlcourse.checks.episode` -- :func:`check_episode_return`:
-  ``run_episode(env, policy, seed)`` (notebook 01)
-* :mod:`rlcourse.checks.update` -- :func:`check_q_update`: ``q_update(q,
-  state, action, reward, next_state, terminated, alpha, gamma)`` (notebook 02)
-* :mod:`rlcourse.checks.loop` -- :func:`check_q_learning`: ``q_learning(env,
-  config, rng)``, the whole loop, on scripted worlds (notebook 02)
-* :mod:`rlcourse.checks.sarsa` -- :func:`check_sarsa_update`: ``sarsa_update(q,
-  state, action, reward, next_state, next_action, terminated, alpha, gamma)``
-  (notebook 02)
-* :mod:`rlcourse.checks.exploration` -- :func:`check_epsilon_greedy`:
-  ``epsilon_greedy(q_values, epsilon, rng)`` (notebook 03)
-* :mod:`rlcourse.checks.budget` -- :func:`check_decay_for_budget`:
-  ``decay_for_budget(budget, episodes, epsilon_start=1.0)``, the decay whose
-  schedule spends a given exploration budget (notebook 03)
-* :mod:`rlcourse.checks.evaluation` -- :func:`check_evaluate_agent`:
-  ``evaluate_agent(q_table, env, encode, n_episodes=100, seed=10_000)``
-  (notebook 04)
-* :mod:`rlcourse.checks.discretization` -- :func:`check_mountaincar_discretize`:
-  ``discretize_mc(obs)`` (notebook 05)
-* :mod:`rlcourse.checks.double_q` -- :func:`check_double_q_update`:
-  ``double_q_update(q1, q2, state, action, reward, next_state, terminated,
-  alpha, gamma, rng)``; :func:`check_double_q_action`: ``double_q_action(q1,
-  q2, state, epsilon, rng)`` (notebook 06)
+One module per exercise (:mod:`~rlcourse.checks.episode`,
+:mod:`~rlcourse.checks.update`, :mod:`~rlcourse.checks.loop`, ...); each
+check's docstring gives the signature it expects and a runnable example.
 
 What every check shares (the verdict, the error messages, the time limit,
 the refusals) is in :mod:`rlcourse.checks._framework`.

@@ -534,17 +534,55 @@ def _judge_update(
     entry: tuple[int, ...] | None = None,
     label: str = "q",
 ) -> None:
-    """Judge ``fn(table, *args)``, an update of ``table[entry]`` in place that
-    returns its TD error, against the package's ``reference`` (same signature).
+    """Judge ``fn(table, *args)``, an update of ``table`` in place that returns
+    its TD error, against the package's ``reference`` (same signature).
 
-    The table must change in place, exactly as the reference changes it, and
-    the TD error must match. A wrong table gets the hint of the first of
-    ``mistakes`` (buggy versions of the reference) that changes it the same way.
+    A wrong table gets the hint of the first of ``mistakes`` (buggy versions
+    of the reference) that changes it the same way; see :func:`_judge_table`.
     """
     expected = start.copy()
     expected_td = reference(expected, *args)
     table = start.copy()
     td = case.call(fn, table, *args)
+
+    def same(buggy: Callable[..., Any]) -> bool:
+        replayed = start.copy()
+        buggy(replayed, *args)
+        return np.allclose(replayed, table, rtol=1e-9, atol=1e-12)
+
+    _judge_table(
+        case,
+        table,
+        start,
+        expected,
+        td,
+        expected_td,
+        mistakes,
+        same,
+        default,
+        entry=entry,
+        label=label,
+    )
+
+
+def _judge_table(
+    case: Case,
+    table: np.ndarray,
+    start: np.ndarray,
+    expected: np.ndarray,
+    td: object,
+    expected_td: float,
+    mistakes: Iterable[Mistake],
+    same: Callable[[Callable[..., Any]], bool],
+    default: str,
+    *,
+    entry: tuple[int, ...] | None,
+    label: str,
+) -> None:
+    """Judge a ``table`` updated in place from ``start`` and the TD error
+    returned: it must have changed in place, exactly to ``expected`` (only
+    ``entry`` moves, if given), and the TD error must be ``expected_td``. A
+    wrong table gets the hint of the first mistake that is the ``same``."""
     where = f"{label}[{', '.join(map(str, entry))}]" if entry else label
     case.require(
         not (isinstance(td, np.ndarray) and td.shape == table.shape),
@@ -564,12 +602,6 @@ def _judge_update(
     wrong = np.argwhere(~np.isclose(table, expected, rtol=1e-9, atol=1e-12))
     if wrong.size:
         first = tuple(int(i) for i in wrong[0])
-
-        def same(buggy: Callable[..., Any]) -> bool:
-            replayed = start.copy()
-            buggy(replayed, *args)
-            return np.allclose(replayed, table, rtol=1e-9, atol=1e-12)
-
         if entry and first != entry:
             default = f"only {where} may change"
         shown = f"{label}[{', '.join(map(str, first))}]"

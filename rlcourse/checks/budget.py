@@ -72,10 +72,6 @@ def check_decay_for_budget(fn: Callable[..., Any]) -> Verdict:
     Args:
         fn: The student's ``decay_for_budget``.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case.
-
     Example:
         >>> def decay_for_budget(budget, episodes, epsilon_start=1.0):
         ...     if not epsilon_start < budget <= epsilon_start * episodes:

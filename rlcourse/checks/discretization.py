@@ -101,10 +101,6 @@ def check_mountaincar_discretize(fn: Callable[..., Any]) -> Verdict:
         fn: The student's ``discretize_mc``; a :class:`rlcourse.Discretizer`
             (or a function that uses one) is refused.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case.
-
     Example:
         >>> def discretize_mc(obs):
         ...     low, high, n = np.array([-1.2, -0.07]), np.array([0.6, 0.07]), 40

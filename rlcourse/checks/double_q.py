@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -23,11 +23,13 @@ from rlcourse.checks._framework import (
     Case,
     Verdict,
     _close,
-    _diagnose,
     _frequencies,
+    _judge_table,
     _run_check,
 )
 from rlcourse.double_q import double_q_update
+
+NAME = "double_q_update"
 
 #: Coin flips tried per case: a fair coin updates q1 between 35% and 65% of
 #: the time (a band more than 4 standard deviations wide each side).
@@ -104,10 +106,6 @@ def check_double_q_update(fn: Callable[..., Any]) -> Verdict:
     Args:
         fn: The student's ``double_q_update``; the package's is refused.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case and the mistake.
-
     Example:
         >>> def double_q_update(q1, q2, state, action, reward, next_state,
         ...                     terminated, alpha, gamma, rng):
@@ -123,40 +121,30 @@ def check_double_q_update(fn: Callable[..., Any]) -> Verdict:
     cases = [functools.partial(_update_case, fn, *row) for row in UPDATE_CASES]
     cases.insert(4, functools.partial(_coin_case, fn))
     cases.insert(5, functools.partial(_seeded_case, fn))
-    return _run_check(
-        "double_q_update",
-        fn,
-        cases,
-        check="check_double_q_update",
-        answers=[double_q_update],
-    )
+    check, answers = "check_double_q_update", [double_q_update]
+    return _run_check(NAME, fn, cases, check=check, answers=answers)
 
 
 def _update_case(
-    fn: Callable[..., Any], name: str, q1: Any, q2: Any, *args: Any
+    fn: Callable[..., Any], name: str, q1: Any, q2: Any, *transition: Any
 ) -> None:
-    state, action, reward, next_state, terminated, alpha, gamma = args
-    transition = (state, action, reward, next_state, terminated, alpha, gamma)
+    state, action, reward, next_state, terminated, alpha, gamma = transition
     starts = (np.array(q1, dtype=float), np.array(q2, dtype=float))
+    given = f"q1={starts[0].tolist()}, q2={starts[1].tolist()}, state={state}, "
+    given += f"action={action}, reward={reward}, next_state={next_state}, "
     case = Case(
-        "double_q_update",
+        NAME,
         name,
-        (
-            f"q1={starts[0].tolist()}, q2={starts[1].tolist()}, state={state}, "
-            f"action={action}, reward={reward}, next_state={next_state}, "
-            f"terminated={terminated}, alpha={alpha}, gamma={gamma}, rng"
-        ),
+        given + f"terminated={terminated}, alpha={alpha}, gamma={gamma}, rng",
     )
-    outcomes = []  # the package's (new value, TD error) for either coin outcome
+    outcomes = []  # the package's (table, TD error) for either coin outcome
     for i, draw in enumerate((0.0, 0.99)):
-        tables = (starts[0].copy(), starts[1].copy())
-        coin: Any = _Coin(draw)
-        td = double_q_update(*tables, *transition, coin)
-        outcomes.append((tables[i][state, action], td))
+        tables, coin = (starts[0].copy(), starts[1].copy()), cast(Any, _Coin(draw))
+        outcomes.append((tables[i], double_q_update(*tables, *transition, coin)))
     rng = np.random.default_rng(0)
     for _ in range(8):  # a few flips, so both coin outcomes are seen
         tables = (starts[0].copy(), starts[1].copy())
-        td = case.call(fn, *tables, *args, rng)
+        td = case.call(fn, *tables, *transition, rng)
         changed = [
             not np.array_equal(t, s) for t, s in zip(tables, starts, strict=True)
         ]
@@ -164,48 +152,54 @@ def _update_case(
             not all(changed),
             "exactly one table changed: q1 OR q2, chosen by a coin flip",
             "both q1 and q2 changed",
-            "update only one table per step: if rng.random() < 0.5 update q1 (valued "
-            "by q2), else update q2 (valued by q1). Updating both from the same "
-            "sample makes them copies of one another, and the bias comes back",
+            _BOTH,
         )
         case.require(
             any(changed),
             f"q1[{state}, {action}] or q2[{state}, {action}] changed in place",
             "both tables unchanged",
-            "write into the table you were given (update[state, action] += ...); "
-            "a copy does not reach the caller",
+            _NEITHER,
         )
         i = changed.index(True)
-        label, table, start = f"q{i + 1}", tables[i], starts[i]
-        moved = [tuple(int(x) for x in w) for w in np.argwhere(table != start)]
-        others = [entry for entry in moved if entry != (state, action)]
-        case.require(
-            not others,
-            f"only {label}[{state}, {action}] changes",
-            f"{label}{list(others[:1])} changed too",
-            f"only entry [{state}, {action}] of the updated table may change",
+        rows = starts[i][next_state], starts[1 - i][next_state]
+        old = starts[i][state, action]
+        same = functools.partial(
+            _gives, tables[i][state, action], old, rows, reward, alpha, gamma
         )
-        got, old = table[state, action], start[state, action]
-        rows = start[next_state], starts[1 - i][next_state]
-        hint = _diagnose(
-            MISTAKES,
-            functools.partial(_gives, got, old, rows, reward, alpha, gamma),
-            "the target is reward + gamma * other[next_state, best] with best = "
-            "argmax(update[next_state]); then update[state, action] += alpha * "
-            "(target - update[state, action])",
+        mistakes, default = ([], _TERMINAL) if terminated else (MISTAKES, _RIGHT)
+        _judge_table(
+            case,
+            tables[i],
+            starts[i],
+            outcomes[i][0],
+            td,
+            outcomes[i][1],
+            mistakes,
+            same,
+            default,
+            entry=(state, action),
+            label=f"q{i + 1}",
         )
-        if terminated:
-            hint = (
-                "a terminal transition has no future: the target is just the "
-                "reward (do not bootstrap from either table)"
-            )
-        case.require(
-            _close(got, outcomes[i][0]),
-            f"{label}[{state}, {action}] == {outcomes[i][0]:g} after updating {label}",
-            f"{label}[{state}, {action}] == {got:g}",
-            hint,
-        )
-        case.td_error(td, outcomes[i][1], table=label)
+
+
+_BOTH = (
+    "update only one table per step: if rng.random() < 0.5 update q1 (valued by "
+    "q2), else update q2 (valued by q1). Updating both from the same sample makes "
+    "them copies of one another, and the bias comes back"
+)
+_NEITHER = (
+    "write into the table you were given (update[state, action] += ...); a copy "
+    "does not reach the caller"
+)
+_TERMINAL = (
+    "a terminal transition has no future: the target is just the reward (do not "
+    "bootstrap from either table)"
+)
+_RIGHT = (
+    "the target is reward + gamma * other[next_state, best] with best = "
+    "argmax(update[next_state]); then update[state, action] += alpha * (target - "
+    "update[state, action])"
+)
 
 
 def _gives(
@@ -235,7 +229,7 @@ def _first_updated(
 
 def _coin_case(fn: Callable[..., Any]) -> None:
     case = Case(
-        "double_q_update",
+        NAME,
         f"a fair coin: {COIN_FLIPS} updates from one seeded rng",
         f"the transition of case 1, {COIN_FLIPS} times with "
         "rng = np.random.default_rng(2024)",
@@ -252,7 +246,7 @@ def _coin_case(fn: Callable[..., Any]) -> None:
 
 def _seeded_case(fn: Callable[..., Any]) -> None:
     case = Case(
-        "double_q_update",
+        NAME,
         "the coin comes from rng: two generators seeded alike agree",
         "20 calls with rng = np.random.default_rng(7), twice",
     )
@@ -291,11 +285,6 @@ def check_double_q_action(fn: Callable[..., Any]) -> Verdict:
 
     Args:
         fn: The student's ``double_q_action``.
-
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError`; acting on one table only (or
-        on the larger of the two) has its own hint.
 
     Example:
         >>> from rlcourse import epsilon_greedy

@@ -139,10 +139,6 @@ def check_episode_return(fn: Callable[..., Any]) -> Verdict:
     Args:
         fn: The student's ``run_episode``; the package's loops are refused.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case.
-
     Example:
         >>> def run_episode(env, policy, seed):
         ...     obs, info = env.reset(seed=seed)

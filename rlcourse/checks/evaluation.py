@@ -62,10 +62,6 @@ def check_evaluate_agent(fn: Callable[..., Any]) -> Verdict:
         fn: The student's ``evaluate_agent``; one that calls
             :func:`rlcourse.evaluate` (or its helpers) is refused.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case.
-
     Example:
         >>> def evaluate_agent(q_table, env, encode, n_episodes=100, seed=10_000):
         ...     returns = []

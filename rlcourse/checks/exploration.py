@@ -44,10 +44,6 @@ def check_epsilon_greedy(fn: Callable[..., Any]) -> Verdict:
         fn: The student's ``epsilon_greedy``; :func:`rlcourse.epsilon_greedy`
             is refused.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case.
-
     Example:
         >>> def epsilon_greedy(q_values, epsilon, rng):
         ...     if rng.random() < epsilon:

@@ -92,10 +92,6 @@ def check_q_learning(fn: Callable[..., Any]) -> Verdict:
         fn: The student's ``q_learning``; :func:`reference_q_learning` and a
             loop of :func:`rlcourse.training.train_one_episode` are refused.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case and the bug.
-
     Example:
         >>> check_q_learning(reference_q_learning)  # doctest: +ELLIPSIS
         Traceback (most recent call last):

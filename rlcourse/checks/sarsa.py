@@ -76,10 +76,6 @@ def check_sarsa_update(fn: Callable[..., Any]) -> Verdict:
     Args:
         fn: The student's ``sarsa_update``; the package's is refused.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case and the mistake.
-
     Example:
         >>> def q_learning_target(q, state, action, reward, next_state,
         ...                       next_action, terminated, alpha, gamma):

@@ -72,10 +72,6 @@ def check_tile_indices(fn: Callable[..., Any]) -> Verdict:
     Args:
         fn: The student's ``tile_indices``.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case and the mistake.
-
     Example:
         >>> def tile_indices(obs, low, high, bins, tilings):
         ...     obs, low, high = (np.asarray(v, dtype=float) for v in (obs, low, high))
@@ -384,10 +380,6 @@ def check_semi_gradient_update(fn: Callable[..., Any]) -> Verdict:
 
     Args:
         fn: The student's ``semi_gradient_update``.
-
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case and the mistake.
 
     Example:
         >>> def semi_gradient_update(weights, features, action, reward,

@@ -60,10 +60,6 @@ def check_q_update(fn: Callable[..., Any]) -> Verdict:
     Args:
         fn: The student's ``q_update``; :func:`rlcourse.q_update` is refused.
 
-    Returns:
-        The :class:`~rlcourse.checks.Verdict`; a wrong answer raises
-        :class:`~rlcourse.checks.ExerciseError` naming the case.
-
     Example:
         >>> def q_update(q, state, action, reward, next_state, terminated,
         ...              alpha, gamma):
