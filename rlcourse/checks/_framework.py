@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import math
 import numbers
 import os
@@ -153,6 +154,19 @@ def _run_check(
             raise ExerciseError(message) from None
         return Verdict(False, message)
     return Verdict(True, f"✓ {name} passes all {len(cases)} checks")
+
+
+def _run_table(
+    name: str,
+    fn: Callable[..., Any],
+    case: Callable[..., None],
+    rows: Iterable[Sequence[Any]],
+    **kwargs: Any,
+) -> Verdict:
+    """:func:`_run_check` with one case per row of a table: ``case(fn, *row)``."""
+    return _run_check(
+        name, fn, [functools.partial(case, fn, *r) for r in rows], **kwargs
+    )
 
 
 # Refusing the package's own answers ------------------------------------------
@@ -468,6 +482,15 @@ class Case:
         if not ok:
             self.fail(expected, got, hint)
 
+    def within(self, count: int, limit: int, what: str, hint: str = "") -> None:
+        """Fail once ``count`` (of steps, resets, ...) goes over ``limit``."""
+        self.require(
+            count <= limit,
+            f"at most {limit} {what} in this case",
+            f"more {what} than that",
+            hint,
+        )
+
     def number(self, value: object, expected: str, hint: str = "") -> float:
         """``value`` as a float if it is one real number (:func:`_real`), else fail."""
         got = _real(value)
@@ -714,10 +737,9 @@ class _WatchedEnv(gym.Wrapper):
         self._max_resets = max_resets
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
-        self._case.require(
-            len(self.reset_seeds) < self._max_resets,
-            f"at most {self._max_resets} env.reset calls in this case",
-            "more resets than that: the loop keeps starting new episodes",
+        hint = "the loop keeps starting new episodes"
+        self._case.within(
+            len(self.reset_seeds) + 1, self._max_resets, "env.reset calls", hint
         )
         self.reset_seeds.append(seed)
         self._over = False
@@ -732,11 +754,7 @@ class _WatchedEnv(gym.Wrapper):
             "stop each episode when `terminated or truncated` is True",
         )
         self._steps += 1
-        self._case.require(
-            self._steps <= self._max_steps,
-            f"at most {self._max_steps} steps in this case",
-            "more steps than that: the loop never stops",
-        )
+        self._case.within(self._steps, self._max_steps, "steps", "the loop never stops")
         obs, reward, terminated, truncated, info = self.env.step(action)
         self._over = bool(terminated or truncated)
         return obs, reward, terminated, truncated, info

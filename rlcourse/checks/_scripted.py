@@ -106,12 +106,9 @@ class ScriptedEnv(gym.Env):
             "greedy one from int(np.argmax(q[state]))",
         )
         self._total_steps += 1
-        self._case.require(
-            self._total_steps <= self._max_total_steps,
-            f"at most {self._max_total_steps} steps in this case",
-            "more steps than that",
-            "run exactly config.episodes "
-            "episodes, each ending when `terminated or truncated`",
+        hint = "run exactly config.episodes episodes, each ending when `terminated or "
+        self._case.within(
+            self._total_steps, self._max_total_steps, "steps", hint + "truncated`"
         )
         episode = self.actions[-1]
         episode.append(int(action))
@@ -183,16 +180,9 @@ class ContextEnv(ScriptedEnv):
     Action ``a`` in state ``s`` pays ``10 * s + a`` and ends the episode.
     """
 
-    def __init__(
-        self,
-        name: str,
-        case: str,
-        n_states: int,
-        n_actions: int,
-        max_total_steps: int = 10_000,
-    ):
+    def __init__(self, name: str, case: str, n_states: int, n_actions: int):
         # A time limit it never reaches, for loops that read env.spec.
-        super().__init__(name, case, n_states, n_actions, 10, max_total_steps)
+        super().__init__(name, case, n_states, n_actions, 10, 10_000)
 
     def _start(self) -> int:
         return (len(self.actions) - 1) % int(self.observation_space.n)

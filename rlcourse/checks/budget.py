@@ -19,13 +19,14 @@ any correct method passes (bisection, Newton's method, ...).
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable
 from typing import Any
 
-from rlcourse.checks._framework import Case, ExerciseError, Verdict, _run_check
+from rlcourse.checks._framework import Case, ExerciseError, Verdict, _run_table
 from rlcourse.exploration import epsilon_schedule_values
+
+NAME = "decay_for_budget"
 
 #: How close the student's schedule must come to the budget (relative).
 BUDGET_TOLERANCE = 1e-6
@@ -87,20 +88,19 @@ def check_decay_for_budget(fn: Callable[..., Any]) -> Verdict:
         >>> check_decay_for_budget(decay_for_budget)
         ✓ decay_for_budget passes all 9 checks
     """
-    cases = [functools.partial(_case, fn, *row) for row in CASES]
-    cases += [functools.partial(_impossible_case, fn, *row) for row in IMPOSSIBLE]
-    return _run_check("decay_for_budget", fn, cases, check="check_decay_for_budget")
+    rows = [(_case, *row) for row in CASES] + [(_impossible, *r) for r in IMPOSSIBLE]
+    return _run_table(NAME, fn, _either, rows, check="check_decay_for_budget")
 
 
-def _case(
-    fn: Callable[..., Any],
-    name: str,
-    budget: float,
-    episodes: int,
-    epsilon_start: float,
-) -> None:
+def _either(fn: Callable[..., Any], case: Callable[..., None], *row: Any) -> None:
+    name, budget, episodes, epsilon_start = row
     given = f"decay_for_budget(budget={budget}, episodes={episodes}, "
-    case = Case("decay_for_budget", name, given + f"epsilon_start={epsilon_start})")
+    given += f"epsilon_start={epsilon_start})"
+    case(Case(NAME, name, given), fn, budget, episodes, epsilon_start)
+
+
+def _case(case: Case, fn: Callable[..., Any], *row: Any) -> None:
+    budget, episodes, epsilon_start = row
     got = case.call(fn, budget, episodes, epsilon_start)
     hint = "return one float; a decay above 1 would make epsilon grow"
     decay = case.number(got, "a decay factor d with 0 < d <= 1", hint)
@@ -137,17 +137,9 @@ def _case(
     )
 
 
-def _impossible_case(
-    fn: Callable[..., Any],
-    name: str,
-    budget: float,
-    episodes: int,
-    epsilon_start: float,
-) -> None:
-    given = f"decay_for_budget(budget={budget}, episodes={episodes}, "
-    case = Case("decay_for_budget", name, given + f"epsilon_start={epsilon_start})")
+def _impossible(case: Case, fn: Callable[..., Any], *row: Any) -> None:
     try:
-        got = case.call(fn, budget, episodes, epsilon_start)
+        got = case.call(fn, *row)
     except ExerciseError as error:  # Case.call reports the student's exceptions
         if isinstance(error.__cause__, ValueError):
             return  # the ValueError asked for

@@ -166,32 +166,16 @@ def reference_q_learning(
     return q
 
 
-def _config(
-    episodes: int,
-    alpha: float,
-    gamma: float,
-    start: float,
-    decay: float,
-    end: float = 0.05,
-) -> QLearningConfig:
-    return QLearningConfig(
-        episodes=episodes,
-        alpha=alpha,
-        gamma=gamma,
-        epsilon_start=start,
-        epsilon_end=end,
-        epsilon_decay=decay,
-    )
-
-
 # One action, so nothing to choose: (case, next states, rewards, terminal,
 # time limit, config). The chain's time limit is never reached, for loops
 # that read env.spec.
 ONE_ACTION: list[tuple[Any, ...]] = [
     ("a chain that terminates (one action)", [[1], [2], [0]], [[1.0], [2.0], [3.0]],
-     [[0], [0], [1]], 50, _config(3, 0.5, 0.5, 0.5, 0.5)),
+     [[0], [0], [1]], 50, QLearningConfig(episodes=3, alpha=0.5, gamma=0.5,
+                                          epsilon_start=0.5, epsilon_decay=0.5)),
     ("a loop cut by a time limit of 4 steps (one action)", [[1], [2], [0]],
-     [[1.0], [-1.0], [2.0]], [[0], [0], [0]], 4, _config(3, 0.5, 0.9, 0.3, 0.9)),
+     [[1.0], [-1.0], [2.0]], [[0], [0], [0]], 4, QLearningConfig(episodes=3,
+     alpha=0.5, gamma=0.9, epsilon_start=0.3, epsilon_decay=0.9)),
 ]  # fmt: skip
 
 
@@ -218,7 +202,8 @@ def _every_pair_case(fn: Callable[..., Any]) -> None:
     name = "every action of every state tried (epsilon 1, alpha 1)"
     # 80 visits of each state: some action is never tried with probability
     # below 3 * 4 * 0.75**80, about 1e-9.
-    case, q = _run(fn, name, ContextEnv(NAME, name, 3, 4), _config(240, 1, 0.9, 1, 1))
+    config = QLearningConfig(episodes=240, alpha=1.0, gamma=0.9, epsilon_decay=1.0)
+    case, q = _run(fn, name, ContextEnv(NAME, name, 3, 4), config)
     case.given += "; action a in state s pays 10 * s + a and ends"
     expected = 10.0 * np.arange(3)[:, None] + np.arange(4)
     case.require(
@@ -246,7 +231,8 @@ def _corridor_case(fn: Callable[..., Any]) -> None:
     )
     # The reference loop reached q* within 20 episodes on 3000 of 3000 seeds
     # (within 10 on 2949): 100 leave a wide margin.
-    case, q = _run(fn, name, env, _config(100, 1.0, 0.5, 1.0, 1.0))
+    config = QLearningConfig(episodes=100, alpha=1.0, gamma=0.5, epsilon_decay=1.0)
+    case, q = _run(fn, name, env, config)
     case.given += "; cells 0-4, actions left/right, right from cell 3 pays 1 and ends"
     q_star = value_iteration(env, 0.5)
     case.require(
@@ -273,7 +259,10 @@ _EPSILON_HINTS = {
 def _epsilon_case(fn: Callable[..., Any]) -> None:
     """The share of random actions in each episode follows the schedule."""
     name = "epsilon follows the per-episode schedule"
-    n_actions, length, config = 5, 400, _config(6, 1.0, 0.0, 1.0, 0.5)
+    n_actions, length = 5, 400
+    config = QLearningConfig(
+        episodes=6, alpha=1, gamma=0, epsilon_end=0.05, epsilon_decay=0.5
+    )
     env = BanditEnv(NAME, name, n_actions, length, max_total_steps=6 * length + 1)
     case, _ = _run(fn, name, env, config)
     # Action 0 is the greedy one from the first time it is tried (it pays 1,

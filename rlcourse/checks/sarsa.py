@@ -15,13 +15,12 @@ different table, and the check names the mistake whose table it got.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _judge_update, _run_check
+from rlcourse.checks._framework import Case, Verdict, _judge_update, _run_table
 from rlcourse.update import sarsa_update
 
 # (case, table rows, state, action, reward, next_state, next_action, terminated,
@@ -42,22 +41,30 @@ CASES: list[tuple[Any, ...]] = [
      0, 1, 2.0, 1, 0, False, 1.0, 0.0),
 ]  # fmt: skip
 
+_ARGS = ("q", "state", "action", "reward", "next_state", "next_action",
+         "terminated", "alpha", "gamma")  # fmt: skip
+
+
+def _buggy(**swaps: Callable[[dict[str, Any]], Any]) -> Callable[..., float]:
+    """:func:`sarsa_update` with some arguments swapped for ones made from all."""
+
+    def update(*args: Any) -> float:
+        given = dict(zip(_ARGS, args, strict=True))
+        return sarsa_update(**given | {k: swap(given) for k, swap in swaps.items()})
+
+    return update
+
+
 #: The classic mistakes: buggy versions of the package's update, with their hints.
 MISTAKES = [
-    (lambda q, s, a, r, s2, a2, t, alpha, gamma:
-     sarsa_update(q, s, a, r, s2, int(np.argmax(q[s2])), t, alpha, gamma),
+    (_buggy(next_action=lambda x: int(np.argmax(x["q"][x["next_state"]]))),
      "that is Q-learning's target: SARSA bootstraps from the action chosen next, "
      "q[next_state, next_action], not from max(q[next_state])"),
-    (lambda q, s, a, r, s2, a2, t, alpha, gamma:
-     sarsa_update(q, s, a, r, s2, a, t, alpha, gamma),
-     "bootstrap from the NEXT action: q[next_state, next_action], not "
-     "q[next_state, action]"),
-    (lambda q, s, a, r, s2, a2, t, alpha, gamma:
-     sarsa_update(q, s, a, r, s2, a2, False, alpha, gamma),
-     "a terminal transition has no future: the target is just the reward "
-     "(no gamma * q[next_state, next_action])"),
-    (lambda q, s, a, r, s2, a2, t, alpha, gamma:
-     sarsa_update(q, s2, a2, r, s2, a2, t, alpha, gamma),
+    (_buggy(next_action=lambda x: x["action"]), "bootstrap from the NEXT action: "
+     "q[next_state, next_action], not q[next_state, action]"),
+    (_buggy(terminated=lambda x: False), "a terminal transition has no future: the "
+     "target is just the reward (no gamma * q[next_state, next_action])"),
+    (_buggy(state=lambda x: x["next_state"], action=lambda x: x["next_action"]),
      "update the pair the reward came from, q[state, action], not "
      "q[next_state, next_action]"),
 ]  # fmt: skip
@@ -90,15 +97,11 @@ def check_sarsa_update(fn: Callable[..., Any]) -> Verdict:
         ...
           hint: that is Q-learning's target: ...
     """
-    cases = [functools.partial(_case, fn, *row) for row in CASES]
-    return _run_check(
-        "sarsa_update", fn, cases, check="check_sarsa_update", answers=[sarsa_update]
-    )
+    check, answers = "check_sarsa_update", [sarsa_update]
+    return _run_table("sarsa_update", fn, _case, CASES, check=check, answers=answers)
 
 
-def _case(
-    fn: Callable[..., Any], name: str, rows: list[list[float]], *args: Any
-) -> None:
+def _case(fn: Callable[..., Any], name: str, rows: Any, *args: Any) -> None:
     state, action, reward, next_state, next_action, terminated, alpha, gamma = args
     start = np.array(rows, dtype=np.float64)
     given = (

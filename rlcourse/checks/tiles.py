@@ -313,32 +313,18 @@ UPDATE_CASES = [
 ]  # fmt: skip
 
 
-def _recomputed(
-    w: np.ndarray,
-    f: list[int],
-    a: int,
-    r: float,
-    nf: list[int],
-    t: bool,
-    alpha: float,
-    gamma: float,
-) -> None:
-    target = r if t else r + gamma * w[nf].sum(axis=0).max()
+def _recomputed(w: np.ndarray, f: list[int], a: int, r: float, *rest: Any) -> None:
+    """The update with delta recomputed after each weight moves."""
+    next_features, terminated, alpha, gamma = rest
+    target = r if terminated else r + gamma * w[next_features].sum(axis=0).max()
     for feature in f:
         w[feature, a] += alpha / len(f) * (target - w[f, a].sum())
 
 
-def _single_max(
-    w: np.ndarray,
-    f: list[int],
-    a: int,
-    r: float,
-    nf: list[int],
-    t: bool,
-    alpha: float,
-    gamma: float,
-) -> None:
-    target = r if t else r + gamma * w[nf].max()
+def _single_max(w: np.ndarray, f: list[int], a: int, r: float, *rest: Any) -> None:
+    """The update bootstrapping from the largest single weight of s'."""
+    next_features, terminated, alpha, gamma = rest
+    target = r if terminated else r + gamma * w[next_features].max()
     w[f, a] += alpha / len(f) * (target - w[f, a].sum())
 
 

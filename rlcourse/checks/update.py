@@ -6,13 +6,12 @@ The expected table and TD error of every case come from
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _judge_update, _run_check
+from rlcourse.checks._framework import Case, Verdict, _judge_update, _run_table
 from rlcourse.update import q_update as reference_q_update
 
 # (case, table rows, state, action, reward, next_state, terminated, alpha, gamma)
@@ -80,15 +79,13 @@ def check_q_update(fn: Callable[..., Any]) -> Verdict:
         rlcourse.checks.ExerciseError: q_update, case 'terminal transition: ...
         ...
     """
-    cases = [functools.partial(_case, fn, *row) for row in CASES]
-    return _run_check(
-        "q_update", fn, cases, check="check_q_update", answers=[reference_q_update]
+    answers = [reference_q_update]
+    return _run_table(
+        "q_update", fn, _case, CASES, check="check_q_update", answers=answers
     )
 
 
-def _case(
-    fn: Callable[..., Any], name: str, rows: list[list[float]], *args: Any
-) -> None:
+def _case(fn: Callable[..., Any], name: str, rows: Any, *args: Any) -> None:
     state, action, reward, next_state, terminated, alpha, gamma = args
     start = np.array(rows, dtype=np.float64)
     given = (
