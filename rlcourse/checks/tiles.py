@@ -18,6 +18,7 @@ import numpy as np
 from rlcourse.checks._framework import (
     Case,
     ExerciseError,
+    Mistake,
     Verdict,
     _diagnose,
     _is_int,
@@ -329,7 +330,7 @@ def _single_max(w: np.ndarray, f: list[int], a: int, r: float, *rest: Any) -> No
 
 
 #: The usual mistakes of the update, as buggy versions of it, with their hints.
-UPDATE_MISTAKES = [
+UPDATE_MISTAKES: list[Mistake] = [
     (lambda w, f, a, r, nf, t, alpha, g:
      semi_gradient_q_update(w, f, a, r, nf, t, alpha * len(f), g),
      "divide alpha by the number of tilings: each of the n active weights moves "
