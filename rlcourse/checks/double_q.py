@@ -125,18 +125,14 @@ def check_double_q_update(fn: Callable[..., Any]) -> Verdict:
     return _run_check(NAME, fn, cases, check=check, answers=answers)
 
 
-def _update_case(
-    fn: Callable[..., Any], name: str, q1: Any, q2: Any, *transition: Any
-) -> None:
+def _update_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
+    q1, q2, *transition = row
     state, action, reward, next_state, terminated, alpha, gamma = transition
     starts = (np.array(q1, dtype=float), np.array(q2, dtype=float))
     given = f"q1={starts[0].tolist()}, q2={starts[1].tolist()}, state={state}, "
     given += f"action={action}, reward={reward}, next_state={next_state}, "
-    case = Case(
-        NAME,
-        name,
-        given + f"terminated={terminated}, alpha={alpha}, gamma={gamma}, rng",
-    )
+    given += f"terminated={terminated}, alpha={alpha}, gamma={gamma}, rng"
+    case = Case(NAME, name, given)
     outcomes = []  # the package's (table, TD error) for either coin outcome
     for i, draw in enumerate((0.0, 0.99)):
         tables, coin = (starts[0].copy(), starts[1].copy()), cast(Any, _Coin(draw))
@@ -148,9 +144,7 @@ def _update_case(
     for _ in range(8):  # a few flips, so both coin outcomes are seen
         tables = (starts[0].copy(), starts[1].copy())
         td = case.call(fn, *tables, *transition, rng)
-        changed = [
-            not np.array_equal(t, s) for t, s in zip(tables, starts, strict=True)
-        ]
+        changed = [not np.array_equal(tables[i], starts[i]) for i in (0, 1)]
         case.require(
             not all(changed),
             "exactly one table changed: q1 OR q2, chosen by a coin flip",
@@ -205,25 +199,16 @@ _RIGHT = (
 )
 
 
-def _gives(
-    got: float,
-    old: float,
-    rows: Any,
-    reward: float,
-    alpha: float,
-    gamma: float,
-    bootstrap: Callable[..., float],
-) -> bool:
+def _gives(got: float, old: float, rows: Any, *step: Any) -> bool:
     """Whether updating ``old`` with this ``bootstrap`` of the rows gives ``got``."""
+    reward, alpha, gamma, bootstrap = step
     return _close(got, old + alpha * (reward + gamma * bootstrap(*rows) - old))
 
 
-def _first_updated(
-    fn: Callable[..., Any], case: Case, rng: Any, calls: int
-) -> list[int]:
+def _first_updated(fn: Callable[..., Any], case: Case, rng: Any, n: int) -> list[int]:
     """1 where a call of case 1's transition updated q1, 0 where it did not."""
     picks = []
-    for _ in range(calls):
+    for _ in range(n):
         t1, t2 = np.array(Q1), np.array(Q2)
         case.call(fn, t1, t2, 0, 1, 1.0, 1, False, 0.5, 0.9, rng)
         picks.append(int(not np.array_equal(t1, Q1)))
@@ -231,12 +216,9 @@ def _first_updated(
 
 
 def _coin_case(fn: Callable[..., Any]) -> None:
-    case = Case(
-        NAME,
-        f"a fair coin: {COIN_FLIPS} updates from one seeded rng",
-        f"the transition of case 1, {COIN_FLIPS} times with "
-        "rng = np.random.default_rng(2024)",
-    )
+    name = f"a fair coin: {COIN_FLIPS} updates from one seeded rng"
+    given = f"the transition of case 1, {COIN_FLIPS} times with rng = "
+    case = Case(NAME, name, given + "np.random.default_rng(2024)")
     first = sum(_first_updated(fn, case, np.random.default_rng(2024), COIN_FLIPS))
     case.require(
         0.35 <= first / COIN_FLIPS <= 0.65,
@@ -248,11 +230,8 @@ def _coin_case(fn: Callable[..., Any]) -> None:
 
 
 def _seeded_case(fn: Callable[..., Any]) -> None:
-    case = Case(
-        NAME,
-        "the coin comes from rng: two generators seeded alike agree",
-        "20 calls with rng = np.random.default_rng(7), twice",
-    )
+    name = "the coin comes from rng: two generators seeded alike agree"
+    case = Case(NAME, name, "20 calls with rng = np.random.default_rng(7), twice")
     runs = [_first_updated(fn, case, np.random.default_rng(7), 20) for _ in range(2)]
     case.require(
         runs[0] == runs[1],
@@ -300,23 +279,11 @@ def check_double_q_action(fn: Callable[..., Any]) -> Verdict:
     return _run_check("double_q_action", fn, cases, check="check_double_q_action")
 
 
-def _action_case(
-    fn: Callable[..., Any],
-    name: str,
-    q1: Any,
-    q2: Any,
-    state: int,
-    epsilon: float,
-    shares: list[float],
-    calls: int = 2000,
-) -> None:
-    t1, t2 = np.array(q1, dtype=float), np.array(q2, dtype=float)
-    case = Case(
-        "double_q_action",
-        name,
-        f"q1={t1.tolist()}, q2={t2.tolist()}, "
-        f"state={state}, epsilon={epsilon}, {calls} calls with one seeded rng",
-    )
+def _action_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
+    q1, q2, state, epsilon, shares = row
+    t1, t2, calls = np.array(q1, dtype=float), np.array(q2, dtype=float), 2000
+    given = f"q1={t1.tolist()}, q2={t2.tolist()}, state={state}, epsilon={epsilon}"
+    case = Case("double_q_action", name, given + f", {calls} calls with one seeded rng")
     rng = np.random.default_rng(11)
     draw = functools.partial(case.call, fn, t1, t2, state, epsilon, rng)
     counts, ok = _frequencies(case, draw, shares, calls, "return int(action)")
@@ -327,22 +294,15 @@ def _action_case(
         "only read the tables here; the update changes them",
     )
     hint = (
-        {
-            int(np.argmax(t1[state])): "that is q1's best action alone: act on "
-            "q1[state] + q2[state]",
-            int(np.argmax(t2[state])): "that is q2's best action alone (or the larger "
-            "of the two tables): act on their sum, q1[state] + q2[state]",
-        }.get(int(np.argmax(counts)), "")
-        if max(shares) == 1
-        else ""
+        "with probability epsilon take a uniformly random action (any of them), "
+        "otherwise the best action of q1[state] + q2[state], choosing at random "
+        "among ties: rlcourse.epsilon_greedy does both"
     )
-    case.require(
-        ok,
-        f"each action chosen about {(np.array(shares) * calls).round()} times",
-        f"{counts}",
-        hint
-        or "with probability epsilon take a "
-        "uniformly random action (any of them), otherwise the best action of "
-        "q1[state] + q2[state], choosing at random among ties: "
-        "rlcourse.epsilon_greedy does both",
-    )
+    if max(shares) == 1:  # greedy: name the table acted on alone, if one was
+        alone = "best action alone (or the larger of the two tables): act on their "
+        hint = {
+            int(np.argmax(t1[state])): "that is q1's " + alone + "sum, q1 + q2",
+            int(np.argmax(t2[state])): "that is q2's " + alone + "sum, q1 + q2",
+        }.get(int(np.argmax(counts)), hint)
+    expected = (np.array(shares) * calls).round()
+    case.require(ok, f"each action chosen about {expected} times", f"{counts}", hint)

@@ -25,6 +25,7 @@ from rlcourse.checks._framework import (
     _judge_update,
     _observations,
     _run_check,
+    _run_table,
 )
 from rlcourse.tiles import TileCoder, semi_gradient_q_update
 
@@ -33,6 +34,7 @@ from rlcourse.tiles import TileCoder, semi_gradient_q_update
 #: either answer is right.
 EDGE_MARGIN = 1e-6
 
+NAME = "tile_indices"
 _MC = ((-1.2, -0.07), (0.6, 0.07))  # MountainCar's box
 _CP = ((-2.4, -3.0, -0.21, -3.5), (2.4, 3.0, 0.21, 3.5))  # a CartPole box
 
@@ -92,10 +94,10 @@ def check_tile_indices(fn: Callable[..., Any]) -> Verdict:
         ✓ tile_indices passes all 6 checks
     """
     rng = np.random.default_rng(7)
-    cases = [functools.partial(_case, fn, rng, *row) for row in CASES]
     answers = (TileCoder, TileCoder.index, TileCoder.indices)
-    return _run_check(
-        "tile_indices", fn, cases, check="check_tile_indices", answers=answers
+    rows = [(rng, *row) for row in CASES]
+    return _run_table(
+        NAME, fn, _case, rows, check="check_tile_indices", answers=answers
     )
 
 
@@ -107,15 +109,8 @@ def _points(rng: np.random.Generator, low: Any, high: Any, kind: str | None) -> 
     if kind == "episode":
         return _observations("MountainCar-v0", 5)  # float32, as the env gives them
     if kind == "edges":  # a ten-thousandth of the box inside each corner
-        inner = 1e-4 * span
-        return np.array(
-            [
-                low + inner,
-                high - inner,
-                [low[0] + inner[0], high[1] - inner[1]],
-                [high[0] - inner[0], low[1] + inner[1]],
-            ]
-        )
+        corners = np.array([[0, 0], [1, 1], [0, 1], [1, 0]])
+        return low + span * np.where(corners, 1 - 1e-4, 1e-4)
     # outside: below and above each dimension in turn, and both at once
     inside = rng.uniform(low, high, size=(4, low.size))
     points = []
@@ -157,29 +152,17 @@ def _package_switched_off() -> Iterator[None]:
 
 
 def _case(
-    fn: Callable[..., Any],
-    rng: np.random.Generator,
-    name: str,
-    low: Any,
-    high: Any,
-    bins: int,
-    tilings: int,
-    kind: str | None,
+    fn: Callable[..., Any], rng: np.random.Generator, name: str, *box: Any
 ) -> None:
+    low, high, bins, tilings, kind = box
     coder = TileCoder(low, high, bins, tilings)
     for obs in _points(rng, low, high, kind):
         if not _away_from_edges(coder, np.asarray(obs, dtype=np.float64)):
             continue
         expected = coder.indices(obs).tolist()
-        shown = np.array2string(
-            np.asarray(obs, dtype=np.float64), precision=8, separator=", "
-        )
-        case = Case(
-            "tile_indices",
-            name,
-            f"tile_indices({shown}, low={low}, "
-            f"high={high}, bins={bins}, tilings={tilings})",
-        )
+        shown = np.array2string(obs.astype(np.float64), precision=8, separator=", ")
+        given = f"({shown}, low={low}, high={high}, bins={bins}, tilings={tilings})"
+        case = Case(NAME, name, NAME + given)
         with _package_switched_off():
             got = case.call(fn, obs.copy(), low, high, bins, tilings)
         answer = _ints(got)
@@ -196,9 +179,7 @@ def _case(
             "one active feature per tiling, in tiling order",
         )
         if answer != expected:
-            case.fail(
-                expected, answer, _hint(fn, answer, obs, low, high, bins, tilings)
-            )
+            case.fail(expected, answer, _hint(fn, answer, obs, *box[:4]))
 
 
 def _ints(got: Any) -> list[int] | None:
