@@ -149,17 +149,8 @@ def reference_q_learning(
         while True:
             action = epsilon_greedy(q[state], epsilon, rng)
             next_state, reward, terminated, truncated, _ = env.step(action)
-            update(
-                q,
-                state,
-                action,
-                reward,
-                next_state,
-                terminated,
-                truncated,
-                config.alpha,
-                config.gamma,
-            )
+            step = (state, action, reward, next_state, terminated, truncated)
+            update(q, *step, config.alpha, config.gamma)
             state = next_state
             if terminated or truncated:
                 break
@@ -300,16 +291,11 @@ def _run(
 ) -> tuple[Case, np.ndarray]:
     """Call the student's loop on a fresh generator; check the episodes and table."""
     n, m = int(env.observation_space.n), int(env.action_space.n)
-    case = Case(
-        NAME,
-        name,
-        (
-            f"{env.spec.id}, {n} state{'s' * (n != 1)} x {m} action{'s' * (m != 1)}, "
-            f"QLearningConfig(episodes={config.episodes}, alpha={config.alpha}, "
-            f"gamma={config.gamma}, epsilon_start={config.epsilon_start}, "
-            f"epsilon_end={config.epsilon_end}, epsilon_decay={config.epsilon_decay})"
-        ),
-    )
+    given = f"{env.spec.id}, {n} state{'s' * (n != 1)} x {m} action{'s' * (m != 1)}"
+    c = config
+    given += f", QLearningConfig(episodes={c.episodes}, alpha={c.alpha}, gamma="
+    given += f"{c.gamma}, epsilon_start={c.epsilon_start}, epsilon_end="
+    case = Case(NAME, name, f"{given}{c.epsilon_end}, epsilon_decay={c.epsilon_decay})")
     q = case.call(fn, env, config, np.random.default_rng(STUDENT_SEED))
     case.require(
         len(env.actions) == config.episodes,
