@@ -22,12 +22,11 @@ import pytest
 import rlcourse
 from rlcourse import checks
 from rlcourse.checks import _framework
-from rlcourse.checks.episode import _reference_episode
 from rlcourse.checks.loop import reference_q_learning
 from rlcourse.checks.update import check_q_update
 from rlcourse.discretization import Discretizer
 from rlcourse.double_q import double_q_update
-from rlcourse.evaluation import greedy_episode
+from rlcourse.evaluation import greedy_episode, play_episode
 from rlcourse.training import train_one_episode
 from rlcourse.update import sarsa_update
 
@@ -40,7 +39,7 @@ PACKAGE_ANSWERS = [
     (checks.check_epsilon_greedy, rlcourse.epsilon_greedy),
     (checks.check_double_q_update, double_q_update),
     (checks.check_q_learning, reference_q_learning),
-    (checks.check_episode_return, _reference_episode),
+    (checks.check_episode_return, play_episode),
     (checks.check_mountaincar_discretize, MC),
 ]
 IDS = [check.__name__ for check, _ in PACKAGE_ANSWERS]

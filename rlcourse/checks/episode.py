@@ -3,12 +3,12 @@
 The cases play scripted environments (:class:`_ScriptedEnv`: rewards that
 are not all 1, a time limit, both end flags at once, a long episode, a seed
 that must reach ``reset``) and one real CartPole-v1 episode, whose expected
-result comes from the reference loop :func:`_reference_episode`.
+result comes from the package's own loop,
+:func:`rlcourse.evaluation.play_episode`.
 """
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable
 from typing import Any
 
@@ -20,10 +20,12 @@ from rlcourse.checks._framework import (
     Verdict,
     _close,
     _is_int,
-    _run_check,
+    _run_table,
     _WatchedEnv,
 )
-from rlcourse.evaluation import greedy_episode
+from rlcourse.evaluation import greedy_episode, play_episode
+
+NAME, CHECK = "run_episode", "check_episode_return"
 
 # (case, rewards, terminated, truncated, seed)
 CASES = [
@@ -110,17 +112,6 @@ def _cartpole_policy(obs: Any) -> int:
     return int(obs[3] > 0)
 
 
-def _reference_episode(env: gym.Env, policy: Callable[[Any], int], seed: int) -> Any:
-    obs, _ = env.reset(seed=seed)
-    total, steps = 0.0, 0
-    while True:
-        obs, reward, terminated, truncated, _ = env.step(policy(obs))
-        total += float(reward)
-        steps += 1
-        if terminated or truncated:
-            return total, steps, bool(terminated)
-
-
 def check_episode_return(fn: Callable[..., Any]) -> Verdict:
     """Check ``run_episode(env, policy, seed) -> (episode_return, steps, terminated)``.
 
@@ -152,30 +143,21 @@ def check_episode_return(fn: Callable[..., Any]) -> Verdict:
         >>> check_episode_return(run_episode)
         ✓ run_episode passes all 7 checks
     """
-    cases = [functools.partial(_script_case, fn, *row) for row in CASES]
-    cases.append(functools.partial(_cartpole_case, fn))
-    answers = [_reference_episode, greedy_episode]
-    return _run_check(
-        "run_episode", fn, cases, check="check_episode_return", answers=answers
-    )
+    rows = [(_script_case, *row) for row in CASES] + [(_cartpole_case,)]
+    answers = [play_episode, greedy_episode]
+    return _run_table(NAME, fn, _either, rows, check=CHECK, answers=answers)
 
 
-def _script_case(
-    fn: Callable[..., Any],
-    name: str,
-    rewards: list[float],
-    terminated: bool,
-    truncated: bool,
-    seed: int,
-) -> None:
+def _either(fn: Callable[..., Any], case: Callable[..., None], *row: Any) -> None:
+    case(fn, *row)
+
+
+def _script_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
+    rewards, terminated, truncated, seed = row
     paid = f"{rewards[0]} each" if len(set(rewards)) == 1 else str(rewards)[1:-1]
-    case = Case(
-        "run_episode",
-        name,
-        f"run_episode(env, policy, seed={seed}) on a "
-        f"scripted env whose {len(rewards)} steps pay {paid}, the last with "
-        f"terminated={terminated}, truncated={truncated}",
-    )
+    given = f"run_episode(env, policy, seed={seed}) on a scripted env whose "
+    given += f"{len(rewards)} steps pay {paid}, the last with terminated="
+    case = Case(NAME, name, given + f"{terminated}, truncated={truncated}")
     env = _ScriptedEnv(case, rewards, terminated, truncated)
     got = _episode_tuple(case, case.call(fn, env, _alternating_policy, seed))
     case.require(
@@ -201,18 +183,15 @@ def _script_case(
 
 def _cartpole_case(fn: Callable[..., Any]) -> None:
     name = "a real CartPole-v1 episode with seed 42"
+    given = "run_episode(gym.make('CartPole-v1'), policy, seed=42), with the policy "
     case = Case(
-        "run_episode",
-        name,
-        "run_episode(gym.make('CartPole-v1'), policy, "
-        "seed=42), with the policy 'push right when the pole's angular "
-        "velocity is positive'",
+        NAME, name, given + "'push right when the pole's angular velocity is positive'"
     )
-    env = _WatchedEnv(gym.make("CartPole-v1"), "run_episode", name, max_steps=600)
+    env = _WatchedEnv(gym.make("CartPole-v1"), NAME, name, max_steps=600)
     reference_env = gym.make("CartPole-v1")
     try:
         result = case.call(fn, env, _cartpole_policy, 42)
-        expected = _reference_episode(reference_env, _cartpole_policy, 42)
+        expected = play_episode(reference_env, _cartpole_policy, 42)
     finally:
         env.close()
         reference_env.close()
