@@ -17,6 +17,10 @@ student's function on one known input and judge the answer.
 * :class:`_WatchedEnv` wraps a real environment for the checks that let the
   student's loop play it; :func:`_read_only` makes the checks' modules refuse
   new values, so that a notebook cannot swap the functions the answers come from.
+
+It is longer than a module should be because every check leans on all of it,
+and the refusals and the time limit are the hardened, tested core (issue 14):
+they are kept in one place on purpose.
 """
 
 from __future__ import annotations

@@ -3,7 +3,8 @@ and the semi-gradient update, ``semi_gradient_update``.
 
 The expected features come from :class:`rlcourse.tiles.TileCoder`, and the
 expected update is :func:`rlcourse.tiles.semi_gradient_q_update`'s; the
-student's functions may not call them: the point is to write them.
+student's functions may not call them: the point is to write them. Two
+exercises, so two checks in one module, with the mistakes each one names.
 """
 
 from __future__ import annotations
