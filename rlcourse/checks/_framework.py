@@ -592,6 +592,31 @@ def _judge_update(
     )
 
 
+def _table_case(
+    fn: Callable[..., Any], name: str, rows: Any, *args: Any, **exercise: Any
+) -> None:
+    """One case of an exercise that updates ``q[state, action]`` in place.
+
+    ``rows`` is the table; ``args`` the rest of the call, starting with
+    ``state, action``; ``exercise`` gives the ``function``'s name, the ``names`` of all
+    its arguments (to show the input), the package's ``reference``, its
+    ``mistakes`` and the ``default`` hint, as :func:`_judge_update` takes them.
+    """
+    start = np.array(rows, dtype=np.float64)
+    shown = zip(exercise["names"], [start.tolist(), *args], strict=True)
+    case = Case(exercise["function"], name, ", ".join(f"{k}={v}" for k, v in shown))
+    _judge_update(
+        case,
+        fn,
+        exercise["reference"],
+        start,
+        args,
+        exercise["mistakes"],
+        exercise["default"],
+        entry=(args[0], args[1]),
+    )
+
+
 def _judge_table(
     case: Case,
     table: np.ndarray,

@@ -15,12 +15,13 @@ different table, and the check names the mistake whose table it got.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _judge_update, _run_table
+from rlcourse.checks._framework import Verdict, _run_table, _table_case
 from rlcourse.update import sarsa_update
 
 # (case, table rows, state, action, reward, next_state, next_action, terminated,
@@ -101,19 +102,12 @@ def check_sarsa_update(fn: Callable[..., Any]) -> Verdict:
     return _run_table("sarsa_update", fn, _case, CASES, check=check, answers=answers)
 
 
-def _case(fn: Callable[..., Any], name: str, rows: Any, *args: Any) -> None:
-    state, action, reward, next_state, next_action, terminated, alpha, gamma = args
-    start = np.array(rows, dtype=np.float64)
-    given = (
-        f"q={start.tolist()}, state={state}, action={action}, reward={reward}, "
-        f"next_state={next_state}, next_action={next_action}, "
-        f"terminated={terminated}, alpha={alpha}, gamma={gamma}"
-    )
-    default = (
-        "target = reward + gamma * q[next_state, next_action] (or just reward when "
-        "terminated); then q[state, action] += alpha * (target - q[state, action])"
-    )
-    case = Case("sarsa_update", name, given)
-    _judge_update(
-        case, fn, sarsa_update, start, args, MISTAKES, default, entry=(state, action)
-    )
+_case = functools.partial(
+    _table_case,
+    function="sarsa_update",
+    names=_ARGS,
+    reference=sarsa_update,
+    mistakes=MISTAKES,
+    default="target = reward + gamma * q[next_state, next_action] (or just reward "
+    "when terminated); then q[state, action] += alpha * (target - q[state, action])",
+)

@@ -6,12 +6,11 @@ The expected table and TD error of every case come from
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
-
-from rlcourse.checks._framework import Case, Verdict, _judge_update, _run_table
+from rlcourse.checks._framework import Verdict, _run_table, _table_case
 from rlcourse.update import q_update as reference_q_update
 
 # (case, table rows, state, action, reward, next_state, terminated, alpha, gamma)
@@ -85,27 +84,13 @@ def check_q_update(fn: Callable[..., Any]) -> Verdict:
     )
 
 
-def _case(fn: Callable[..., Any], name: str, rows: Any, *args: Any) -> None:
-    state, action, reward, next_state, terminated, alpha, gamma = args
-    start = np.array(rows, dtype=np.float64)
-    given = (
-        f"q={start.tolist()}, state={state}, action={action}, reward={reward}, "
-        f"next_state={next_state}, terminated={terminated}, alpha={alpha}, "
-        f"gamma={gamma}"
-    )
-    default = (
-        "target = reward + gamma * max(q[next_state]) (the largest value in the "
-        "next state's row); then q[state, action] += alpha * (target - "
-        "q[state, action])"
-    )
-    case = Case("q_update", name, given)
-    _judge_update(
-        case,
-        fn,
-        reference_q_update,
-        start,
-        args,
-        MISTAKES,
-        default,
-        entry=(state, action),
-    )
+_case = functools.partial(
+    _table_case,
+    function="q_update",
+    names=("q", "state", "action", "reward", "next_state", "terminated", "alpha",
+           "gamma"),
+    reference=reference_q_update,
+    mistakes=MISTAKES,
+    default="target = reward + gamma * max(q[next_state]) (the largest value in the "
+    "next state's row); then q[state, action] += alpha * (target - q[state, action])",
+)  # fmt: skip
