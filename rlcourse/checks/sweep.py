@@ -18,6 +18,7 @@ and refuses an unfair comparison, each with its own hint:
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Callable
 
 import numpy as np
@@ -79,7 +80,7 @@ def check_fair_sweep(fn: Callable) -> Verdict:
             (5, 9),
         ),
     ]
-    return _run_check(NAME, fn, [lambda c=c: _case(fn, *c) for c in cases])
+    return _run_check(NAME, fn, [functools.partial(_case, fn, *c) for c in cases])
 
 
 def _case(fn, case: str, configs: dict, seeds: tuple) -> None:
