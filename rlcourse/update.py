@@ -152,3 +152,58 @@ def sarsa_update(
     td_error = target - q[state, action]
     q[state, action] += alpha * td_error
     return float(td_error)
+
+
+def expected_sarsa_update(
+    q: np.ndarray,
+    state: int,
+    action: int,
+    reward: float,
+    next_state: int,
+    terminated: bool,
+    alpha: float,
+    gamma: float,
+    epsilon: float,
+) -> float:
+    """Apply one Expected Sarsa update to ``q[state, action]``, in place.
+
+    Expected Sarsa (Sutton & Barto, section 6.6, equation 6.9) bootstraps
+    from the *expected* next value under the policy the agent follows:
+
+    .. math::
+
+        Q(s, a) \\leftarrow Q(s, a) + \\alpha \\bigl[r + \\gamma
+        \\textstyle\\sum_{a'} \\pi(a' \\mid s') Q(s', a') - Q(s, a)\\bigr]
+
+    Under the course's epsilon-greedy, :math:`\\pi` gives ``epsilon / n`` to
+    each of the ``n`` actions and shares ``1 - epsilon`` among the tied best
+    ones. The tied best all have the value ``max(q[s'])``, so the sum is
+    ``epsilon * mean(q[s']) + (1 - epsilon) * max(q[s'])``. It removes the
+    noise of SARSA's sampled ``a'``; with a *greedy* target policy
+    (``epsilon = 0``) it is Q-learning's target (section 6.6).
+
+    Args:
+        q, state, action, reward, next_state, terminated, alpha, gamma: As
+            for :func:`q_update`.
+        epsilon: The exploration probability of the policy, in [0, 1].
+
+    Returns:
+        The TD error ``target - Q(s, a)`` before the update.
+
+    Example:
+        >>> q = np.zeros((2, 2))
+        >>> q[1] = [1.0, 3.0]
+        >>> expected_sarsa_update(q, 0, 1, reward=1.0, next_state=1,
+        ...     terminated=False, alpha=0.5, gamma=1.0, epsilon=0.5)
+        3.5
+        >>> float(q[0, 1])  # 1 + 0.25 * 1 + 0.75 * 3 = 3.5, half of it
+        1.75
+    """
+    if terminated:
+        target = reward
+    else:
+        row = q[next_state]
+        target = reward + gamma * (epsilon * row.mean() + (1 - epsilon) * row.max())
+    td_error = target - q[state, action]
+    q[state, action] += alpha * td_error
+    return float(td_error)

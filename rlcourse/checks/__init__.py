@@ -97,6 +97,7 @@ from rlcourse.checks.discretization import (
 from rlcourse.checks.double_q import check_double_q_action, check_double_q_update
 from rlcourse.checks.episode import check_episode_return
 from rlcourse.checks.evaluation import check_evaluate_agent
+from rlcourse.checks.expected_sarsa import check_expected_sarsa_update
 from rlcourse.checks.exploration import check_epsilon_greedy
 from rlcourse.checks.loop import check_q_learning
 from rlcourse.checks.sarsa import check_sarsa_update
@@ -115,6 +116,7 @@ __all__ = [
     "check_episode_return",
     "check_epsilon_greedy",
     "check_evaluate_agent",
+    "check_expected_sarsa_update",
     "check_mountaincar_discretize",
     "check_q_learning",
     "check_q_update",

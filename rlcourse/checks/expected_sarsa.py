@@ -1,0 +1,169 @@
+"""The check of notebook 02's Expected Sarsa exercise: ``expected_sarsa_update``.
+
+Expected Sarsa (Sutton & Barto, section 6.6) bootstraps from the value of the
+next state *averaged over the epsilon-greedy policy*: ``epsilon / n`` on every
+action plus ``1 - epsilon`` shared among the best ones. The expected answers
+come from :func:`rlcourse.update.expected_sarsa_update`; each case is built so
+that every classic mistake gives its own number, and the check names the
+mistake whose number it got.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from rlcourse.checks._framework import Verdict, _call, _fail, _run_check, _td_error
+from rlcourse.update import expected_sarsa_update
+
+NAME = "expected_sarsa_update"
+
+#: The classic mistakes, with their hints.
+MISTAKE_HINTS = {
+    "max": (
+        "that is Q-learning's target (a greedy policy): average q[next_state] "
+        "over the epsilon-greedy policy instead"
+    ),
+    "uniform": (
+        "a plain average weighs every action 1/n, as if epsilon were 1: the "
+        "best action(s) also share 1 - epsilon"
+    ),
+    "epsilon split among the others": (
+        "epsilon-greedy explores among ALL n actions, the best included: each "
+        "action gets epsilon / n, and the best share 1 - epsilon on top"
+    ),
+    "terminal bootstrap": (
+        "a terminal transition has no future: the target is just the reward"
+    ),
+    "no alpha": ("move only alpha of the way: q[state, action] += alpha * td_error"),
+}
+
+#: The next value under each mistake, from the next row and epsilon.
+_WRONG_FUTURE = {
+    "max": lambda row, eps: row.max(),
+    "uniform": lambda row, eps: row.mean(),
+    "epsilon split among the others": lambda row, eps: (
+        (1 - eps) * row.max() + eps * (row.sum() - row.max()) / (row.size - 1)
+    ),
+}
+
+
+def _RIGHT_FUTURE(row, eps):
+    return eps * row.mean() + (1 - eps) * row.max()
+
+
+# (case, table rows, state, action, reward, next_state, terminated, alpha,
+#  gamma, epsilon)
+_SCRIPTS = [
+    ("three actions, epsilon 0.3", [[0, 0, 0], [6, 0, 3]], 0, 1, -1.0, 1, False,
+     0.5, 0.9, 0.3),
+    ("two best actions tie", [[1, 2, 0], [4, 4, -2]], 0, 0, 0.0, 1, False, 0.5,
+     1.0, 0.2),
+    ("terminal transition: no bootstrap", [[0, 2], [5, 7]], 0, 1, 1.0, 1, True,
+     0.5, 0.9, 0.1),
+    ("time-limit cut (truncated, so terminated=False): bootstrap",
+     [[1, 4], [10, 12]], 0, 0, 1.0, 1, False, 0.1, 0.99, 0.1),
+    ("epsilon 0: Q-learning's target", [[0, 0, 0, 0], [1, -2, 5, 0]], 0, 3, 1.0,
+     1, False, 0.5, 1.0, 0.0),
+    ("epsilon 1: the plain average", [[0, 0, 0, 0], [1, -2, 5, 0]], 0, 2, 1.0, 1,
+     False, 0.5, 1.0, 1.0),
+    ("negative values, four actions", [[-1, -3, -2, -4], [-6, -2, -8, -4]], 0, 1,
+     -1.0, 1, False, 0.2, 1.0, 0.1),
+    ("self-loop: next_state == state", [[0, 0], [2, 3]], 1, 0, -1.0, 1, False,
+     0.25, 0.9, 0.5),
+]  # fmt: skip
+
+
+def check_expected_sarsa_update(fn: Callable) -> Verdict:
+    """Check the student's ``expected_sarsa_update``.
+
+    ``expected_sarsa_update(q, state, action, reward, next_state, terminated,
+    alpha, gamma, epsilon)`` must change ``q[state, action]`` in place by
+    ``alpha * (target - q[state, action])``, where the target is ``reward +
+    gamma * sum_a' pi(a' | next_state) * q[next_state, a']`` for the
+    epsilon-greedy ``pi`` (just ``reward`` when ``terminated``), and return
+    the TD error (the value before the update). No other entry may change.
+    It names these mistakes: Q-learning's max, a plain average, ``1 -
+    epsilon`` on the best and ``epsilon / (n - 1)`` on the others,
+    bootstrapping on termination, and a missing ``alpha``.
+
+    Args:
+        fn: The student's ``expected_sarsa_update``.
+
+    Returns:
+        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
+        one if ``fn`` raises ``NotImplementedError``.
+
+    Raises:
+        ExerciseError: On the first wrong answer, naming the case and, where
+            it recognises one, the mistake; and on the package's own answer.
+
+    Example:
+        >>> def with_max(q, s, a, r, s2, terminated, alpha, gamma, epsilon):
+        ...     td = r + gamma * (not terminated) * q[s2].max() - q[s, a]
+        ...     q[s, a] += alpha * td
+        ...     return td
+        >>> check_expected_sarsa_update(with_max)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: expected_sarsa_update, case 'three actions...
+        ...
+          hint: that is Q-learning's target ...
+    """
+    cases = [lambda s=script: _case(fn, *s) for script in _SCRIPTS]
+    return _run_check(
+        NAME,
+        fn,
+        cases,
+        check="check_expected_sarsa_update",
+        answers=[expected_sarsa_update],
+    )
+
+
+def _replay(start, state, action, reward, next_state, terminated, alpha, gamma,
+            epsilon, mistake):  # fmt: skip
+    """The table after the update with one mistake."""
+    q, row = start.copy(), start[next_state]
+    future = _WRONG_FUTURE.get(mistake, _RIGHT_FUTURE)(row, epsilon)
+    if terminated and mistake != "terminal bootstrap":
+        future = 0.0
+    step = 1.0 if mistake == "no alpha" else alpha
+    q[state, action] += step * (reward + gamma * future - q[state, action])
+    return q
+
+
+def _case(fn, case, rows, *transition):
+    start = np.array(rows, dtype=np.float64)
+    expected_q = start.copy()
+    expected_td = expected_sarsa_update(expected_q, *transition)
+    names = ("state", "action", "reward", "next_state", "terminated", "alpha",
+             "gamma", "epsilon")  # fmt: skip
+    given = f"q={start.tolist()}, " + ", ".join(
+        f"{n}={v}" for n, v in zip(names, transition, strict=True)
+    )
+    q = start.copy()
+    td = _call(NAME, case, fn, q, *transition)
+    state, action = transition[:2]
+    if np.array_equal(q, start) and not np.array_equal(expected_q, start):
+        _fail(
+            NAME,
+            case,
+            given,
+            f"q[{state}, {action}] changed in place to {expected_q[state, action]:g}",
+            f"q unchanged: {q.tolist()}",
+            "write into the table you were given (q[state, action] += ...); "
+            "a copy does not reach the caller",
+        )
+    if not np.allclose(q, expected_q, rtol=1e-9, atol=1e-12):
+        hint = (
+            "target = reward + gamma * (epsilon * mean(q[next_state]) + "
+            "(1 - epsilon) * max(q[next_state])), or just reward when terminated"
+        )
+        for mistake, mistake_hint in MISTAKE_HINTS.items():
+            if np.allclose(q, _replay(start, *transition, mistake)):
+                hint = mistake_hint
+                break
+        _fail(NAME, case, given, f"q == {expected_q.tolist()}", f"q == {q.tolist()}",
+              hint)  # fmt: skip
+    _td_error(NAME, case, given, td, expected_td)
