@@ -68,6 +68,9 @@ CONSTRAINTS: dict[str, Interval] = {
     )
 }
 
+#: The TD targets :attr:`QLearningConfig.algorithm` can name (S&B 6.4-6.6).
+ALGORITHMS = ("q_learning", "sarsa", "expected_sarsa")
+
 #: Fields whose default None switches them off (they are checked only when set).
 OPTIONAL = frozenset({"omega"})
 
@@ -125,6 +128,11 @@ class QLearningConfig:
             weight starts at ``q_init / tilings``, so Q starts at ``q_init``.
             An int in [1, 1024]; needs ``bins`` (a Box observation space) and
             ``omega=None``.
+        algorithm: The TD target: ``"q_learning"`` (``max Q(s', .)``),
+            ``"sarsa"`` (``Q(s', a')`` for the ``a'`` taken next, S&B
+            section 6.4) or ``"expected_sarsa"`` (the epsilon-greedy
+            average of ``Q(s', .)``, section 6.6). For a table only
+            (``tilings=1``).
 
     Example:
         >>> QLearningConfig(episodes=500, alpha=0.5, gamma=1.0).epsilon_decay
@@ -148,6 +156,7 @@ class QLearningConfig:
     q_init: float = 0.0
     truncation_is_terminal: bool = False
     tilings: int = 1
+    algorithm: str = "q_learning"
 
     def __post_init__(self) -> None:
         # Numbers are checked against CONSTRAINTS and stored as Python numbers,
@@ -165,6 +174,15 @@ class QLearningConfig:
         object.__setattr__(
             self, "truncation_is_terminal", bool(self.truncation_is_terminal)
         )
+        if self.algorithm not in ALGORITHMS:
+            raise ValueError(
+                f"`algorithm` must be one of {ALGORITHMS}, got {self.algorithm!r}"
+            )
+        if self.tilings > 1 and self.algorithm != "q_learning":
+            raise ValueError(
+                f"`algorithm`={self.algorithm!r} is for a table; with "
+                f"`tilings`={self.tilings} use 'q_learning'"
+            )
         if self.tilings > 1 and self.omega is not None:
             raise ValueError(
                 f"`omega`={self.omega} (a step per visit of a pair) is for a "

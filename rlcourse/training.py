@@ -37,7 +37,7 @@ from rlcourse.tiles import (
     semi_gradient_q_update,
     tile_values,
 )
-from rlcourse.update import q_update, step_size
+from rlcourse.update import expected_sarsa_update, q_update, sarsa_update, step_size
 from rlcourse.validation import (
     MAX_TABLE_BYTES,
     check_int,
@@ -110,6 +110,7 @@ def train_one_episode(
     counts: np.ndarray | None = None,
     truncation_is_terminal: bool = False,
     masked: bool = False,
+    algorithm: str = "q_learning",
 ) -> tuple[float, int]:
     """Play one epsilon-greedy episode, updating ``q`` after every step.
 
@@ -135,6 +136,8 @@ def train_one_episode(
             to measure it; see :class:`~rlcourse.config.QLearningConfig`).
         masked: Honour ``info["action_mask"]`` (acting and in the max), for
             an environment where :func:`~rlcourse.exploration.masks_actions`.
+        algorithm: The TD target (:attr:`QLearningConfig.algorithm`). SARSA
+            chooses ``a'`` before the update, as its target needs it.
 
     Returns:
         The episode's return and its number of steps.
@@ -143,8 +146,8 @@ def train_one_episode(
     state = encode(obs)
     mask = action_mask(info, q.shape[1]) if masked else None
     total_reward, steps = 0.0, 0
+    action = epsilon_greedy(q[state], epsilon, rng, mask)
     while True:
-        action = epsilon_greedy(q[state], epsilon, rng, mask)
         obs, reward, terminated, truncated, info = env.step(action)
         next_state = encode(obs)
         next_mask = action_mask(info, q.shape[1]) if masked else None
@@ -155,12 +158,31 @@ def train_one_episode(
         # Bootstrap unless the episode really ended: a time limit is not an end
         # (unless told to make the tutorial's error).
         ended = terminated or (truncation_is_terminal and truncated)
-        q_update(q, state, action, reward, next_state, ended, step, gamma, next_mask)
+        if algorithm == "sarsa":
+            next_action = (
+                None
+                if ended
+                else epsilon_greedy(q[next_state], epsilon, rng, next_mask)
+            )
+            sarsa_update(
+                q, state, action, reward, next_state, next_action, ended, step, gamma
+            )
+        elif algorithm == "expected_sarsa":
+            expected_sarsa_update(
+                q, state, action, reward, next_state, ended, step, gamma, epsilon
+            )
+        else:
+            q_update(
+                q, state, action, reward, next_state, ended, step, gamma, next_mask
+            )
         total_reward += reward
         steps += 1
-        state, mask = next_state, next_mask
         if terminated or truncated:
             return total_reward, steps
+        state, mask = next_state, next_mask
+        if algorithm != "sarsa":
+            next_action = epsilon_greedy(q[state], epsilon, rng, mask)
+        action = next_action
 
 
 def train_one_tile_episode(
@@ -298,6 +320,11 @@ def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingRes
         env.action_space.seed(seed)
     epsilons = epsilon_schedule(config)
     masked = masks_actions(env_id)
+    if masked and config.algorithm == "expected_sarsa":
+        raise ValueError(
+            f"`algorithm`='expected_sarsa' averages over every action; {env_id} "
+            f"masks actions: use 'q_learning' or 'sarsa'"
+        )
     bar = _progress_bar(progress, len(seeds) * config.episodes, env_id)
     done = 0  # episodes finished by every seed
     try:
@@ -331,6 +358,7 @@ def _train_reference(env_id, config, seeds, env_kwargs, progress) -> TrainingRes
                     counts=counts[i],
                     truncation_is_terminal=config.truncation_is_terminal,
                     masked=masked,
+                    algorithm=config.algorithm,
                 )
             done = k + 1
             if bar is not None:

@@ -203,7 +203,10 @@ def expected_sarsa_update(
         target = reward
     else:
         row = q[next_state]
-        target = reward + gamma * (epsilon * row.mean() + (1 - epsilon) * row.max())
+        expected = (1 - epsilon) * row.max()  # the best share 1 - epsilon
+        for value in row:  # and every action has epsilon / n
+            expected += epsilon / row.size * value
+        target = reward + gamma * expected
     td_error = target - q[state, action]
     q[state, action] += alpha * td_error
     return float(td_error)

@@ -150,7 +150,7 @@ def test_the_table_covers_every_numeric_field():
     numeric = {
         f.name
         for f in dataclasses.fields(QLearningConfig)
-        if f.name not in ("bins", "low", "high", "truncation_is_terminal")
+        if f.name not in ("bins", "low", "high", "truncation_is_terminal", "algorithm")
     }
     assert set(CONSTRAINTS) == numeric
     for name, constraint in CONSTRAINTS.items():

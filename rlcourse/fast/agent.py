@@ -9,7 +9,9 @@ for bit:
 * :func:`epsilon_greedy` is :func:`rlcourse.exploration.epsilon_greedy`;
 * :func:`greedy_action` is ``int(np.argmax(q[state]))`` (first best action);
 * :func:`best_value` is ``q[state].max()``;
-* :func:`q_update` is :func:`rlcourse.update.q_update`;
+* :func:`q_update` is :func:`rlcourse.update.q_update`, and :func:`td_update`
+  that, :func:`~rlcourse.update.sarsa_update` or
+  :func:`~rlcourse.update.expected_sarsa_update`, by ``ALGORITHMS`` code;
 * :func:`visit_step` counts a visit and returns
   :func:`rlcourse.update.step_size`.
 
@@ -214,6 +216,32 @@ def q_update(
         target = reward
     else:
         target = reward + gamma * best_value(q, next_state, allowed)
+    td_error = target - q[state, action]
+    q[state, action] += alpha * td_error
+    return td_error
+
+
+@jit
+def td_update(algorithm, q, state, action, reward, next_state, next_action,
+              terminated, alpha, gamma, epsilon) -> float:  # fmt: skip
+    """The update of ``config.algorithm``, by its index in ``ALGORITHMS``.
+
+    0 is Q-learning, 1 SARSA (bootstrapping from ``next_action``), 2
+    Expected Sarsa (from the epsilon-greedy average, summed in the
+    reference's order).
+    """
+    if algorithm == 0:
+        return q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
+    if terminated:
+        target = reward
+    elif algorithm == 1:
+        target = reward + gamma * q[next_state, next_action]
+    else:
+        n = q.shape[1]
+        expected = (1 - epsilon) * best_value(q, next_state)
+        for a in range(n):
+            expected += epsilon / n * q[next_state, a]
+        target = reward + gamma * expected
     td_error = target - q[state, action]
     q[state, action] += alpha * td_error
     return td_error

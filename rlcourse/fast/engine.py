@@ -22,8 +22,8 @@ from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import (
     epsilon_greedy,
     greedy_action,
-    q_update,
     state_index,
+    td_update,
     visit_step,
 )
 from rlcourse.fast.support import CARTPOLE, PHYSICS
@@ -72,6 +72,7 @@ def train_episodes(
     gamma: float,
     omega: float,
     truncation_is_terminal: bool,
+    algorithm: int,
     counts: np.ndarray,
     edges: np.ndarray,
     n_edges: np.ndarray,
@@ -98,21 +99,29 @@ def train_episodes(
         s = state_index(obs, edges, n_edges, strides)
         total = 0.0
         length = 0
+        action = epsilon_greedy(q, s, epsilons[k], agent_rng)
         while True:
-            action = epsilon_greedy(q, s, epsilons[k], agent_rng)
             reward, terminated = env_step(env, state, action)
             env_observe(env, state, obs)
             next_s = state_index(obs, edges, n_edges, strides)
             size = visit_step(counts, s, action, alpha, omega)
             # The tutorial's error, when asked for: the time limit taken as an end.
             cut = truncation_is_terminal and length + 1 >= time_limit
-            q_update(q, s, action, reward, next_s, terminated or cut, size, gamma)
+            ended = terminated or cut
+            next_action = -1  # SARSA's a', chosen before its update
+            if algorithm == 1 and not ended:
+                next_action = epsilon_greedy(q, next_s, epsilons[k], agent_rng)
+            td_update(algorithm, q, s, action, reward, next_s, next_action, ended,
+                      size, gamma, epsilons[k])  # fmt: skip
             total += reward
             length += 1
             s = next_s
             truncated = length >= time_limit  # gymnasium's TimeLimit
             if terminated or truncated:
                 break
+            if algorithm != 1:
+                next_action = epsilon_greedy(q, s, epsilons[k], agent_rng)
+            action = next_action
         returns[k] = total
         lengths[k] = length
 

@@ -24,6 +24,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from rlcourse.config import ALGORITHMS
 from rlcourse.environments import make_env
 from rlcourse.exploration import agent_rng
 from rlcourse.fast import tiles, toytext
@@ -70,7 +71,8 @@ class _Problem(NamedTuple):
     n_actions: int
     train: Callable[..., None]
     """``train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma,
-    omega, truncation_is_terminal, counts, returns, lengths)`` for one seed."""
+    omega, truncation_is_terminal, algorithm, counts, returns, lengths)``
+    for one seed (``algorithm``: an index into ``config.ALGORITHMS``)."""
     evaluate: Callable[..., None]
     """``evaluate(q, env_rng, returns, lengths, terminated)`` for one table."""
 
@@ -113,10 +115,10 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
     edges, n_edges, strides = pack_edges(discretizer.edges, discretizer.bins)
 
     def train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma, *rest):
-        omega, cut, counts, returns, lengths = rest
+        omega, cut, algorithm, counts, returns, lengths = rest
         train_episodes(
             spec.code, limit, q, env_rng, agent_rng, epsilons, first,
-            stop, alpha, gamma, omega, cut, counts, edges, n_edges, strides,
+            stop, alpha, gamma, omega, cut, algorithm, counts, edges, n_edges, strides,
             returns, lengths,
         )  # fmt: skip
 
@@ -132,7 +134,7 @@ def _tile_problem(spec, limit: int, coder: TileCoder) -> _Problem:
     tiles_per_tiling = coder.tiles_per_tiling
 
     def train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma, *rest):
-        omega, cut, _, returns, lengths = rest
+        omega, cut, _, _, returns, lengths = rest  # QLearningConfig: Q-learning
         if omega != 0.0:
             raise ValueError("`omega` is for a table; tile coding takes omega=None")
         tiles.train_tile_episodes(
@@ -246,7 +248,8 @@ def train_seeds(
         env_id: A Gymnasium id for which :func:`supports` is True.
         env_kwargs: Keyword arguments for ``gym.make``.
         config: A ``QLearningConfig`` (``episodes``, ``alpha``, ``gamma``,
-            ``omega``, ``q_init`` and ``truncation_is_terminal`` used).
+            ``omega``, ``q_init``, ``truncation_is_terminal`` and
+            ``algorithm`` used).
         seeds: One int per Q-table to train.
         discretizer: A ``Discretizer`` (its ``edges``, ``bins`` and
             ``n_states`` are used), a ``TileCoder`` (tile coding: the tables
@@ -284,6 +287,7 @@ def train_seeds(
     # The kernels read omega = 0 as "constant step" (alpha / n**0 = alpha).
     omega = 0.0 if config.omega is None else float(config.omega)
     cut = bool(config.truncation_is_terminal)
+    algorithm = ALGORITHMS.index(config.algorithm)
 
     n = len(seeds)
     tilings = discretizer.tilings if isinstance(discretizer, TileCoder) else 1
@@ -298,7 +302,8 @@ def train_seeds(
     def job(i: int, first: int, stop: int) -> Callable[[], None]:
         return functools.partial(
             problem.train, q[i], env_rngs[i], agent_rngs[i], epsilons, first,
-            stop, alpha, gamma, omega, cut, counts[i], returns[i], lengths[i],
+            stop, alpha, gamma, omega, cut, algorithm, counts[i], returns[i],
+            lengths[i],
         )  # fmt: skip
 
     stops = sorted({check_int("snapshots", k, 1, episodes) for k in snapshots})

@@ -36,7 +36,7 @@ from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import (
     epsilon_greedy,
     greedy_action,
-    q_update,
+    td_update,
     visit_step,
 )
 
@@ -151,6 +151,7 @@ def train_episodes(
     gamma: float,
     omega: float,
     truncation_is_terminal: bool,
+    algorithm: int,
     counts: np.ndarray,
     returns: np.ndarray,
     lengths: np.ndarray,
@@ -160,20 +161,28 @@ def train_episodes(
         s = reset(initial, env_rng)
         total = 0.0
         length = 0
+        action = epsilon_greedy(q, s, epsilons[k], agent_rng)
         while True:
-            action = epsilon_greedy(q, s, epsilons[k], agent_rng)
             next_s, reward, terminated = step(
                 probs, next_states, rewards, terminals, n_outcomes, s, action, env_rng
             )
             size = visit_step(counts, s, action, alpha, omega)
             # The tutorial's error, when asked for: the time limit taken as an end.
             cut = truncation_is_terminal and length + 1 >= time_limit
-            q_update(q, s, action, reward, next_s, terminated or cut, size, gamma)
+            ended = terminated or cut
+            next_action = -1  # SARSA's a', chosen before its update
+            if algorithm == 1 and not ended:
+                next_action = epsilon_greedy(q, next_s, epsilons[k], agent_rng)
+            td_update(algorithm, q, s, action, reward, next_s, next_action, ended,
+                      size, gamma, epsilons[k])  # fmt: skip
             total += reward
             length += 1
             s = next_s
             if terminated or length >= time_limit:
                 break
+            if algorithm != 1:
+                next_action = epsilon_greedy(q, s, epsilons[k], agent_rng)
+            action = next_action
         returns[k] = total
         lengths[k] = length
 
