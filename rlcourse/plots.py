@@ -319,3 +319,38 @@ def plot_td_errors(
         f"from {rolling[0]:.3g} to {rolling[-1]:.3g}, largest {size.max():.3g}"
     )
     return finish(ax, "update", "|TD error|", text)
+
+
+def plot_alpha_sweep(
+    alphas: Sequence[float],
+    curves: Mapping[str, tuple[ArrayLike, ArrayLike]],
+    ax: Axes | None = None,
+) -> Axes:
+    """Performance against the step size, as in Sutton & Barto's Figure 6.3.
+
+    Args:
+        alphas: The step sizes, on the x axis.
+        curves: ``{label: (means, standard errors)}``, one value per alpha;
+            each curve is drawn with its own colour, line style and marker,
+            and a bar of plus or minus two standard errors.
+        ax: The Axes to draw on; None makes a new figure.
+
+    Example:
+        >>> ax = plot_alpha_sweep([0.5, 1.0], {"Sarsa": ([-30, -40], [1, 2])})
+        >>> ax.get_xlabel()
+        'step size alpha'
+    """
+    ax = new_axes(ax)
+    parts = []
+    for i, (label, (means, ses)) in enumerate(curves.items()):
+        means, ses = np.asarray(means, float), np.asarray(ses, float)
+        ax.errorbar(alphas, means, yerr=2 * ses, label=label, color=colour(i),
+                    linestyle=LINESTYLES[i % len(LINESTYLES)],
+                    marker=MARKERS[i % len(MARKERS)], linewidth=line_width(2),
+                    capsize=3)  # fmt: skip
+        parts.append(f"{label} from {means[0]:.3g} to {means[-1]:.3g}")
+    text = (
+        f"mean return per episode against alpha from {alphas[0]:g} to "
+        f"{alphas[-1]:g} (bars: 2 standard errors): " + "; ".join(parts)
+    )
+    return finish(ax, "step size alpha", "mean return per episode", text)
