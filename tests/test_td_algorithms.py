@@ -139,19 +139,23 @@ def test_the_algorithm_survives_save_and_load(tmp_path):
 
 @pytest.mark.parametrize("n_actions", [2, 3, 4, 6])
 def test_the_compiled_updates_equal_the_reference_bit_for_bit(n_actions):
+    from rlcourse.exploration import epsilon_greedy
     from rlcourse.fast import agent
 
     rng = np.random.default_rng(n_actions)
     q = rng.normal(size=(5, n_actions)) * 10
     q[4] = q[4, 0]  # a row of ties
     ours, theirs = q.copy(), q.copy()
+    our_rng, their_rng = np.random.default_rng(7), np.random.default_rng(7)
     for _ in range(2000):
         s, s2 = rng.integers(5, size=2)
-        a, a2 = rng.integers(n_actions, size=2)
+        a = rng.integers(n_actions)
         r, eps, ended = rng.normal(), rng.uniform(0, 0.5), rng.random() < 0.1
-        sarsa = sarsa_update(theirs, s, a, r, s2, a2, ended, 0.3, 0.99)
-        assert agent.td_update(1, ours, s, a, r, s2, a2, ended, 0.3, 0.99, eps) == sarsa
-        expected = expected_sarsa_update(theirs, s, a, r, s2, ended, 0.3, 0.99, eps)
-        got = agent.td_update(2, ours, s, a, r, s2, -1, ended, 0.3, 0.99, eps)
-        assert got == expected
-    np.testing.assert_array_equal(ours, theirs)
+        got = agent.td_step(1, ours, s, a, r, s2, ended, 0.3, 0.99, eps, our_rng)
+        a2 = None if ended else epsilon_greedy(theirs[s2], eps, their_rng)
+        sarsa_update(theirs, s, a, r, s2, a2, ended, 0.3, 0.99)
+        assert got == (-1 if ended else a2)
+        assert agent.td_step(2, ours, s, a, r, s2, ended, 0.3, 0.99, eps, our_rng) == -1
+        expected_sarsa_update(theirs, s, a, r, s2, ended, 0.3, 0.99, eps)
+        np.testing.assert_array_equal(ours, theirs)
+    assert our_rng.random() == their_rng.random()  # the streams are still in step

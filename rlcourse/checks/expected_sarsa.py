@@ -144,26 +144,16 @@ def _case(fn, case, rows, *transition):
     )
     q = start.copy()
     td = _call(NAME, case, fn, q, *transition)
-    state, action = transition[:2]
-    if np.array_equal(q, start) and not np.array_equal(expected_q, start):
-        _fail(
-            NAME,
-            case,
-            given,
-            f"q[{state}, {action}] changed in place to {expected_q[state, action]:g}",
-            f"q unchanged: {q.tolist()}",
-            "write into the table you were given (q[state, action] += ...); "
-            "a copy does not reach the caller",
-        )
     if not np.allclose(q, expected_q, rtol=1e-9, atol=1e-12):
-        hint = (
+        hints = [h for m, h in MISTAKE_HINTS.items()
+                 if np.allclose(q, _replay(start, *transition, m))]  # fmt: skip
+        if np.array_equal(q, start):
+            hints = ["write into the table you were given (q[state, action] "
+                     "+= ...); a copy does not reach the caller"]  # fmt: skip
+        hints.append(
             "target = reward + gamma * (epsilon * mean(q[next_state]) + "
             "(1 - epsilon) * max(q[next_state])), or just reward when terminated"
         )
-        for mistake, mistake_hint in MISTAKE_HINTS.items():
-            if np.allclose(q, _replay(start, *transition, mistake)):
-                hint = mistake_hint
-                break
         _fail(NAME, case, given, f"q == {expected_q.tolist()}", f"q == {q.tolist()}",
-              hint)  # fmt: skip
+              hints[0])  # fmt: skip
     _td_error(NAME, case, given, td, expected_td)

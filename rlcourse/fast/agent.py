@@ -9,7 +9,7 @@ for bit:
 * :func:`epsilon_greedy` is :func:`rlcourse.exploration.epsilon_greedy`;
 * :func:`greedy_action` is ``int(np.argmax(q[state]))`` (first best action);
 * :func:`best_value` is ``q[state].max()``;
-* :func:`q_update` is :func:`rlcourse.update.q_update`, and :func:`td_update`
+* :func:`q_update` is :func:`rlcourse.update.q_update`, and :func:`td_step`
   that, :func:`~rlcourse.update.sarsa_update` or
   :func:`~rlcourse.update.expected_sarsa_update`, by ``ALGORITHMS`` code;
 * :func:`visit_step` counts a visit and returns
@@ -222,19 +222,22 @@ def q_update(
 
 
 @jit
-def td_update(algorithm, q, state, action, reward, next_state, next_action,
-              terminated, alpha, gamma, epsilon) -> float:  # fmt: skip
+def td_step(algorithm, q, state, action, reward, next_state, terminated, alpha,
+            gamma, epsilon, rng) -> int:  # fmt: skip
     """The update of ``config.algorithm``, by its index in ``ALGORITHMS``.
 
-    0 is Q-learning, 1 SARSA (bootstrapping from ``next_action``), 2
-    Expected Sarsa (from the epsilon-greedy average, summed in the
-    reference's order).
+    0 is :func:`q_update`; 1 SARSA, which first draws its ``a'`` (unless
+    ``terminated``) and returns it, to be taken next; 2 Expected Sarsa,
+    summed in the reference's order. Returns -1 where no ``a'`` was drawn.
     """
+    next_action = -1
     if algorithm == 0:
-        return q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
+        q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
+        return next_action
     if terminated:
         target = reward
     elif algorithm == 1:
+        next_action = epsilon_greedy(q, next_state, epsilon, rng)
         target = reward + gamma * q[next_state, next_action]
     else:
         n = q.shape[1]
@@ -242,9 +245,8 @@ def td_update(algorithm, q, state, action, reward, next_state, next_action,
         for a in range(n):
             expected += epsilon / n * q[next_state, a]
         target = reward + gamma * expected
-    td_error = target - q[state, action]
-    q[state, action] += alpha * td_error
-    return td_error
+    q[state, action] += alpha * (target - q[state, action])
+    return next_action
 
 
 @jit

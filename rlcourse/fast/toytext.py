@@ -36,7 +36,7 @@ from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import (
     epsilon_greedy,
     greedy_action,
-    td_update,
+    td_step,
     visit_step,
 )
 
@@ -169,20 +169,16 @@ def train_episodes(
             size = visit_step(counts, s, action, alpha, omega)
             # The tutorial's error, when asked for: the time limit taken as an end.
             cut = truncation_is_terminal and length + 1 >= time_limit
-            ended = terminated or cut
-            next_action = -1  # SARSA's a', chosen before its update
-            if algorithm == 1 and not ended:
-                next_action = epsilon_greedy(q, next_s, epsilons[k], agent_rng)
-            td_update(algorithm, q, s, action, reward, next_s, next_action, ended,
-                      size, gamma, epsilons[k])  # fmt: skip
+            next_action = td_step(algorithm, q, s, action, reward, next_s,
+                                  terminated or cut, size, gamma, epsilons[k],
+                                  agent_rng)  # fmt: skip
             total += reward
             length += 1
             s = next_s
             if terminated or length >= time_limit:
                 break
-            if algorithm != 1:
-                next_action = epsilon_greedy(q, s, epsilons[k], agent_rng)
-            action = next_action
+            action = (next_action if next_action >= 0  # SARSA's a'
+                      else epsilon_greedy(q, s, epsilons[k], agent_rng))  # fmt: skip
         returns[k] = total
         lengths[k] = length
 
