@@ -10,6 +10,7 @@ mistake whose number it got.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 
 import numpy as np
@@ -111,7 +112,9 @@ def check_expected_sarsa_update(fn: Callable) -> Verdict:
         ...
           hint: that is Q-learning's target ...
     """
-    cases = [lambda s=script: _case(fn, *s) for script in _SCRIPTS]
+    cases: list[Callable[[], None]] = [
+        functools.partial(_case, fn, *script) for script in _SCRIPTS
+    ]
     return _run_check(
         NAME,
         fn,
