@@ -79,6 +79,12 @@ One module per exercise, with the signature its check expects:
   ``double_q_update(q1, q2, state, action, reward, next_state, terminated,
   alpha, gamma, rng)``; :func:`check_double_q_action`: ``double_q_action(q1,
   q2, state, epsilon, rng)`` (notebook 06)
+* :mod:`rlcourse.checks.value_iteration` -- :func:`check_value_iteration`:
+  ``value_iteration(P, gamma)`` (notebook 06); :mod:`rlcourse.checks.counted`
+  -- :func:`check_counted_q_learning`: the loop with ``alpha / n**omega`` (06)
+* :mod:`rlcourse.checks.sweep` -- :func:`check_fair_sweep`: ``fair_sweep(configs,
+  seeds, train, evaluate)`` (notebook 04)
+* :mod:`rlcourse.checks.by_hand` -- the pen-and-paper numbers (notebooks 02, 06)
 
 What every check shares (the verdict, the error messages, the time limit,
 the refusals) is in :mod:`rlcourse.checks._framework`.
@@ -88,6 +94,12 @@ import sys
 
 from rlcourse.checks._framework import ExerciseError, Verdict, _read_only
 from rlcourse.checks.budget import check_decay_for_budget
+from rlcourse.checks.by_hand import (
+    check_max_by_hand,
+    check_q_star_by_hand,
+    check_td_by_hand,
+)
+from rlcourse.checks.counted import check_counted_q_learning
 from rlcourse.checks.discretization import (
     MOUNTAINCAR_BINS,
     MOUNTAINCAR_HIGH,
@@ -101,8 +113,10 @@ from rlcourse.checks.expected_sarsa import check_expected_sarsa_update
 from rlcourse.checks.exploration import check_epsilon_greedy
 from rlcourse.checks.loop import check_q_learning
 from rlcourse.checks.sarsa import check_sarsa_update
+from rlcourse.checks.sweep import check_fair_sweep
 from rlcourse.checks.tiles import check_semi_gradient_update, check_tile_indices
 from rlcourse.checks.update import check_q_update
+from rlcourse.checks.value_iteration import check_value_iteration
 
 __all__ = [
     "MOUNTAINCAR_BINS",
@@ -110,6 +124,7 @@ __all__ = [
     "MOUNTAINCAR_LOW",
     "ExerciseError",
     "Verdict",
+    "check_counted_q_learning",
     "check_decay_for_budget",
     "check_double_q_action",
     "check_double_q_update",
@@ -117,12 +132,17 @@ __all__ = [
     "check_epsilon_greedy",
     "check_evaluate_agent",
     "check_expected_sarsa_update",
+    "check_fair_sweep",
+    "check_max_by_hand",
     "check_mountaincar_discretize",
     "check_q_learning",
+    "check_q_star_by_hand",
     "check_q_update",
     "check_sarsa_update",
     "check_semi_gradient_update",
+    "check_td_by_hand",
     "check_tile_indices",
+    "check_value_iteration",
 ]
 
 # Every module of the checks, this one included, refuses new values from now on.
