@@ -5,9 +5,10 @@ Sarsa, Expected Sarsa and Q-learning on CliffWalking-v1 (epsilon 0.1, gamma
 return of the first 100 episodes, over ``--interim-runs`` runs; the book:
 50,000) and the asymptotic one (mean return of ``--long-episodes`` episodes,
 over ``--long-runs`` runs; the book: 100,000 and 10). Notebook 02 runs the
-same sweep, smaller; environment-notes.md puts the two side by side. It
-prints one JSON object: every mean and standard error, the seconds each part
-took and the load average before and after.
+same sweep, smaller; environment-notes.md puts the two side by side. After
+each part (so that a run cut short keeps its interim part) it prints one JSON
+object: every mean and standard error so far, the seconds each part took and
+the load average.
 
 Run: ``python benchmarks/figure_6_3.py [--interim-runs 50000]
 [--long-episodes 100000] [--long-runs 10] [--out figure_6_3.json]``.
@@ -46,6 +47,7 @@ def main() -> None:
     ]  # fmt: skip
     interim = {k: np.hstack([b[k] for b in batches]) for k in batches[0]}
     figures["interim_seconds"] = round(time.perf_counter() - start, 1)
+    record(figures, "interim", interim, 100, args.out)  # kept if the long run is cut
 
     start = time.perf_counter()
     long_run = td_control.alpha_sweep(
@@ -54,24 +56,22 @@ def main() -> None:
     figures["long_run_seconds"] = round(time.perf_counter() - start, 1)
     figures["load_after"] = os.getloadavg()
 
-    for name, runs, episodes in (
-        ("interim", interim, 100),
-        ("long_run", long_run, args.long_episodes),
-    ):
-        figures[name] = {
-            "runs": next(iter(runs.values())).shape[1],
-            "episodes": episodes,
+    record(figures, "long_run", long_run, args.long_episodes, args.out)
+
+
+def record(figures: dict, name: str, runs: dict, episodes: int, out) -> None:
+    """Add one part's means and standard errors; print (and write) all so far."""
+    figures[name] = {"runs": next(iter(runs.values())).shape[1], "episodes": episodes}
+    for algorithm, per_run in runs.items():
+        mean, se = td_control.mean_and_se(per_run)
+        figures[name][algorithm] = {
+            "mean": mean.round(2).tolist(),
+            "se": se.round(2).tolist(),
         }
-        for algorithm, per_run in runs.items():
-            mean, se = td_control.mean_and_se(per_run)
-            figures[name][algorithm] = {
-                "mean": mean.round(2).tolist(),
-                "se": se.round(2).tolist(),
-            }
     text = json.dumps(figures, indent=1)
-    print(text)
-    if args.out:
-        write_atomically(args.out, text.encode())
+    print(text, flush=True)
+    if out:
+        write_atomically(out, text.encode())
 
 
 if __name__ == "__main__":
