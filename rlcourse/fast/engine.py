@@ -22,8 +22,8 @@ from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import (
     epsilon_greedy,
     greedy_action,
-    q_update,
     state_index,
+    td_step,
     visit_step,
 )
 from rlcourse.fast.support import CARTPOLE
@@ -69,6 +69,7 @@ def train_episodes(
     gamma: float,
     omega: float,
     truncation_is_terminal: bool,
+    algorithm: int,
     counts: np.ndarray,
     edges: np.ndarray,
     n_edges: np.ndarray,
@@ -95,21 +96,25 @@ def train_episodes(
         s = state_index(obs, edges, n_edges, strides)
         total = 0.0
         length = 0
+        action = epsilon_greedy(q, s, epsilons[k], agent_rng)
         while True:
-            action = epsilon_greedy(q, s, epsilons[k], agent_rng)
             reward, terminated = env_step(env, state, action)
             env_observe(env, state, obs)
             next_s = state_index(obs, edges, n_edges, strides)
             size = visit_step(counts, s, action, alpha, omega)
             # The tutorial's error, when asked for: the time limit taken as an end.
             cut = truncation_is_terminal and length + 1 >= time_limit
-            q_update(q, s, action, reward, next_s, terminated or cut, size, gamma)
+            next_action = td_step(algorithm, q, s, action, reward, next_s,
+                                  terminated or cut, size, gamma, epsilons[k],
+                                  agent_rng)  # fmt: skip
             total += reward
             length += 1
             s = next_s
             truncated = length >= time_limit  # gymnasium's TimeLimit
             if terminated or truncated:
                 break
+            action = (next_action if next_action >= 0  # SARSA's a'
+                      else epsilon_greedy(q, s, epsilons[k], agent_rng))  # fmt: skip
         returns[k] = total
         lengths[k] = length
 

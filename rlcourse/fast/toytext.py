@@ -36,7 +36,7 @@ from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import (
     epsilon_greedy,
     greedy_action,
-    q_update,
+    td_step,
     visit_step,
 )
 
@@ -151,6 +151,7 @@ def train_episodes(
     gamma: float,
     omega: float,
     truncation_is_terminal: bool,
+    algorithm: int,
     counts: np.ndarray,
     returns: np.ndarray,
     lengths: np.ndarray,
@@ -160,20 +161,24 @@ def train_episodes(
         s = reset(initial, env_rng)
         total = 0.0
         length = 0
+        action = epsilon_greedy(q, s, epsilons[k], agent_rng)
         while True:
-            action = epsilon_greedy(q, s, epsilons[k], agent_rng)
             next_s, reward, terminated = step(
                 probs, next_states, rewards, terminals, n_outcomes, s, action, env_rng
             )
             size = visit_step(counts, s, action, alpha, omega)
             # The tutorial's error, when asked for: the time limit taken as an end.
             cut = truncation_is_terminal and length + 1 >= time_limit
-            q_update(q, s, action, reward, next_s, terminated or cut, size, gamma)
+            next_action = td_step(algorithm, q, s, action, reward, next_s,
+                                  terminated or cut, size, gamma, epsilons[k],
+                                  agent_rng)  # fmt: skip
             total += reward
             length += 1
             s = next_s
             if terminated or length >= time_limit:
                 break
+            action = (next_action if next_action >= 0  # SARSA's a'
+                      else epsilon_greedy(q, s, epsilons[k], agent_rng))  # fmt: skip
         returns[k] = total
         lengths[k] = length
 
