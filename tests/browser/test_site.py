@@ -184,6 +184,10 @@ def test_site_page(site_url, browser, name):
         images = page.evaluate("document.images.length")
         broken = _broken_images(page)
         assert not broken, f"{name}: {len(broken)} of {images} images did not load"
+        # Every figure says what it shows, in words of its own (issue 20).
+        alts = page.evaluate("[...document.images].map(i => i.getAttribute('alt'))")
+        assert all(alt and alt.strip() for alt in alts), f"{name}: an image has no alt"
+        assert len(set(alts)) == len(alts), f"{name}: two images share an alt text"
         errors = _errors_on_page(page)
         assert not errors, f"{name} shows errors:\n" + "\n---\n".join(errors)
         html = page.content()
