@@ -76,6 +76,8 @@ def is_compiled_or_cached(kernel: Any) -> bool:
     stats = getattr(kernel, "stats", None)
     if stats is None or getattr(kernel, "signatures", None):
         return True
+    if stats.cache_path is None:  # no cache folder is writable: always compiles
+        return False
     module = kernel.py_func.__module__.rsplit(".", 1)[-1]
     name = kernel.py_func.__qualname__
     pattern = os.path.join(glob.escape(stats.cache_path), f"{module}.{name}-*.nbi")
@@ -93,9 +95,16 @@ def say_if_compiling(kernel: Any, what: str) -> None:
     if key in _announced or is_compiled_or_cached(kernel):
         return
     _announced.add(key)
+    cached = getattr(kernel.stats, "cache_path", None) is not None
+    when = (
+        "first use after an install: up to about {s} s; later runs load it "
+        "from the cache"
+        if cached
+        else "no cache folder is writable, so each new process compiles it: "
+        "up to about {s} s"
+    )
     print(
-        f"Compiling the fast engine for {what} (numba, first use after an "
-        f"install: up to about {COMPILE_SECONDS} s; later runs load it from "
-        "the cache).",
+        f"Compiling the fast engine for {what} (numba, "
+        f"{when.format(s=COMPILE_SECONDS)}).",
         flush=True,
     )

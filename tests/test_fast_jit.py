@@ -22,4 +22,8 @@ def test_training_works_where_no_cache_folder_is_writable():
         [sys.executable, "-c", code], env=env, capture_output=True, text=True
     )
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "fast"
+    notice, engine = out.stdout.strip().splitlines()
+    assert engine == "fast"
+    # It compiles in every process then, and says so rather than promise a cache.
+    assert notice.startswith("Compiling the fast engine for training on CartPole")
+    assert "no cache folder is writable" in notice
