@@ -22,8 +22,8 @@ def test_training_works_where_no_cache_folder_is_writable():
         [sys.executable, "-c", code], env=env, capture_output=True, text=True
     )
     assert out.returncode == 0, out.stderr
-    notice, engine = out.stdout.strip().splitlines()
+    *notices, engine = out.stdout.strip().splitlines()
     assert engine == "fast"
-    # It compiles in every process then, and says so rather than promise a cache.
-    assert notice.startswith("Compiling the fast engine for training on CartPole")
-    assert "no cache folder is writable" in notice
+    # numba 0.68 then has no cache (it compiles in every process, and the
+    # notice says so: tests/test_progress.py); numba 0.60 still caches here.
+    assert all(n.startswith("Compiling the fast engine for") for n in notices)

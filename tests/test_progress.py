@@ -105,3 +105,18 @@ def test_a_mountaincar_preset_training_shows_a_bar_in_a_notebook():
     nbclient.NotebookClient(nb, timeout=240, kernel_name="python3").execute()
     kinds = {k for out in nb.cells[0].outputs for k in out.get("data", {})}
     assert "application/vnd.jupyter.widget-view+json" in kinds
+
+
+def test_without_a_cache_folder_the_notice_says_every_process_compiles(capsys):
+    class Stats:
+        cache_path = None  # what numba reports when no cache folder is writable
+
+    def kernel():  # stands in for a numba dispatcher that has not compiled yet
+        pass
+
+    kernel.stats, kernel.signatures, kernel.py_func = Stats(), [], kernel
+    progress.say_if_compiling(kernel, "training on CartPole-v1")
+    progress.say_if_compiling(kernel, "training on CartPole-v1")  # once only
+    out = capsys.readouterr().out
+    assert out.count("Compiling the fast engine for training on CartPole-v1") == 1
+    assert "no cache folder is writable, so each new process compiles it" in out
