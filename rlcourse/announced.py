@@ -12,9 +12,13 @@ without training it; any other setting trains as before.
 
 The file is a zip archive: ``index.json`` holds each setting's evaluation
 (what :func:`~rlcourse.evaluation.evaluate` returned, refereed by the real
-environment), and ``0.npz``, ``1.npz``, ... its training result, written by
+environment), ``0.npz``, ``1.npz``, ... its training result, written by
 :func:`rlcourse.storage.save` and read back by :func:`rlcourse.storage.load`
-with all its checks: no pickle, sizes bounded, every field validated. A
+with all its checks (no pickle, sizes bounded, every field validated), and
+``0.png``, ... its explorer figure as a new explorer would draw it, so that a
+kernel shows it without rendering when its figure is drawn alike (the window,
+size, dpi and projector scale in ``index.json``): with a room of students
+moving together, the render was what they waited for. A
 student could plant a file for the others, so :func:`load_announced` refuses
 one that anybody but its owner may write, or whose owner is neither the
 current user nor root, and says why.
@@ -27,8 +31,9 @@ Example:
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "lesson.zip"
     >>> _ = precompute(path, "CliffWalking-v1", [{"alpha": 0.3}], cliff,
     ...                seeds=(0, 1), eval_episodes=1)
-    >>> [key[2].alpha for key in load_announced(path)]
-    [0.3]
+    >>> found = load_announced(path)
+    >>> [(key[2].alpha, shown.png[1:4]) for key, shown in found.items()]
+    [(0.3, b'PNG')]
 """
 
 from __future__ import annotations
@@ -54,11 +59,14 @@ from rlcourse.experiment import (
     Experiment,
     run_experiment,
 )
+from rlcourse.experiment_figure import DPI, FIGSIZE, ExperimentFigure
 from rlcourse.result_cache import result_key
 from rlcourse.storage import load, save
 from rlcourse.validation import MAX_TABLE_BYTES, check_int
 
-FORMAT, VERSION = "rlcourse-announced", 1
+FORMAT, VERSION = "rlcourse-announced", 2
+#: The first bytes of every PNG file.
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 #: At most this many settings, and this many characters of index.
 MAX_SETTINGS, MAX_INDEX_CHARS = 256, 4 * 2**20
 #: The environment variable that names the file for every explorer.
@@ -71,6 +79,23 @@ _EVALUATION: dict[str, type] = {
 }
 
 
+@dataclasses.dataclass(frozen=True)
+class Announced:
+    """One announced setting, as :func:`load_announced` reads it.
+
+    Attributes:
+        experiment: Its training result and evaluation.
+        png: Its explorer figure, drawn by :func:`precompute` on a new figure.
+        drawn_as: What else the picture depends on
+            (:meth:`~rlcourse.experiment_figure.ExperimentFigure.drawn_as`):
+            an explorer shows ``png`` only where its own figure's is equal.
+    """
+
+    experiment: Experiment
+    png: bytes
+    drawn_as: tuple
+
+
 def precompute(
     path: str | os.PathLike,
     env_id: str,
@@ -81,8 +106,10 @@ def precompute(
     eval_episodes: int = DEFAULT_EVAL_EPISODES,
     engine: str = "auto",
     env_kwargs: dict | None = None,
+    window: int = 100,
+    figsize: tuple[float, float] = FIGSIZE,
 ) -> list[Experiment]:
-    """Train and evaluate each setting, and write them all to ``path``.
+    """Train, evaluate and draw each setting, and write them all to ``path``.
 
     Args:
         path: The results file to write (replaced whole, or left as it was;
@@ -90,7 +117,8 @@ def precompute(
         env_id: The Gymnasium environment.
         settings: Each a mapping of config fields to change in ``base``.
         base: The explorer's starting config; None takes the preset.
-        seeds, eval_episodes, engine, env_kwargs: As the explorer passes them.
+        seeds, eval_episodes, engine, env_kwargs, window, figsize: As the
+            explorer passes them (an explorer drawn otherwise draws itself).
 
     Returns:
         The experiments, in the order of ``settings``.
@@ -110,16 +138,26 @@ def precompute(
         for setting in settings
     ]
     entries: list[dict] = []
-    index = {"format": FORMAT, "version": VERSION, "settings": entries}
+    drawn_as = ExperimentFigure(figsize=figsize, dpi=DPI).drawn_as(window)
+    index = {
+        "format": FORMAT,
+        "version": VERSION,
+        "settings": entries,
+        "drawn_as": drawn_as,
+    }
     with tempfile.TemporaryDirectory() as folder:
         members = {}
         for k, experiment in enumerate(experiments):
+            picture = ExperimentFigure(figsize=figsize, dpi=DPI)
+            picture.draw(experiment, window=window)
+            members[f"{k}.png"] = picture.png()
             save(experiment.result, Path(folder) / f"{k}.npz")
             members[f"{k}.npz"] = (Path(folder) / f"{k}.npz").read_bytes()
             e = experiment.evaluation
             arrays = {n: getattr(e, n).tolist() for n in _EVALUATION}
             entries.append(
-                {"member": f"{k}.npz", "eval_episodes": eval_episodes,
+                {"member": f"{k}.npz", "png": f"{k}.png",
+                 "eval_episodes": eval_episodes,
                  "engine": engine, "threshold": e.threshold,
                  "evaluation_engine": e.engine,
                  "referee_episodes": e.referee_episodes, **arrays}
@@ -158,15 +196,15 @@ def check_owner(info: os.stat_result, path: str | os.PathLike) -> None:
 
 def load_announced(
     path: str | os.PathLike, *, max_bytes: int = MAX_TABLE_BYTES
-) -> dict[tuple, Experiment]:
-    """The experiments in an announced-settings file, by :func:`result_key`.
+) -> dict[tuple, Announced]:
+    """The settings in an announced-settings file, by :func:`result_key`.
 
     Raises:
         FileNotFoundError: If ``path`` does not exist.
         PermissionError: If :func:`check_owner` refuses it.
         ValueError: If it is not such a file, holds more than ``max_bytes``
-            or :data:`MAX_SETTINGS`, or any result that
-            :func:`rlcourse.storage.load` refuses.
+            or :data:`MAX_SETTINGS`, a picture that is not a PNG, or any
+            result that :func:`rlcourse.storage.load` refuses.
     """
     with open_regular_file(path) as f:
         check_owner(os.fstat(f.fileno()), path)
@@ -188,7 +226,7 @@ def _bounded(archive: zipfile.ZipFile, name: str, limit: int) -> bytes:
     return data
 
 
-def _read(archive: zipfile.ZipFile, max_bytes: int) -> dict[tuple, Experiment]:
+def _read(archive: zipfile.ZipFile, max_bytes: int) -> dict[tuple, Announced]:
     index = json.loads(_bounded(archive, "index.json", MAX_INDEX_CHARS))
     if not isinstance(index, dict) or index.get("format") != FORMAT:
         raise ValueError("it was not written by rlcourse.announced")
@@ -197,6 +235,11 @@ def _read(archive: zipfile.ZipFile, max_bytes: int) -> dict[tuple, Experiment]:
     settings = index["settings"]
     if not isinstance(settings, list) or len(settings) > MAX_SETTINGS:
         raise ValueError(f"`settings` must be a list of at most {MAX_SETTINGS}")
+    drawn_as = index["drawn_as"]
+    if not (isinstance(drawn_as, list) and len(drawn_as) == 5) or not all(
+        isinstance(x, int | float) for x in drawn_as
+    ):
+        raise ValueError(f"`drawn_as` {drawn_as!r} is not a figure's 5 numbers")
     found, budget = {}, max_bytes
     with tempfile.TemporaryDirectory() as folder:
         for entry in settings:
@@ -231,7 +274,12 @@ def _read(archive: zipfile.ZipFile, max_bytes: int) -> dict[tuple, Experiment]:
                 entry["engine"],
                 result.env_kwargs,
             )
-            found[key] = Experiment(result, evaluation)
+            png = _bounded(archive, entry["png"], budget)
+            budget -= len(png)
+            if not png.startswith(PNG_SIGNATURE):
+                raise ValueError(f"member {entry['png']!r} is not a PNG image")
+            experiment = Experiment(result, evaluation)
+            found[key] = Announced(experiment, png, tuple(drawn_as))
     return found
 
 
@@ -254,6 +302,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     command.add_argument("--eval-episodes", type=int, default=DEFAULT_EVAL_EPISODES)
     command.add_argument("--engine", default="auto")
     command.add_argument("--env-kwargs", default="{}", help="JSON: for gymnasium.make")
+    command.add_argument(
+        "--window", type=int, default=100, help="the explorer's rolling mean"
+    )
     args = parser.parse_args(argv)
     try:
         base, *settings = (_fields(text) for text in (args.base, *args.settings))
@@ -270,6 +321,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         eval_episodes=args.eval_episodes,
         engine=args.engine,
         env_kwargs=env_kwargs,
+        window=args.window,
     )
     for setting, experiment in zip(settings, experiments, strict=True):
         print(f"{json.dumps(setting)}: {experiment.summary()}")

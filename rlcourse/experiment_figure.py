@@ -155,6 +155,15 @@ class ExperimentFigure:
             self.description += self._update_map(self.values, result, coder)
         return self.figure
 
+    def drawn_as(self, window: int) -> tuple:
+        """What else than the experiment a drawing with ``window`` depends on.
+
+        Two new figures with equal keys draw an experiment pixel for pixel
+        alike (:mod:`rlcourse.announced` stores its pictures with their key).
+        """
+        width, height = self.figure.get_size_inches()
+        return (window, float(width), float(height), self.figure.dpi, current_scale())
+
     def png(self) -> bytes:
         """The figure as PNG bytes, at its dpi, as the explorer shows it.
 

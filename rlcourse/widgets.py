@@ -22,7 +22,7 @@ from typing import Any
 
 import ipywidgets as widgets
 
-from rlcourse.announced import ENVIRONMENT_VARIABLE, load_announced
+from rlcourse.announced import ENVIRONMENT_VARIABLE, Announced, load_announced
 from rlcourse.config import QLearningConfig, config_or_preset
 from rlcourse.controls import (
     CONTROLS,
@@ -160,8 +160,10 @@ class Explorer(widgets.VBox):
         source: Where the latest result came from: ``"trained"``,
             ``"memory"`` (the cache) or ``"announced"``.
         cache, announced: The :class:`~rlcourse.result_cache.ResultCache`;
-            the announced experiments by key, and ``announced_note``, why a
-            file was refused (else "").
+            the :class:`~rlcourse.announced.Announced` settings by key (their
+            pictures are shown as stored, with no render, where this figure
+            is drawn alike), and ``announced_note``, why a file was refused
+            (else "").
         result, evaluation, experiment, last_error: The latest run's
             :class:`~rlcourse.experiment.Experiment` and its two parts; the
             latest failed run's exception, else None.
@@ -185,7 +187,8 @@ class Explorer(widgets.VBox):
     ) -> None:
         self.seeds, self.eval_episodes = check_seeds(seeds), eval_episodes
         self.cache, self.source = ResultCache(cache_bytes), ""
-        self.announced, self.announced_note = {}, ""
+        self.announced: dict[tuple, Announced] = {}
+        self.announced_note = ""
         announced = announced or os.environ.get(ENVIRONMENT_VARIABLE)
         if announced:
             try:
@@ -273,26 +276,35 @@ class Explorer(widgets.VBox):
                 env_kwargs,
             )
             shown = self.cache.get(key)
+            announced = None if shown is not None else self.announced.get(key)
             if shown is not None:  # already drawn: the same image again
                 experiment, png, description = shown
                 self.source = "memory"
+            elif announced is not None:
+                experiment, self.source = announced.experiment, "announced"
             else:
-                experiment = self.announced.get(key)
-                self.source = "trained" if experiment is None else "announced"
-                if experiment is None:
-                    experiment = run_experiment(
-                        self.env_id,
-                        config,
-                        self.seeds,
-                        self.engine,
-                        self.eval_episodes,
-                        env_kwargs=env_kwargs,
-                        progress=False,  # a retrain takes under a second: no bar
-                    )
+                self.source = "trained"
+                experiment = run_experiment(
+                    self.env_id,
+                    config,
+                    self.seeds,
+                    self.engine,
+                    self.eval_episodes,
+                    env_kwargs=env_kwargs,
+                    progress=False,  # a retrain takes under a second: no bar
+                )
             drawing = time.perf_counter()
             self.picture.draw(experiment, window=self.window)  # keeps `figure` true
             if shown is None:
-                png, description = self.picture.png(), self.picture.description
+                # An announced picture is the one a new explorer draws: shown
+                # as it is if this figure is drawn alike, with no render.
+                if announced and announced.drawn_as == self.picture.drawn_as(
+                    self.window
+                ):
+                    png = announced.png
+                else:
+                    png = self.picture.png()
+                description = self.picture.description
                 self.cache.put(
                     key, (experiment, png, description), _bytes(experiment, png)
                 )

@@ -36,7 +36,8 @@ def test_a_precomputed_result_equals_fresh_training_bit_for_bit(lesson):
     for setting in SETTINGS:
         config = CLIFF.__class__(**{**vars(CLIFF), **setting})
         fresh = run_experiment("CliffWalking-v1", config, (0, 1), "auto", 1)
-        stored = found[result_key("CliffWalking-v1", config, (0, 1), 1, "auto")]
+        key = result_key("CliffWalking-v1", config, (0, 1), 1, "auto")
+        stored = found[key].experiment
         assert same_arrays(stored, fresh)
         assert stored.evaluation.referee == fresh.evaluation.referee
         assert stored.summary() == fresh.summary()
@@ -55,6 +56,42 @@ def test_an_explorer_shows_an_announced_setting_without_training(lesson):
     assert panel.seconds["train"] == 0
     fresh = run_experiment("CliffWalking-v1", panel.config, (0, 1), "auto", 1)
     assert same_arrays(panel.experiment, fresh)
+
+
+def rendered(monkeypatch) -> list:
+    """Counts the explorer figures' PNG renders from now on."""
+    calls: list = []
+    render = widgets.ExperimentFigure.png
+    monkeypatch.setattr(
+        widgets.ExperimentFigure, "png", lambda self: calls.append(1) or render(self)
+    )
+    return calls
+
+
+def test_an_announced_picture_is_a_new_explorers_and_is_shown_unrendered(
+    lesson, monkeypatch
+):
+    options = {"seeds": (0, 1), "controls": ("alpha",), "eval_episodes": 1}
+    panel = widgets.explorer("CliffWalking-v1", CLIFF, **options, announced=lesson)
+    calls = rendered(monkeypatch)
+    panel.sliders["alpha"].value = 0.3
+    assert panel.source == "announced" and calls == []
+    config = CLIFF.__class__(**{**vars(CLIFF), "alpha": 0.3})
+    new = widgets.explorer("CliffWalking-v1", config, **options)  # trained, drawn
+    assert panel.png == new.png and len(calls) == 1
+    assert panel.picture.description == new.picture.description
+
+
+def test_an_explorer_drawn_otherwise_renders_the_announced_result(lesson, monkeypatch):
+    options = {"seeds": (0, 1), "controls": ("alpha",), "eval_episodes": 1}
+    panel = widgets.explorer(
+        "CliffWalking-v1", CLIFF, **options, window=10, announced=lesson
+    )
+    calls = rendered(monkeypatch)
+    panel.sliders["alpha"].value = 0.3
+    assert panel.source == "announced" and calls == [1]  # its own window
+    key = result_key("CliffWalking-v1", panel.config, (0, 1), 1, "auto")
+    assert panel.png != load_announced(lesson)[key].png
 
 
 def test_the_environment_variable_names_the_file(lesson, monkeypatch):
@@ -113,6 +150,15 @@ def edit_index(**fields):
     return change
 
 
+def edit_drawing(drawn_as):
+    def change(name, data):
+        if name != "index.json":
+            return data
+        return json.dumps({**json.loads(data), "drawn_as": drawn_as})
+
+    return change
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
@@ -122,6 +168,10 @@ def edit_index(**fields):
         (edit_index(member="missing.npz"), "missing.npz"),
         (lambda name, data: None if name == "index.json" else data, "index.json"),
         (lambda name, data: data[:100] if name == "0.npz" else data, "not a valid"),
+        (lambda name, data: b"GIF89a" if name == "1.png" else data, "not a PNG"),
+        (edit_index(png="missing.png"), "missing.png"),
+        (edit_drawing([100, 10.0, 3.6, 90]), "5 numbers"),
+        (edit_drawing([100, 10.0, 3.6, 90, "big"]), "5 numbers"),
     ],
 )
 def test_a_damaged_file_is_refused(lesson, change, message):
