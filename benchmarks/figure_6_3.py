@@ -27,7 +27,8 @@ from rlcourse import td_control
 from rlcourse._io import write_atomically
 
 ALPHAS = np.round(np.arange(0.1, 1.01, 0.1), 1)
-BATCH = 5_000  # interim runs trained at once (memory: 5,000 tables at a time)
+BATCH = 1_000  # interim runs trained at once: more seeds per call cost more in
+# thread-pool jobs (one per seed per chunk of episodes) than they save
 
 
 def main() -> None:
