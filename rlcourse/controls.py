@@ -1,10 +1,7 @@
 """The explorer's controls as data: what each one sets, and its slider's range.
 
-A row of :data:`CONTROLS` says whether a control sets a field of the
-:class:`~rlcourse.config.QLearningConfig` or a keyword argument of the
-environment, and how its slider is laid out. Everything here is plain
-Python, tested without widgets; :mod:`rlcourse.widgets` only turns each row
-into an ipywidget.
+Plain Python, tested without widgets; :mod:`rlcourse.widgets` turns each row
+of :data:`CONTROLS` into an ipywidget.
 
 Example (a range widens to hold a value outside its usual span):
     >>> CONTROLS["alpha"].fit(0.001)
@@ -48,17 +45,12 @@ class Control:
     Attributes:
         name: The config field, or the environment's keyword argument.
         kind: ``"float"`` or ``"int"`` (a slider), or ``"bool"`` (a checkbox).
-        low: The slider's usual lower end; None takes the field's own end
-            from :data:`~rlcourse.config.CONSTRAINTS` (one step inside it
-            when the end is excluded). A bound or the step may be a
-            function of the starting value.
-        high: The usual upper end, likewise.
-        step: The slider's step.
+        low, high, step: The slider's usual ends and step, each a number or a
+            function of the starting value; a None end is the field's own
+            (:data:`~rlcourse.config.CONSTRAINTS`, one step inside if open).
         format: The readout's format, as in ``format(value, "d")``.
-        sets: ``"config"`` for a field of the config, ``"env"`` for a keyword
-            argument of ``gymnasium.make``.
-        label: What the control's label says, in words (the name is in its
-            tooltip, see :meth:`tooltip`).
+        sets: ``"config"`` (a config field) or ``"env"`` (``gymnasium.make``).
+        label: The control's label in words (the name is in :meth:`tooltip`).
     """
 
     name: str
@@ -77,11 +69,7 @@ class Control:
         return f"QLearningConfig.{self.name}"
 
     def fit(self, value: float) -> SliderRange:
-        """The slider's range for the starting ``value`` (a number), which it keeps.
-
-        The range widens to hold ``value``, and the step and readout get as
-        fine as its decimals, so that ``value`` is on the slider's grid.
-        """
+        """The slider's range for the start ``value``, widened and refined to fit it."""
         low, high = _at(self.low, value), _at(self.high, value)
         step = _at(self.step, value)
         if step is None:
@@ -104,8 +92,7 @@ class Control:
         return SliderRange(low, high, step, readout)
 
 
-#: Every control the explorer knows, in the order they are laid out. ``bins``
-#: gives one slider per observation dimension, ``bins[0]``, ``bins[1]``, ...
+#: Every control, in layout order; ``bins`` is one slider per dimension.
 CONTROLS: dict[str, Control] = {
     c.name: c
     for c in (
@@ -188,14 +175,13 @@ def starting_values(
 ) -> dict:
     """Each control's starting value, in the order of :data:`CONTROLS`.
 
-    A config field starts at ``config``'s value; ``bins`` as one entry per
-    observation dimension, and it is left out for a discrete observation
-    space. An environment's keyword argument starts at ``env_kwargs``' value,
-    else at the environment's own default.
+    Config fields start at ``config``'s value (``bins`` one per dimension,
+    none for a discrete space); keyword arguments at ``env_kwargs``' value,
+    else the environment's default.
 
     Raises:
-        ValueError: For ``omega`` when ``config.omega`` is None, or a keyword
-            argument that the environment does not take.
+        ValueError: ``omega`` with ``config.omega`` None, or a keyword the
+            environment does not take.
     """
     values = {}
     for name in [name for name in CONTROLS if name in names]:
@@ -221,9 +207,7 @@ def apply(
 ) -> tuple[QLearningConfig, dict]:
     """The config and env kwargs that the controls' ``values`` describe.
 
-    ``values`` maps control names to values, with bins either as ``"bins"``
-    (a tuple) or as ``"bins[0]"``, ``"bins[1]"``, ...; the rest comes from
-    ``config`` and ``env_kwargs``.
+    Bins come as ``"bins"`` (a tuple) or ``"bins[0]"``, ``"bins[1]"``, ...
 
     Example:
         >>> from rlcourse.config import config_for

@@ -1,13 +1,9 @@
 """Maps of a learned table: values, greedy actions, and paths over the state space.
 
-A value map colours each cell by ``max_a Q(s, a)`` on a colour-blind-safe
-sequential scale (viridis). A policy map writes the greedy action in every
-cell as a letter (and colours it from the course palette), so the action is
-read from the glyph, never from the colour alone. A grid world's map draws
-arrows. Every function takes ``ax=None``, returns the Axes and records
-its alt text (:func:`~rlcourse.descriptions.describe`). ``rlcourse.plots``
-re-exports all of them. (About 360 lines: the four maps share their grid,
-extent, colour-bar and label helpers, so they stay together.)
+Values are coloured on viridis; greedy actions are written as letters, so the
+map reads without colour. Each function takes ``ax=None``, returns the Axes and
+records alt text. (Over 300 lines: the four maps share their grid, extent,
+colour-bar and label helpers.)
 
 Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
     >>> import matplotlib
@@ -39,10 +35,8 @@ from rlcourse.figure_style import colour, legible, new_axes, text_points
 
 #: The colour of cells never updated (all Q-values still exactly 0).
 UNVISITED = "#dddddd"
-
 #: A policy map of more cells than this shows hatch patterns, not letters.
 MAX_LETTERS = 400
-
 #: The hatch pattern of each action on a policy map too fine for letters.
 HATCHES = ("//", "..", "\\\\", "xx", "--", "++")
 
@@ -103,9 +97,8 @@ def plot_value_map(
 ) -> Axes:
     """A heatmap of the state value ``max_a Q(s, a)`` over two dimensions.
 
-    The x axis is ``dims[0]`` and the y axis ``dims[1]``, each spanning the
-    discretizer's bounds. Cells never updated (all Q-values still exactly 0)
-    are left blank. With more than two dimensions the others are averaged.
+    x is ``dims[0]``, y is ``dims[1]``; other dimensions are averaged, and
+    cells never updated (all Q exactly 0) are left blank.
 
     Example:
         >>> from rlcourse.discretization import Discretizer
@@ -154,11 +147,8 @@ def plot_policy_map(
 ) -> Axes:
     """The greedy action of every cell of a 2-D grid, written as a letter.
 
-    Each action gets a colour of the course palette *and* a letter in every
-    cell (the first letter of its last word: "push left" is L), so the map
-    reads without colour. Cells whose Q-values are all exactly 0 were never
-    updated: they are light grey and left blank, as "unvisited", rather than
-    shown as a fake action 0.
+    The letter is the first of the action's last word ("push left" is L);
+    cells never updated are grey and blank, not a fake action 0.
 
     Example:
         >>> from rlcourse.discretization import Discretizer
@@ -249,9 +239,7 @@ def _letters(action_names: Sequence[str]) -> list[str]:
 def plot_trajectory(
     observations: ArrayLike, ax: Axes | None = None, **kwargs: Any
 ) -> Axes:
-    """Draw a 2-D path of observations, marking its start (o) and its end (*).
-
-    Extra keyword arguments go to ``ax.plot`` (colour, label, ...).
+    """Draw a 2-D path of observations (``kwargs`` go to ``ax.plot``), start o, end *.
 
     Example:
         >>> ax = plot_trajectory([[0.0, 0.0], [0.5, 0.1], [0.4, 0.3]])
@@ -290,14 +278,11 @@ def plot_grid_values(
     """Values of a grid world as a heatmap, with the greedy action as arrows.
 
     Args:
-        q: The Q-table, ``(rows * cols, n_actions)``; state ``s`` is the cell
-            ``divmod(s, cols)``.
-        grid_shape: ``(rows, cols)``, e.g. ``(4, 4)`` for FrozenLake's 4x4 map
-            or ``(4, 12)`` for CliffWalking.
+        q: ``(rows * cols, n_actions)``; state ``s`` is the cell ``divmod(s, cols)``.
+        grid_shape: ``(rows, cols)``, e.g. ``(4, 12)`` for CliffWalking.
         ax: The Axes to draw on; None makes a new figure.
-        arrows: Draw the greedy action of every cell that has been updated.
-        env_id: ``"FrozenLake-v1"`` or ``"CliffWalking-v1"``: gives each
-            action's move (the two number their actions differently).
+        arrows: Draw the greedy action of every updated cell.
+        env_id: Gives each action's move (FrozenLake and CliffWalking differ).
         action_deltas: Instead of ``env_id``, each action's ``(d_row, d_col)``.
 
     Example:

@@ -1,25 +1,12 @@
 """Plots for the course: learning curves, epsilon schedules, sweeps and TD errors.
 
-Every function draws on the Matplotlib ``Axes`` it is given (or on a new one
-when ``ax`` is None) and returns that ``Axes``, so that plots can be combined
-in one figure. None of them calls ``plt.show()`` or changes ``rcParams``.
-Each one also
-
-* tells its categories apart by line style, marker or label as well as by
-  colour, with colours from the colour-blind-safe
-  :data:`~rlcourse.figure_style.PALETTE`;
-* writes its text at least 14 px high, and larger in the projector mode,
-  :func:`presentation` (from :mod:`rlcourse.figure_style`);
-* records alt text with its key numbers, shown as the figure's ``<img alt>``
-  (:mod:`rlcourse.descriptions`).
-
-Maps of a table (value, policy, grid world, trajectory) are in
-:mod:`rlcourse.maps`, histograms of returns and of visited states in
-:mod:`rlcourse.histograms`, the numbers behind a learning curve in
-:mod:`rlcourse.curves` (``plots.smooth`` is the same function), and the
-explorer's figure in :mod:`rlcourse.experiment_figure`; all of their public
-names are importable from here. (Over 300 lines: five kinds of plot, each
-with its alt text.)
+Every function draws on the ``Axes`` it is given (a new one if ``ax`` is None)
+and returns it; none calls ``plt.show()``. Categories differ by line style or
+marker as well as colour (:mod:`rlcourse.figure_style`), and each figure records
+alt text with its key numbers (:mod:`rlcourse.descriptions`). Maps, histograms
+and curve numbers live in :mod:`rlcourse.maps`, :mod:`rlcourse.histograms` and
+:mod:`rlcourse.curves`, importable from here. (Over 300 lines: five kinds of
+plot, each with its alt text.)
 
 Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
     >>> import matplotlib
@@ -48,8 +35,7 @@ from numpy.typing import ArrayLike
 from rlcourse.config import QLearningConfig
 from rlcourse.curves import MAX_POINTS, curve_layers, smooth, thin
 
-# The environments' facts live with the environments; these names stay
-# importable from here, where the notebooks have always found them.
+# Re-exported: the notebooks import these from here.
 from rlcourse.environments import (  # noqa: F401
     ACTION_DELTAS,
     ACTION_NAMES,
@@ -78,8 +64,7 @@ from rlcourse.maps import (  # noqa: F401
 if TYPE_CHECKING:  # training imports nothing from here; only for the hints
     from rlcourse.training import TrainingResult
 
-#: The gid of the mean lines drawn by :func:`plot_learning_curves`: the
-#: curves already on an Axes pick the next colour and line style.
+#: The gid of :func:`plot_learning_curves`' mean lines (to pick the next style).
 _MEAN = "rlcourse-mean"
 
 
@@ -109,27 +94,18 @@ def plot_learning_curves(
 ) -> Axes:
     """Training returns over episodes, summarised over seeds.
 
-    Three layers: the per-episode mean over seeds (faint), its rolling mean
-    (a line), and a band spanning the seeds' own rolling means (their min to
-    max, or the mean +/- one standard deviation). A run longer than
-    ``max_points`` episodes is thinned to the pixels it covers first (see
-    :func:`thin`): 200,000 episodes draw as fast as 1,000 and look the same.
-    Each further call on the same Axes takes the next colour *and* line style.
+    Draws the per-episode seed mean (faint), its rolling mean, and a band over
+    the seeds' rolling means (``band``: ``"minmax"`` or ``"std"``); long runs
+    are thinned to ``max_points`` vertices (:func:`thin`). Each further call on
+    one Axes takes the next colour and line style.
 
     Args:
-        returns: An ``(n_seeds, episodes)`` array (1-D means one seed), or a
-            :class:`~rlcourse.training.TrainingResult`; for a result the
-            threshold defaults to the environment's ``reward_threshold``.
-        ax: The Axes to draw on; None makes a new figure.
+        returns: ``(n_seeds, episodes)`` returns, or a
+            :class:`~rlcourse.training.TrainingResult` (whose environment's
+            ``reward_threshold`` is then the default ``threshold``).
+        ax, label, color: The Axes (None: a new one), legend label, colour.
         window: Episodes in the rolling mean.
-        label: Legend label of the mean line.
-        color: Colour of all three layers (else the palette's next).
         threshold: Draws a dashed "solved" line at this return.
-        band: ``"minmax"`` or ``"std"``.
-        max_points: The most vertices of each layer, an int >= 2.
-
-    Returns:
-        The Axes.
 
     Example:
         >>> ax = plot_learning_curves([[0, 1, 2, 3], [2, 3, 4, 5]], window=2)
@@ -183,8 +159,7 @@ def plot_epsilon_schedules(
     """Epsilon against episode for several schedules, each in its own line style.
 
     Args:
-        schedules: Label -> a :class:`~rlcourse.config.QLearningConfig`
-            (its schedule is computed) or an array of epsilons.
+        schedules: Label -> a :class:`~rlcourse.config.QLearningConfig` or epsilons.
         ax: The Axes to draw on; None makes a new figure.
 
     Example:
@@ -291,8 +266,6 @@ def plot_td_errors(
 ) -> Axes:
     """The size of the TD error over updates: each one faintly, and its rolling mean.
 
-    Both lines are thinned to ``max_points`` vertices (see :func:`thin`).
-
     Example:
         >>> ax = plot_td_errors([1.0, -1.0, 0.5, -0.5], window=2)
         >>> ax.lines[1].get_ydata().tolist()
@@ -331,9 +304,7 @@ def plot_alpha_sweep(
 
     Args:
         alphas: The step sizes, on the x axis.
-        curves: ``{label: (means, standard errors)}``, one value per alpha;
-            each curve is drawn with its own colour, line style and marker,
-            and a bar of plus or minus two standard errors.
+        curves: ``{label: (means, standard errors)}`` per alpha; bars are 2 s.e.
         ax: The Axes to draw on; None makes a new figure.
 
     Example:

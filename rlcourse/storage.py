@@ -1,25 +1,12 @@
 """Saving and loading trained Q-tables, safely.
 
 A result is one ``.npz`` file: the arrays ``q``, ``returns``, ``lengths`` and
-``seeds``, and a JSON string ``meta`` with the configuration, the environment
-and the run's figures.
-
-Saving never loses the previous file: :func:`save` checks everything first,
-then :func:`rlcourse._io.write_atomically` replaces the old file with a
-complete new one, or leaves it whole.
-
-Loading never unpickles (``np.load(..., allow_pickle=False)``) and reads
-nothing it has not sized first. Only a regular file is opened (a FIFO would
-block, ``/dev/zero`` never ends). Each zip member's stated size, and each
-array's shape and dtype in its ``.npy`` header, are checked against
-``max_bytes``, the bytes the member really holds and the stored environment's
-spaces before any array is read. What :func:`save` refuses to write,
-:func:`load` refuses to return: the same checks serve both. So a crafted file
-can at worst be refused with a ``ValueError``.
-
-(The module is longer than most because every byte of a file is untrusted:
-half of it checks the form of a result, the other half sizes a file before
-reading it.)
+``seeds``, and a JSON string ``meta`` (configuration, environment, run).
+Saving checks everything, then replaces the old file whole or not at all.
+Loading never unpickles, opens only a regular file, and checks each member's
+size and ``.npy`` header against ``max_bytes``, the bytes it holds and the
+environment's spaces before reading any array; :func:`save` and :func:`load`
+share the checks. (Over 300 lines: every byte of a file is untrusted.)
 """
 
 from __future__ import annotations
@@ -73,14 +60,11 @@ def save(result: TrainingResult, path: str | os.PathLike) -> None:
 
     Args:
         result: What :func:`~rlcourse.training.train` returned.
-        path: The file to write. If it exists, it is replaced only by a
-            complete new file, keeping its permissions (and a symbolic link).
+        path: The file; an old one keeps its permissions (and a symbolic link).
 
     Raises:
-        TypeError: If ``result`` holds something that cannot be stored (an
-            array of the wrong dtype, ``env_kwargs`` that are not JSON values).
-        ValueError: If a field has the wrong shape or value (NaN in ``q``, a
-            seed beyond 2**63 - 1). Nothing is written then.
+        TypeError: A wrong dtype, or ``env_kwargs`` that are not JSON values.
+        ValueError: A wrong shape or value (NaN in ``q``); nothing is written.
 
     Example:
         >>> import tempfile, pathlib
@@ -122,11 +106,7 @@ def save(result: TrainingResult, path: str | os.PathLike) -> None:
 
 
 def _check_form(arrays: dict, config, run: dict) -> None:
-    """What :func:`save` checks before writing and :func:`load` before reading.
-
-    ``arrays`` may hold arrays or ``.npy`` headers: only each one's ``shape``
-    and ``dtype`` are used.
-    """
+    """The checks of :func:`save` and :func:`load`, on arrays or ``.npy`` headers."""
     for name, (dtype, rank) in _ARRAYS.items():
         if arrays[name].dtype != dtype:
             kind = "floats" if dtype.kind == "f" else "ints"
@@ -187,23 +167,16 @@ def load(
 ) -> TrainingResult:
     """Read a result written by :func:`save`, checking every field first.
 
-    The Q-tables must have one row per state and one column per action of
-    the stored environment (made with ``gymnasium.make``, and only from a
-    registered id), one table per seed, and ``returns`` and ``lengths`` one
-    row per seed and one column per finished episode.
-
     Args:
         path: The ``.npz`` file.
-        max_bytes: Refuse files whose arrays would take more memory than this
-            (default :data:`rlcourse.validation.MAX_TABLE_BYTES`, 2 GiB);
-            None for no limit.
+        max_bytes: Refuse arrays larger than this (default
+            :data:`~rlcourse.validation.MAX_TABLE_BYTES`); None for no limit.
 
     Raises:
         FileNotFoundError: If ``path`` does not exist.
-        ValueError: If it is not a regular file, is truncated, is not an
-            rlcourse file, holds pickled objects, claims sizes that do not fit
-            its environment, its zip members or ``max_bytes``, or holds
-            anything :func:`save` would refuse to write.
+        ValueError: For anything else wrong: not a regular or rlcourse file,
+            truncated, pickled, sizes that do not fit, or what :func:`save`
+            would refuse.
     """
     try:
         with open_regular_file(path) as f:

@@ -1,44 +1,16 @@
 """Student copies of the notebooks: the same notebooks with the exercises blank.
 
-An instructor's notebook holds each solution between nbgrader's markers::
+Each region from ``### BEGIN SOLUTION`` to ``### END SOLUTION`` becomes one
+``raise NotImplementedError("Exercise: ...")`` line, its message taken from the
+comment that opens the region (else the comment above it, else the function's
+name); hidden tests go; markdown solutions become ``YOUR ANSWER HERE``. The
+lines removed are those nbgrader removes (``tests/test_nbgrader.py``).
+``python -m rlcourse.student [SRC_DIR] [DEST_DIR] [--force]`` writes every
+copy, or nothing if it refuses a near-miss marker (``### Begin Solution``), a
+target holding solutions (folders the wrong way round), or a target changed
+since it last wrote it (a student's work; ``--force`` overwrites that).
 
-    def q_update(q, state, action, reward, next_state, terminated, alpha, gamma):
-        ### BEGIN SOLUTION
-        # Compute the TD target, then move q[state, action] towards it.
-        target = ...
-        ### END SOLUTION
-
-In the student copy the region becomes one line at the same indentation::
-
-    def q_update(q, state, action, reward, next_state, terminated, alpha, gamma):
-        raise NotImplementedError("Exercise: Compute the TD target, then ...")
-
-The message is the comment that opens the region, else the comment just above
-it, else names the function. The lines removed are the lines nbgrader removes
-(``tests/test_nbgrader.py`` compares the two): a marker is any line holding
-``BEGIN SOLUTION`` or ``END SOLUTION`` (upper case, one space), and hidden
-tests, ``### BEGIN HIDDEN TESTS`` to ``### END HIDDEN TESTS``, go with their
-marker lines. In markdown and raw cells a solution becomes
-``YOUR ANSWER HERE``. Outputs, the notebook's widget state and attachments no
-kept text names are dropped; everything else is kept. From the command line::
-
-    python -m rlcourse.student [SRC_DIR] [DEST_DIR] [--force]
-
-writes a copy of every notebook in ``SRC_DIR`` (default ``notebooks``) to
-``DEST_DIR`` (default ``student``). It writes nothing if it refuses anything:
-
-* a line that looks like a marker but is not one (``### Begin Solution``),
-  since nbgrader would leave the solution after it in the student's copy;
-* a target holding solution markers (the folders given the wrong way round);
-* a target that is not exactly as the command last wrote it, whatever the
-  dates: it may be a student's work. Each copy records a hash of what was
-  written; ``--force`` overwrites such a copy, never the solutions.
-
-To grade with nbgrader itself, ``--nbgrader-metadata NOTEBOOK...`` gives the
-exercise and check cells the metadata :func:`nbgrader_metadata` derives.
-
-(Over 300 lines: each refusal, near-miss markers, wrong-way folders, edited
-copies and leaks, is a rule with its own message.)
+(Over 300 lines: each refusal is a rule with its own message.)
 """
 
 from __future__ import annotations
@@ -115,21 +87,14 @@ def _stub(region: list[str], before: list[str]) -> str:
 
 
 def make_student_source(source: str, *, cell_type: str = "code") -> str:
-    """Replace each solution region of one cell's source by a stub.
-
-    As in nbgrader, the source is split on ``"\\n"``; the lines from one
-    holding ``BEGIN SOLUTION`` to the next holding ``END SOLUTION`` become one
-    stub line at the marker's indentation (``YOUR ANSWER HERE`` in markdown or
-    raw cells); hidden-test regions go, markers included; the rest is joined
-    on ``"\\n"`` again.
+    """Replace each solution region of one cell's source by a stub line.
 
     Args:
         source: The cell's source text.
         cell_type: ``"code"``, ``"markdown"`` or ``"raw"``.
 
     Raises:
-        ValueError: If the markers are unbalanced, nested or mixed, or a line
-            looks like a marker but is not one; the message gives the line.
+        ValueError: Unbalanced, nested or near-miss markers (naming the line).
 
     Example:
         >>> print(make_student_source('''def double(x):
@@ -193,11 +158,7 @@ def _source(cell: dict) -> str:
 def make_student_notebook(notebook: dict) -> nbformat.NotebookNode:
     """Return the student copy of a notebook (nbformat 4), leaving it unchanged.
 
-    Every cell's solution regions become stubs (:func:`make_student_source`);
-    a cell that nbgrader's metadata marks as a solution, but that has no
-    markers, becomes a stub whole, as in nbgrader. Code outputs, execution
-    counts, the widget state (it can show a solution's output) and the
-    attachments that no kept ``attachment:NAME`` names are dropped.
+    Outputs, execution counts, widget state and unnamed attachments are dropped.
 
     Example:
         >>> nb = {"metadata": {}, "cells": [{"cell_type": "code", "metadata": {},
@@ -298,23 +259,19 @@ def write_student_copies(
 ) -> list[Path]:
     """Write the student copy of every ``*.ipynb`` in ``src_dir`` to ``dest_dir``.
 
-    Every copy is made and every existing target checked before anything is
-    written, so a refusal leaves ``dest_dir`` as it was. A target is
-    overwritten only if it holds no solution markers and is exactly what
-    this function last wrote there, or ``force`` is true.
+    Every target is checked before anything is written, so a refusal leaves
+    ``dest_dir`` as it was.
 
     Args:
-        src_dir: The folder of instructor notebooks (with solutions).
-        dest_dir: The folder to write to; created if missing.
-        force: Overwrite copies that differ from what was written (a
-            student's edits are lost). Solutions are never overwritten.
+        src_dir: The instructor notebooks (with solutions).
+        dest_dir: Where to write; created if missing.
+        force: Overwrite copies a student may have edited (never solutions).
 
     Returns:
         The paths written, in name order.
 
     Raises:
-        ValueError: For a folder that is missing, a file or the other folder;
-            a broken notebook or marker; or a refused target.
+        ValueError: A bad folder, a broken notebook or marker, a refused target.
     """
     src, dest = Path(src_dir), Path(dest_dir)
     if not src.is_dir():
@@ -346,10 +303,8 @@ def write_student_copies(
 def _checked(source: str) -> str | None:
     """The name a cell's top-level ``rlcourse.checks`` call checks, or None.
 
-    The call is a statement of its own, an assignment's value or an assert's
-    test (``assert checks.check_x(f) is None`` too). Line magics and shell
-    lines (``%pip``, ``!ls``) count as ``pass``; a cell that still is not
-    Python has no check call.
+    The call is a statement, an assignment's value or an assert's test;
+    ``%magic`` and ``!shell`` lines count as ``pass``.
     """
     code = "\n".join(
         _indent(line) + "pass" if line.lstrip().startswith(("%", "!")) else line
@@ -387,13 +342,10 @@ def _checked(source: str) -> str | None:
 def nbgrader_metadata(notebook: dict) -> dict[str, dict]:
     """The nbgrader metadata each cell should carry, by cell id.
 
-    * A cell with a solution region is a solution cell, with the grade id of
-      the function it defines (``q_update``); a markdown answer is also
-      graded by hand (:data:`POINTS_PER_CHECK` points).
-    * A code cell whose top level calls an ``rlcourse.checks`` check
-      (``checks.check_q_update(q_update)``), or that holds hidden tests, is a
-      locked test cell worth :data:`POINTS_PER_CHECK` points, with the grade
-      id ``test_q_update``. A comment, string or function naming a check is not.
+    A cell with a solution region is a solution cell, graded by the name of the
+    function it defines (markdown answers are graded by hand). A code cell whose
+    top level calls a check (``checks.check_q_update(f)``), or holding hidden
+    tests, is a locked test cell ``test_f`` worth :data:`POINTS_PER_CHECK`.
 
     Example:
         >>> nb = {"cells": [
@@ -435,10 +387,7 @@ def nbgrader_metadata(notebook: dict) -> dict[str, dict]:
 
 
 def add_nbgrader_metadata(notebook: dict) -> nbformat.NotebookNode:
-    """Return a copy of ``notebook`` whose cells carry :func:`nbgrader_metadata`.
-
-    Cells that should carry none lose any they had; sources are unchanged.
-    """
+    """Return a copy of ``notebook`` whose cells carry exactly :func:`nbgrader_metadata`."""
     result = nbformat.from_dict(notebook)
     wanted = nbgrader_metadata(result)
     for number, cell in enumerate(result.get("cells", [])):

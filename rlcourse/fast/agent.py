@@ -1,29 +1,11 @@
 """The agent's half of the loop, compiled: state index, action choice, update.
 
-Each function here is the numba twin of a function in the core package, with
-the same arithmetic and the same random draws, so the two engines agree bit
-for bit:
-
-* :func:`state_index` is :class:`rlcourse.discretization.Discretizer`'s
-  ``__call__`` (bin ``i`` = number of interior edges ``<= x``, row-major);
-* :func:`epsilon_greedy` is :func:`rlcourse.exploration.epsilon_greedy`;
-* :func:`greedy_action` is ``int(np.argmax(q[state]))`` (first best action);
-* :func:`best_value` is ``q[state].max()``;
-* :func:`q_update` is :func:`rlcourse.update.q_update`, and :func:`td_step`
-  that, :func:`~rlcourse.update.sarsa_update` or
-  :func:`~rlcourse.update.expected_sarsa_update`, by ``ALGORITHMS`` code;
-* :func:`visit_step` counts a visit and returns
-  :func:`rlcourse.update.step_size`.
-
-:func:`epsilon_greedy`, :func:`greedy_action`, :func:`best_value` and
-:func:`q_update` also take an optional ``allowed`` table, ``(n_states,
-n_actions)`` with nonzero = allowed: the reference's action masks
-(``info["action_mask"]``), one row per state, honoured as the reference
-honours them.
-
-numba wants arrays of one shape, so the per-dimension edges are packed into
-one table by :func:`pack_edges` (rows padded with ``+inf``, which no value
-passes).
+Each function is the numba twin of one in the core package (``Discretizer``,
+``exploration.epsilon_greedy``, ``update.q_update`` ...), with the same
+arithmetic and random draws, so the engines agree bit for bit. An optional
+``allowed`` table, ``(n_states, n_actions)`` with nonzero = allowed, holds the
+reference's action masks. Functions take the whole table and a row number:
+a view ``q[state]`` per step would cost more than the rest of the work.
 
 Example:
     >>> import numpy as np
@@ -56,14 +38,11 @@ def pack_edges(
     """Pack a discretizer's interior edges into arrays a compiled loop can read.
 
     Args:
-        edges: One float64 array of interior edges per dimension
-            (``Discretizer.edges``; ``bins[i] - 1`` edges, none for one bin).
-        bins: The number of bins per dimension (``Discretizer.bins``).
+        edges, bins: ``Discretizer.edges`` and ``Discretizer.bins``.
 
     Returns:
-        ``(table, counts, strides)``: a float64 ``(n_dims, max_edges)`` table
-        whose row ``i`` starts with dimension ``i``'s edges, the number of
-        edges per row, and the row-major stride of each dimension.
+        ``(table, counts, strides)``: the edges in rows padded with ``+inf``,
+        the number of edges per row, and each dimension's row-major stride.
     """
     n_dims = len(bins)
     width = max(1, max(len(e) for e in edges))
@@ -84,11 +63,8 @@ def state_index(
 ) -> int:
     """Flat state number of one observation (see :func:`pack_edges`).
 
-    In dimension ``i`` the bin is the number of interior edges ``<= obs[i]``
-    (what ``np.searchsorted(..., side="right")`` returns), so values outside
-    the box fall into the first or last bin; the bins combine in row-major
-    order. Counting every edge is branch-free, and for the few dozen edges of
-    a Q-table grid faster than a binary search.
+    A dimension's bin is the number of its edges ``<= obs[i]`` (as
+    ``np.searchsorted(..., side="right")``), combined in row-major order.
     """
     state = 0
     for i in range(obs.size):
@@ -102,11 +78,7 @@ def state_index(
 
 @jit
 def best_value(q: np.ndarray, state: int, allowed: np.ndarray | None = None) -> float:
-    """``q[state].max()``: the value of the best action in ``state``.
-
-    With an ``allowed`` table (``(n_states, n_actions)``, nonzero = allowed),
-    the max over ``state``'s allowed actions only.
-    """
+    """``q[state].max()``, over the ``allowed`` actions if given."""
     if allowed is None:
         best = q[state, 0]
         for a in range(1, q.shape[1]):
@@ -122,11 +94,7 @@ def best_value(q: np.ndarray, state: int, allowed: np.ndarray | None = None) -> 
 
 @jit
 def greedy_action(q: np.ndarray, state: int, allowed: np.ndarray | None = None) -> int:
-    """``np.argmax(q[state])``: the first action with the largest value.
-
-    With an ``allowed`` table, the first allowed action with the largest
-    value among the allowed ones.
-    """
+    """``np.argmax(q[state])``, the first best action (of the ``allowed`` ones)."""
     if allowed is None:
         best = 0
         for a in range(1, q.shape[1]):
@@ -150,16 +118,8 @@ def epsilon_greedy(
 ) -> int:
     """Explore with probability ``epsilon``, else take a best action of ``state``.
 
-    The draws are those of the reference ``epsilon_greedy(q[state], ...,
-    mask)``: always one ``rng.random()``; then ``rng.integers(0, n_allowed)``
-    to explore, or, only when several actions tie for the best value,
-    ``rng.integers(0, n_tied)`` to pick among them. ``allowed`` is None (every
-    action allowed) or a ``(n_states, n_actions)`` table, nonzero = allowed,
-    whose row ``state`` is the reference's ``mask``.
-
-    (The functions here take the whole table and a row number rather than
-    the row ``q[state]``: making that small array view on every step costs
-    more than all the rest of the agent's work.)
+    The reference's draws: one ``rng.random()``, then ``rng.integers(0,
+    n_allowed)`` to explore, or ``rng.integers(0, n_tied)`` only on a tie.
     """
     n_actions = q.shape[1]
     if rng.random() < epsilon:
@@ -208,13 +168,8 @@ def q_update(
 ) -> float:
     """One Q-learning update of ``q[state, action]``, in place.
 
-    ``Q(s, a) += alpha * (target - Q(s, a))`` with ``target = r`` when the
-    episode terminated and ``r + gamma * max_a' Q(s', a')`` otherwise (a time
-    limit is a truncation, so it still bootstraps). With an ``allowed``
-    table the max is over the actions allowed in ``s'``.
-
-    Returns:
-        The TD error ``target - Q(s, a)`` before the update.
+    ``target = r`` if terminated, else ``r + gamma * max_a' Q(s', a')`` (a
+    truncation still bootstraps); returns the TD error before the update.
     """
     if terminated:
         target = reward
@@ -230,9 +185,8 @@ def td_step(algorithm, q, state, action, reward, next_state, terminated, alpha,
             gamma, epsilon, rng) -> int:  # fmt: skip
     """The update of ``config.algorithm``, by its index in ``ALGORITHMS``.
 
-    0 is :func:`q_update`; 1 SARSA, which first draws its ``a'`` (unless
-    ``terminated``) and returns it, to be taken next; 2 Expected Sarsa,
-    summed in the reference's order. Returns -1 where no ``a'`` was drawn.
+    0 is :func:`q_update`; 1 SARSA, returning the ``a'`` it draws (-1 if
+    none); 2 Expected Sarsa, summed in the reference's order.
     """
     next_action = -1
     if algorithm == 0:
@@ -257,11 +211,10 @@ def td_step(algorithm, q, state, action, reward, next_state, terminated, alpha,
 def visit_step(
     counts: np.ndarray, state: int, action: int, alpha: float, omega: float
 ) -> float:
-    """Count one more update of ``(state, action)`` and return its step size.
+    """Count an update of ``(state, action)``; return ``alpha / n**omega``.
 
-    ``alpha / n**omega`` for the pair's ``n``-th update, as
-    :func:`rlcourse.update.step_size` computes it; ``omega == 0`` stands for
-    a constant step (``omega=None`` in the config) and counts nothing.
+    As :func:`rlcourse.update.step_size`; ``omega == 0`` (a constant step)
+    counts nothing.
     """
     if omega == 0.0:
         return alpha
@@ -285,12 +238,8 @@ def double_q_update(
 ) -> float:
     """:func:`rlcourse.double_q.double_q_update`, compiled: one table, by a coin.
 
-    One ``rng.random() < 0.5`` updates ``q1`` (else ``q2``); the updated
-    table's first best allowed action in ``next_state`` is valued by the
-    other table.
-
-    Returns:
-        The TD error of the updated table, before the update.
+    ``rng.random() < 0.5`` updates ``q1`` (else ``q2``), valuing its best
+    next action by the other table; returns the TD error before the update.
     """
     if rng.random() < 0.5:
         update, evaluate = q1, q2

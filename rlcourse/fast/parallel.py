@@ -1,19 +1,10 @@
 """Many seeds at once: the Python side of the fast engine.
 
-:func:`train_seeds` keeps one pair of Generators (the environment's and the
-agent's) and one Q-table per seed, and advances all seeds a chunk of episodes
-at a time on a thread pool; the compiled loops of :mod:`rlcourse.fast.engine`
-and :mod:`rlcourse.fast.toytext` release the GIL, so the seeds really run
-side by side. A seed never shares anything with another, so its result does
-not depend on how many seeds or threads run beside it, nor on the chunk
-sizes. :func:`evaluate_greedy` plays each table greedily the same way.
-
-Both work in chunks of about 0.2 s (:func:`_in_chunks`), so that a Ctrl-C
-takes effect within one: training returns the episodes finished so far,
-evaluation raises KeyboardInterrupt.
-
-(Over 300 lines: binding each environment kind to its kernels, chunked
-threads that can be interrupted, and snapshots are one job.)
+Each seed has its own two Generators and Q-table, and the compiled loops
+release the GIL, so seeds run side by side on a thread pool, each with the
+result it would have alone. Work goes in chunks of about 0.2 s so that a Ctrl-C
+takes effect within one. (Over 300 lines: binding each environment kind to its
+kernels, interruptible chunked threads and snapshots are one job.)
 """
 
 from __future__ import annotations
@@ -54,8 +45,7 @@ class FastRun(NamedTuple):
     episodes_done: int
     """Episodes finished per seed (fewer than asked after a Ctrl-C)."""
     snapshots: dict[int, np.ndarray] | None = None
-    """With ``train_seeds(..., snapshots=...)``: a copy of the tables after
-    each of those numbers of episodes (those reached)."""
+    """With ``train_seeds(..., snapshots=...)``: the tables after those episodes."""
 
 
 class FastEvaluation(NamedTuple):
@@ -76,8 +66,7 @@ class _Problem(NamedTuple):
     n_actions: int
     train: Callable[..., None]
     """``train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma,
-    omega, truncation_is_terminal, algorithm, counts, returns, lengths)``
-    for one seed (``algorithm``: an index into ``config.ALGORITHMS``)."""
+    omega, truncation_is_terminal, algorithm, counts, returns, lengths)``."""
     evaluate: Callable[..., None]
     """``evaluate(q, env_rng, returns, lengths, terminated)`` for one table."""
     kernels: tuple[Callable[..., None], Callable[..., None]]
@@ -175,14 +164,10 @@ def _n_threads(n_threads: int | None, n_jobs: int) -> int:
 
 
 def _run_all(pool: ThreadPoolExecutor, jobs: list[Callable[[], None]]) -> bool:
-    """Run ``jobs`` on ``pool`` and wait for every one of them.
+    """Run ``jobs`` on ``pool``, wait for all; return whether a Ctrl-C came.
 
-    A Ctrl-C while waiting does not abandon the jobs (compiled code cannot be
-    stopped half way, and a half-finished chunk would leave a Q-table ahead
-    of its returns): it is remembered and reported once all jobs are done.
-
-    Returns:
-        Whether a KeyboardInterrupt arrived while waiting.
+    A Ctrl-C does not abandon the jobs: compiled code cannot stop half way, and
+    a half-finished chunk would leave a Q-table ahead of its returns.
     """
     futures = [pool.submit(job) for job in jobs]
     interrupted = False
@@ -205,14 +190,9 @@ def _in_chunks(
 ) -> tuple[int, bool]:
     """Run ``jobs(first, stop)`` for consecutive chunks of ``0 .. total - 1``.
 
-    The first chunk is 8 items (the first call may compile); each next one
-    is sized to take about ``chunk_seconds``, growing at most fourfold. A
-    Ctrl-C waits for the running chunk (:func:`_run_all`) and stops there, so
-    it takes effect within about one chunk.
-
-    Returns:
-        ``(done, interrupted)``: how many items every job finished, and
-        whether a KeyboardInterrupt stopped the run.
+    The first chunk is 8 items (it may compile); each next one is sized to
+    take ``chunk_seconds``, growing at most fourfold. Returns ``(done,
+    interrupted)``: items every job finished, and whether a Ctrl-C stopped it.
     """
     done, chunk = 0, 8
     try:
@@ -247,39 +227,23 @@ def train_seeds(
 ) -> FastRun:
     """Train one Q-table per seed, exactly as the Gymnasium engine would.
 
-    Seed ``s`` seeds the environment with ``reset(seed=s)`` on the first
-    episode and the agent with ``rlcourse.exploration.agent_rng(s)``; all its
-    randomness comes from those two Generators.
+    Seed ``s`` seeds the environment with ``reset(seed=s)`` and the agent
+    with ``rlcourse.exploration.agent_rng(s)``.
 
     Args:
-        env_id: A Gymnasium id for which :func:`supports` is True.
-        env_kwargs: Keyword arguments for ``gym.make``.
-        config: A ``QLearningConfig`` (``episodes``, ``alpha``, ``gamma``,
-            ``omega``, ``q_init``, ``truncation_is_terminal`` and
-            ``algorithm`` used).
+        env_id, env_kwargs: An environment for which :func:`supports` is True.
+        config: The ``QLearningConfig``.
         seeds: One int per Q-table to train.
-        discretizer: A ``Discretizer`` (its ``edges``, ``bins`` and
-            ``n_states`` are used), a ``TileCoder`` (tile coding: the tables
-            are weights, one row per feature, each starting at
-            ``q_init / tilings``), or None for a toy-text environment.
-        epsilons: float64, one exploration rate per episode
-            (``rlcourse.exploration.epsilon_schedule(config)``).
-        on_chunk: Called after each chunk with the number of episodes it
-            finished, summed over seeds (for a progress bar).
-        n_threads: Worker threads; None means one per usable CPU. Results do
-            not depend on it.
-        chunk_seconds: Aimed-at wall time of one chunk; chunks grow or shrink
-            to match. Results do not depend on it.
-        snapshots: Numbers of episodes (in 1 .. ``config.episodes``) after
-            which to keep a copy of the tables, in ``FastRun.snapshots``.
-            Episode ``k``'s epsilon does not depend on how many follow, so
-            the copy after ``n`` episodes is the table a run of ``n``
-            episodes ends with.
+        discretizer: A ``Discretizer``, a ``TileCoder`` (the tables are then
+            weights, one row per feature), or None for toy text.
+        epsilons: One exploration rate per episode (``epsilon_schedule``).
+        on_chunk: Called with each chunk's episodes summed over seeds.
+        n_threads, chunk_seconds: Threads (None: one per CPU) and the aimed-at
+            seconds per chunk; results do not depend on them.
+        snapshots: Numbers of episodes after which to copy the tables.
 
     Returns:
-        A :class:`FastRun`. After a KeyboardInterrupt it holds the episodes
-        finished so far (``episodes_done < config.episodes``), with no
-        warning; the caller decides what to say.
+        A :class:`FastRun`; after a Ctrl-C, of the episodes finished so far.
     """
     problem = _problem(env_id, env_kwargs, discretizer)
     say_if_compiling(problem.kernels[0], f"training on {env_id}")
@@ -292,7 +256,7 @@ def train_seeds(
             f"{epsilons.shape}"
         )
     alpha, gamma = float(config.alpha), float(config.gamma)
-    # The kernels read omega = 0 as "constant step" (alpha / n**0 = alpha).
+    # omega = 0 is a constant step (alpha / n**0 = alpha).
     omega = 0.0 if config.omega is None else float(config.omega)
     cut = bool(config.truncation_is_terminal)
     algorithm = ALGORITHMS.index(config.algorithm)
@@ -359,33 +323,21 @@ def evaluate_greedy(
 ) -> FastEvaluation:
     """Greedy play of each Q-table, as ``rlcourse.evaluation`` does it.
 
-    Every table plays on a fresh environment reset with ``reset(seed=seed)``
-    for its first episode and ``reset()`` after, so all tables meet the same
-    initial states; the action is always ``argmax q[state]`` (the first best).
+    Each table's first episode is reset with ``seed``, so all tables meet
+    the same initial states.
 
     Args:
-        env_id: A Gymnasium id for which :func:`supports` is True.
-        env_kwargs: Keyword arguments for ``gym.make``.
-        q: float64 ``(n_tables, n_states, n_actions)``, or one 2-D table.
-        discretizer: The ``Discretizer`` (or ``TileCoder``) the tables were
-            trained with, or None for a toy-text environment.
-        episodes: Episodes per table.
-        seed: The evaluation seed.
-        on_chunk: Called after each chunk with the number of episodes it
-            finished, summed over tables (for a progress bar).
-        n_threads: Worker threads; None means one per usable CPU.
-        chunk_seconds: Aimed-at wall time of one chunk of episodes, as in
-            :func:`train_seeds`. Results do not depend on it.
+        env_id, env_kwargs, discretizer: As in :func:`train_seeds`.
+        q: ``(n_tables, n_states, n_actions)``, or one 2-D table.
+        episodes, seed: Episodes per table, and the evaluation seed.
+        on_chunk, n_threads, chunk_seconds: As in :func:`train_seeds`.
 
     Returns:
-        A :class:`FastEvaluation` ``(returns, lengths, terminated)``, each of
-        shape ``(n_tables, episodes)``.
+        A :class:`FastEvaluation`, each array ``(n_tables, episodes)``.
 
     Raises:
-        KeyboardInterrupt: On Ctrl-C (or a kernel interrupt), once the running
-            chunk is done: within about ``chunk_seconds``. A partial
-            evaluation is not returned: its mean would be over fewer episodes
-            than asked.
+        KeyboardInterrupt: On Ctrl-C, after the running chunk (a partial mean
+            would be over fewer episodes than asked).
     """
     problem = _problem(env_id, env_kwargs, discretizer)
     say_if_compiling(problem.kernels[1], f"evaluating on {env_id}")
