@@ -1,16 +1,9 @@
 """Atomic writes, and reads that cannot hang.
 
-:func:`write_atomically` replaces a file whole, or not at all: the one writer
-that :mod:`rlcourse.storage` and :mod:`rlcourse.student` use.
-The new contents go to a temporary file in the same folder, are flushed to
-disk, and only then renamed over the target (:func:`os.replace`, atomic on
-POSIX and Windows). A failure at any point, Ctrl-C included, leaves the old
-file byte for byte as it was.
-
-Two things an instructor's file keeps: its permission bits (a notebook kept
-at ``0600`` on a shared hub stays unreadable to others), and, where the
-path is a symbolic link, the link itself: the file it points to is the one
-replaced.
+:func:`write_atomically` writes a temporary file in the same folder, flushes
+it, and renames it over the target (:func:`os.replace`, atomic), so a failure,
+Ctrl-C included, leaves the old file whole. The old file's permission bits and
+a symbolic link are kept.
 
 Example:
     >>> import pathlib, tempfile
@@ -40,10 +33,8 @@ def write_atomically(
     """Replace ``path`` with ``contents``, keeping the old file on any failure.
 
     Args:
-        path: The file to write. If it is a symbolic link, the file it points
-            to is replaced and the link is kept.
-        contents: The bytes to write, or a function that writes them to the
-            binary file it is given (as ``numpy.savez_compressed`` does).
+        path: The file to write (a symbolic link stays; its target is replaced).
+        contents: The bytes, or a function writing them to a binary file.
 
     Example:
         >>> import pathlib, tempfile
@@ -86,10 +77,8 @@ def _mode_for(path: Path) -> int:
 def open_regular_file(path: str | os.PathLike) -> BinaryIO:
     """Open ``path`` for binary reading, only if it is a regular file.
 
-    A FIFO would block the open (or the read) forever, and a device such as
-    ``/dev/zero`` never ends: both are refused before they are opened. The
-    open itself does not block, so a FIFO swapped in after that first check
-    cannot hang it either; a second check on the open file refuses it.
+    A FIFO would block forever and ``/dev/zero`` never ends. The open does not
+    block, and the open file is checked again (a FIFO swapped in is refused).
 
     Raises:
         FileNotFoundError: If ``path`` does not exist.

@@ -1,20 +1,10 @@
 """Alt text for figures, written by the code that drew them.
 
-A plot function knows what it drew: ``describe(ax, "learning curves of 4
-seeds; ...")`` records that on the Axes, and :func:`figure_description`
-joins the records of a figure's Axes (an Axes that no course function drew
-on is described from its title, axis labels and legend).
-
-The description must reach the page as the ``alt`` of the figure's
-``<img>``. JupyterLab 4 draws an ``image/png`` output as an ``<img>``
-without ``alt`` (it ignores the output's metadata), so a figure is shown as
-a bundle of three: ``text/html``, an ``<img alt="...">`` that JupyterLab and
-nbconvert's HTML prefer; ``image/png``, with the same text as its ``alt``
-metadata (which nbconvert's classic template and other readers use); and
-``text/plain``. :func:`install_display_hook` makes IPython show every
-Matplotlib figure that way. Importing this module installs it (inside
-IPython only: elsewhere it does nothing), so that a notebook's figures
-drawn with plain Matplotlib get alt text from their titles and labels too.
+:func:`describe` records on an Axes what a plot function drew, and
+:func:`figure_description` joins a figure's records (other Axes are described
+by title, labels and legend). JupyterLab 4 draws ``image/png`` without ``alt``,
+so importing this module makes IPython show each figure as ``text/html`` (an
+``<img alt=...>``), ``image/png`` with ``alt`` metadata, and ``text/plain``.
 
 Example:
     >>> import matplotlib
@@ -45,10 +35,7 @@ _descriptions: weakref.WeakKeyDictionary[Axes, list[str]] = weakref.WeakKeyDicti
 
 
 def describe(ax: Axes, text: str) -> Axes:
-    """Record ``text`` as (part of) what ``ax`` shows; returns ``ax``.
-
-    Several calls on one Axes (two curves drawn on it) add up, in order.
-    """
+    """Record ``text`` as (part of) what ``ax`` shows (calls add up); return ``ax``."""
     _descriptions.setdefault(ax, []).append(text)
     install_display_hook()
     return ax
@@ -71,10 +58,7 @@ def axes_description(ax: Axes) -> str:
 
 
 def figure_description(fig: Figure) -> str:
-    """The alt text of ``fig``: its title and what each of its Axes shows.
-
-    Colorbars are left out: the panel they belong to says what they mean.
-    """
+    """The alt text of ``fig``: its title and what each Axes (not colorbar) shows."""
     panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
     texts = [axes_description(ax) for ax in panels]
     title = fig.get_suptitle() if hasattr(fig, "get_suptitle") else ""
@@ -97,8 +81,7 @@ def img_tag(png: bytes, alt: str, **attributes: object) -> str:
 def figure_bundle(fig: Figure) -> tuple[dict, dict] | None:
     """The display data of ``fig``: ``({mime: data}, {mime: metadata})``.
 
-    The PNG is rendered as IPython's inline backend would (its figure format
-    and options, when it set them), once. None for a figure with nothing on it.
+    Rendered once, as IPython's inline backend would; None for an empty figure.
     """
     shell = get_ipython()
     try:
@@ -134,13 +117,8 @@ def _show(fig: Figure) -> None:
 def install_display_hook() -> bool:
     """Show every Matplotlib figure with its description as alt text (in IPython).
 
-    Registers :func:`figure_bundle`'s three-part display for ``Figure`` with
-    the running IPython shell's display hook (``ipython_display_formatter``,
-    which the inline backend leaves alone). Does nothing outside IPython or
-    with an interactive widget backend (ipympl draws its own canvas).
-
-    Returns:
-        True if the hook is in place.
+    Registers :func:`figure_bundle` with ``ipython_display_formatter``; does
+    nothing outside IPython or with ipympl. Returns whether the hook is in place.
     """
     shell = get_ipython()
     if shell is None or not hasattr(shell, "display_formatter"):

@@ -1,18 +1,9 @@
 """How every course figure looks: colours, line styles, text size, projector mode.
 
-Three rules, kept by every plot function and by the explorers:
-
-* **Colour is never the only cue.** Categories take colours from
-  :data:`PALETTE`, a colour-blind-safe set (Matplotlib's ``petroff10`` where
-  it exists, else Okabe and Ito's eight colours), and each category also
-  gets its own line style (:data:`LINESTYLES`), marker (:data:`MARKERS`),
-  glyph or label.
-* **Text is legible:** at least :data:`MIN_TEXT_PX` pixels high at 100%
-  zoom, at the figure's own dpi (a size in points covers
-  ``points * dpi / 72`` pixels).
-* **A projector mode scales it all:** ``presentation(scale=1.6)`` makes
-  text and lines 1.6 times larger in every figure drawn after it, until
-  ``presentation(1)``, or until the ``with`` block it opens ends.
+Three rules: colour is never the only cue (a colour-blind-safe
+:data:`PALETTE` plus a line style, marker or label per category); text is at
+least :data:`MIN_TEXT_PX` pixels high (``points * dpi / 72`` pixels); and
+``presentation(scale)`` scales text and lines for a projector.
 
 Example:
     >>> import matplotlib
@@ -40,8 +31,7 @@ from matplotlib.figure import Figure, SubFigure
 
 from rlcourse.descriptions import describe
 
-#: Okabe and Ito's colour-blind-safe palette (Okabe & Ito 2008, "Color
-#: Universal Design"), black left out: it is the colour of text and edges.
+#: Okabe & Ito (2008), "Color Universal Design", without black (text, edges).
 OKABE_ITO = (
     "#E69F00",  # orange
     "#56B4E9",  # sky blue
@@ -52,9 +42,8 @@ OKABE_ITO = (
     "#CC79A7",  # reddish purple
 )
 
-#: The categorical colours of every course figure, in order of use:
-#: Matplotlib's ``petroff10`` (Petroff 2021, chosen for colour-vision
-#: deficiencies; Matplotlib >= 3.10), else :data:`OKABE_ITO`.
+#: Category colours: Matplotlib's ``petroff10`` (Petroff 2021; Matplotlib >=
+#: 3.10), else :data:`OKABE_ITO`.
 PALETTE: tuple[str, ...] = (
     tuple(matplotlib.colors.to_hex(c) for c in matplotlib.color_sequences["petroff10"])
     if "petroff10" in matplotlib.color_sequences
@@ -63,10 +52,8 @@ PALETTE: tuple[str, ...] = (
 
 #: Line styles, in order of use, for curves that share one Axes.
 LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)))
-
 #: Marker shapes, in order of use, for categories of points.
 MARKERS = ("o", "s", "^", "D", "v", "P", "X")
-
 #: The smallest text in a course figure, in pixels at 100% zoom.
 MIN_TEXT_PX = 14.0
 
@@ -84,12 +71,7 @@ def current_scale() -> float:
 
 
 def text_points(fig: Figure | SubFigure, relative: float = 1.0) -> float:
-    """The font size, in points, of a figure's text: ``MIN_TEXT_PX`` at its dpi.
-
-    Args:
-        fig: The figure (its dpi turns pixels into points).
-        relative: A factor for larger text, such as a title's 1.2.
-    """
+    """The font size in points of ``MIN_TEXT_PX`` at ``fig``'s dpi, by ``relative``."""
     return MIN_TEXT_PX * 72 / fig.dpi * relative * current_scale()
 
 
@@ -101,15 +83,9 @@ def line_width(width: float) -> float:
 class presentation:  # noqa: N801 - used like a function: presentation(1.6)
     """Projector mode: larger text and lines in every figure drawn from now on.
 
-    A plain call switches it on (``presentation(1.6)``) and another call sets
-    another scale (``presentation(1)`` is the default look). Used as a context
-    manager, ``with presentation(1.6): ...``, it restores the scale that was
-    in force before, when the block ends.
-
-    Course figures take their sizes from :func:`text_points` and
-    :func:`line_width`, which read the scale; the explorers redraw at the new
-    size at their next update. Figures drawn with Matplotlib directly follow
-    too: their ``rcParams`` font and line sizes are scaled (and restored).
+    ``presentation(1)`` is the default look; ``with presentation(1.6): ...``
+    restores the scale before it when the block ends. Plain Matplotlib figures
+    follow too (their ``rcParams`` sizes are scaled).
 
     Args:
         scale: How much larger, a number in [0.5, 4].
@@ -159,11 +135,7 @@ def new_axes(ax: Axes | None) -> Axes:
 
 
 def legible(ax: Axes) -> Axes:
-    """Make every text of ``ax`` at least :func:`text_points` large.
-
-    Tick labels, axis labels, the title, the legend and any text drawn on the
-    Axes; a colorbar's Axes too. Returns ``ax``.
-    """
+    """Make every text of ``ax`` (a colorbar's too) at least :func:`text_points`."""
     size = text_points(ax.figure)
     ax.tick_params(labelsize=size)
     texts = [ax.xaxis.label, ax.yaxis.label, ax.title, *ax.texts]

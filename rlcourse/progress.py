@@ -1,15 +1,8 @@
 """Feedback on long work: a progress bar, and a line before a first compile.
 
-A call to :func:`~rlcourse.training.train` or
-:func:`~rlcourse.evaluation.evaluate` that runs for more than
-:data:`DELAY_SECONDS` shows a ``tqdm.auto`` bar (a widget in Jupyter, text in
-a terminal); a quicker one shows nothing, so the explorers' retrains stay
-silent. ``progress=True`` shows the bar at once, ``progress=False`` never.
-
-The fast engine is compiled by numba the first time it runs after an
-install (a few seconds), then loaded from numba's cache (a fraction of a
-second). :func:`say_if_compiling` prints one line before such a compile, so
-that the pause is explained.
+A ``tqdm.auto`` bar appears once work has run :data:`DELAY_SECONDS`, so the
+explorers' quick retrains stay silent; numba's first compile after an install
+takes seconds, so :func:`say_if_compiling` explains the pause.
 
 Example:
     >>> bar = progress_bar(False, total=10, desc="Training")
@@ -31,10 +24,8 @@ DELAY_SECONDS = 2.0
 """A bar appears only once a call has run this long (``progress=None``)."""
 
 COMPILE_SECONDS = 5
-"""About how long the first compile took on our 2-core test machine: 4.6 s
-to train CartPole and 0.75 s to evaluate, on a quiet machine where the
-tutorial's loop ran 7,145 transitions/s (``benchmarks/bench_training.py``);
-the toy-text and tile kernels took less."""
+"""The compile time the notice announces, in seconds (CartPole training's, the
+slowest kernel's, measured by ``benchmarks/bench_training.py``)."""
 
 _announced: set[str] = set()  # kernels this process has already named
 
@@ -43,15 +34,8 @@ def progress_bar(progress: bool | None, total: int, desc: str, unit: str = "epis
     """A ``tqdm.auto`` bar for ``total`` steps of work, or None for no bar.
 
     Args:
-        progress: True to show the bar at once; None to show it only if the
-            work is still running after :data:`DELAY_SECONDS`; False for none.
-        total: How many units the work has.
-        desc: The label, e.g. ``"Training CartPole-v1"``.
-        unit: What one unit is.
-
-    Returns:
-        The bar (call ``update(n)`` and ``close()``), or None when
-        ``progress`` is False.
+        progress: True: at once; None: after :data:`DELAY_SECONDS`; False: never.
+        total, desc, unit: The work's size, label and unit.
     """
     if progress is not None and not isinstance(progress, bool):
         raise TypeError(
@@ -68,10 +52,8 @@ def progress_bar(progress: bool | None, total: int, desc: str, unit: str = "epis
 def is_compiled_or_cached(kernel: Any) -> bool:
     """Whether calling the numba ``kernel`` will not compile it from scratch.
 
-    True if this process has compiled it already, or numba's cache folder
-    holds an index for it (``<module>.<function>-<line>.py<version>.nbi``,
-    the cache layout numba documents). True as well for a plain Python
-    function (numba missing), which never compiles.
+    True if compiled in this process, indexed in numba's cache folder
+    (``<module>.<function>-<line>.py<version>.nbi``), or plain Python.
     """
     stats = getattr(kernel, "stats", None)
     if stats is None or getattr(kernel, "signatures", None):
@@ -85,12 +67,7 @@ def is_compiled_or_cached(kernel: Any) -> bool:
 
 
 def say_if_compiling(kernel: Any, what: str) -> None:
-    """Print one line if ``kernel`` is about to be compiled, once per process.
-
-    Args:
-        kernel: A numba dispatcher (or a plain function: nothing printed).
-        what: What it runs, e.g. ``"training on CartPole-v1"``.
-    """
+    """Print one line if ``kernel`` is about to compile, naming ``what`` it runs."""
     key = f"{kernel.__module__}.{getattr(kernel, '__qualname__', kernel)}"
     if key in _announced or is_compiled_or_cached(kernel):
         return

@@ -387,7 +387,7 @@ def nbgrader_metadata(notebook: dict) -> dict[str, dict]:
 
 
 def add_nbgrader_metadata(notebook: dict) -> nbformat.NotebookNode:
-    """Return a copy of ``notebook`` whose cells carry exactly :func:`nbgrader_metadata`."""
+    """A copy of ``notebook`` whose cells carry exactly :func:`nbgrader_metadata`."""
     result = nbformat.from_dict(notebook)
     wanted = nbgrader_metadata(result)
     for number, cell in enumerate(result.get("cells", [])):

@@ -1,10 +1,8 @@
 """Pictures of tile coding over a 2-D observation: the tilings, one update's
 reach, and the learnt value (notebook 07).
 
-Each function draws on ``ax`` (a new figure when None) and returns the Axes;
-the numbers behind a picture come from pure functions
-(:func:`shared_fraction`, :func:`value_grid`), which tests check without
-drawing.
+The numbers behind the pictures come from pure functions (:func:`shared_fraction`,
+:func:`value_grid`), checked without drawing.
 
 Example:
     >>> import matplotlib
@@ -57,18 +55,9 @@ def _check_2d(coder: TileCoder) -> None:
 def shared_fraction(coder: TileCoder, obs: ArrayLike, points: ArrayLike) -> np.ndarray:
     """The fraction of ``obs``'s tiles that each of ``points`` shares.
 
-    One semi-gradient update at ``obs`` (step ``alpha / tilings`` for each
-    of its active weights) moves the value of a point that shares ``k`` of
-    those tiles by ``k / tilings`` of what it moves the value at ``obs``:
-    this is how far, and how much, one update generalises.
-
-    Args:
-        coder: The tile coder.
-        obs: One observation.
-        points: A batch ``(N, d)`` of observations.
-
-    Returns:
-        ``(N,)`` floats in [0, 1]: 1 at ``obs`` itself.
+    One semi-gradient update at ``obs`` moves the value of a point sharing
+    ``k`` of its tiles by ``k / tilings`` of the move at ``obs`` (S&B 9.5.4):
+    how far one update generalises. ``points`` is ``(N, d)``; returns ``(N,)``.
 
     Example:
         >>> coder = TileCoder([0.0], [1.0], bins=4, tilings=4)
@@ -85,9 +74,7 @@ def value_grid(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``max_a Q(s, a)`` on a regular grid over the coder's 2-D box.
 
-    Returns:
-        ``(xs, ys, values)``: the grid's coordinates in each dimension and
-        the values, shape ``(resolution, resolution)`` indexed ``[y, x]``.
+    Returns ``(xs, ys, values)``, the values indexed ``[y, x]``.
 
     Example:
         >>> coder = TileCoder([0.0, 0.0], [1.0, 1.0], bins=2, tilings=2)
@@ -111,11 +98,7 @@ def plot_tilings(
 ) -> Axes:
     """Draw each tiling's tile edges over the box, one colour per tiling.
 
-    Args:
-        coder: A 2-D tile coder.
-        ax: The Axes, or None for a new figure.
-        tilings: Which tilings to draw (default: all).
-        names: The two axis labels.
+    ``tilings`` picks which (default: all); ``names`` are the axis labels.
     """
     _check_2d(coder)
     ax = _axes(ax)

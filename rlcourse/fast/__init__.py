@@ -1,25 +1,11 @@
 """The fast engine: the same Q-learning, compiled with numba, many seeds at once.
 
-:mod:`rlcourse.training` runs the readable reference loop on ``gym.make``
-environments. For CartPole and MountainCar this subpackage runs *the same
-loop* as compiled code, a few hundred times faster, and gives **identical**
-results: the same Q-tables, returns and episode lengths for the same seed,
-to the last bit. It can, because every piece is reproduced exactly:
-
-* :mod:`rlcourse.fast.cartpole` and :mod:`rlcourse.fast.mountaincar` are
-  Gymnasium's physics, operation for operation, with the float32
-  observations Gymnasium returns;
-* :mod:`rlcourse.fast.toytext` runs FrozenLake, CliffWalking and Taxi from
-  their own transition tables, sampling outcomes as Gymnasium does;
-* :mod:`rlcourse.fast.agent` holds the state index, epsilon-greedy choice and
-  update, drawing from the same Generators in the same order;
-* :mod:`rlcourse.fast.engine` holds the episode loops;
-* :mod:`rlcourse.fast.parallel` runs many seeds at once on threads;
-* :mod:`rlcourse.fast.support` says which engine ``engine="auto"`` picks
-  (which environments are supported is in :data:`rlcourse.environments.FACTS`).
-
-``train`` and ``evaluate`` use it by default (``engine="auto"``) wherever it
-applies; the functions here are what they call.
+It runs the reference loop of :mod:`rlcourse.training` as compiled code, a
+few hundred times faster, with results identical to the last bit for the same
+seed: Gymnasium's physics operation for operation (``cartpole``,
+``mountaincar``), the toy-text transition tables (``toytext``), and the same
+random draws in the same order (``agent``). ``engine="auto"`` uses it wherever
+it applies (:data:`rlcourse.environments.FACTS`).
 
 Example:
     >>> import dataclasses
