@@ -9,9 +9,9 @@ Example:
     >>> import pathlib, tempfile
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "notes.txt"
     >>> write_atomically(path, b"first")
-    >>> write_atomically(path, b"second")
+    >>> write_atomically(path, lambda f: f.write(b"second, by a function"))
     >>> path.read_bytes()
-    b'second'
+    b'second, by a function'
 """
 
 from __future__ import annotations
@@ -35,13 +35,6 @@ def write_atomically(
     Args:
         path: The file to write (a symbolic link stays; its target is replaced).
         contents: The bytes, or a function writing them to a binary file.
-
-    Example:
-        >>> import pathlib, tempfile
-        >>> path = pathlib.Path(tempfile.mkdtemp()) / "a.bin"
-        >>> write_atomically(path, lambda f: f.write(b"written by a function"))
-        >>> path.read_bytes()
-        b'written by a function'
     """
     target = Path(os.path.realpath(path))
     mode = _mode_for(target)

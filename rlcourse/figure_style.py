@@ -149,8 +149,7 @@ def legible(ax: Axes) -> Axes:
 
 def finish(ax: Axes, xlabel: str, ylabel: str, description: str) -> Axes:
     """Label the axes, add the legend, record the alt text, size the text."""
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
+    ax.set(xlabel=xlabel, ylabel=ylabel)
     ax.legend(loc="best")
     describe(ax, description)
     return legible(ax)

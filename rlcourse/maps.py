@@ -76,8 +76,7 @@ def _label_axes(
     ax: Axes, names: Sequence[str] | None, dims: tuple[int, int]
 ) -> Sequence[str]:
     names = names or (f"dimension {dims[0]}", f"dimension {dims[1]}")
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
+    ax.set(xlabel=names[0], ylabel=names[1])
     return names
 
 
@@ -280,7 +279,6 @@ def plot_grid_values(
     Args:
         q: ``(rows * cols, n_actions)``; state ``s`` is the cell ``divmod(s, cols)``.
         grid_shape: ``(rows, cols)``, e.g. ``(4, 12)`` for CliffWalking.
-        ax: The Axes to draw on; None makes a new figure.
         arrows: Draw the greedy action of every updated cell.
         env_id: Gives each action's move (FrozenLake and CliffWalking differ).
         action_deltas: Instead of ``env_id``, each action's ``(d_row, d_col)``.

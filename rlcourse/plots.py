@@ -14,8 +14,6 @@ Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
     >>> import numpy as np
     >>> returns = np.arange(12.0).reshape(2, 6)  # 2 seeds x 6 episodes
     >>> ax = plot_learning_curves(returns, window=3, threshold=5)
-    >>> ax.get_xlabel()
-    'episode'
     >>> from rlcourse.descriptions import figure_description
     >>> print(figure_description(ax.figure))  # doctest: +NORMALIZE_WHITESPACE
     learning curves of 2 seeds over 6 episodes (rolling mean of 3): mean 3 at
@@ -103,7 +101,7 @@ def plot_learning_curves(
         returns: ``(n_seeds, episodes)`` returns, or a
             :class:`~rlcourse.training.TrainingResult` (whose environment's
             ``reward_threshold`` is then the default ``threshold``).
-        ax, label, color: The Axes (None: a new one), legend label, colour.
+        label, color: The mean line's legend label, and all layers' colour.
         window: Episodes in the rolling mean.
         threshold: Draws a dashed "solved" line at this return.
 
@@ -160,7 +158,6 @@ def plot_epsilon_schedules(
 
     Args:
         schedules: Label -> a :class:`~rlcourse.config.QLearningConfig` or epsilons.
-        ax: The Axes to draw on; None makes a new figure.
 
     Example:
         >>> from rlcourse.config import QLearningConfig
@@ -168,10 +165,8 @@ def plot_epsilon_schedules(
         ...     "decay": QLearningConfig(episodes=50, epsilon_decay=0.9),
         ...     "fixed 0.5": [0.5] * 50,
         ... })
-        >>> [line.get_label() for line in ax.lines]
-        ['decay', 'fixed 0.5']
-        >>> [line.get_linestyle() for line in ax.lines]
-        ['-', '--']
+        >>> [(line.get_label(), line.get_linestyle()) for line in ax.lines]
+        [('decay', '-'), ('fixed 0.5', '--')]
     """
     ax = new_axes(ax)
     parts = []
@@ -208,7 +203,6 @@ def plot_sweep(
     Args:
         labels: One label per configuration.
         seed_means: ``(n_configs, n_seeds)``: the greedy mean of each seed.
-        ax: The Axes to draw on; None makes a new figure.
         threshold: Draws a dashed "solved" line at this return.
 
     Example:
@@ -253,7 +247,6 @@ def plot_sweep(
         text += f"; seeds at or above the threshold {threshold:g}: " + ", ".join(
             f"{s}/{n_seeds}" for s in solved
         )
-    ax.set_xlabel("")
     return finish(ax, "", "greedy return", text)
 
 
@@ -305,7 +298,6 @@ def plot_alpha_sweep(
     Args:
         alphas: The step sizes, on the x axis.
         curves: ``{label: (means, standard errors)}`` per alpha; bars are 2 s.e.
-        ax: The Axes to draw on; None makes a new figure.
 
     Example:
         >>> ax = plot_alpha_sweep([0.5, 1.0], {"Sarsa": ([-30, -40], [1, 2])})

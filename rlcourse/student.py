@@ -104,9 +104,6 @@ def make_student_source(source: str, *, cell_type: str = "code") -> str:
         ...     ### END SOLUTION'''))
         def double(x):
             raise NotImplementedError("Exercise: Return twice x.")
-        >>> make_student_source("ok()\\n### BEGIN HIDDEN TESTS\\nassert x\\n"
-        ...                     "### END HIDDEN TESTS\\n")
-        'ok()\\n'
     """
     lines = source.split("\n")
     markers = [_marker(line, number) for number, line in enumerate(lines, 1)]

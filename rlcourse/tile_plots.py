@@ -52,6 +52,14 @@ def _check_2d(coder: TileCoder) -> None:
         )
 
 
+def _box_grid(coder: TileCoder, resolution: int):
+    """A ``resolution`` x ``resolution`` grid over the 2-D box, and its points."""
+    _check_2d(coder)
+    xs = np.linspace(coder.low[0], coder.high[0], resolution)
+    ys = np.linspace(coder.low[1], coder.high[1], resolution)
+    return xs, ys, np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+
+
 def shared_fraction(coder: TileCoder, obs: ArrayLike, points: ArrayLike) -> np.ndarray:
     """The fraction of ``obs``'s tiles that each of ``points`` shares.
 
@@ -82,10 +90,7 @@ def value_grid(
         >>> v.shape, float(v.max())  # two tilings of weight 1
         ((5, 5), 2.0)
     """
-    _check_2d(coder)
-    xs = np.linspace(coder.low[0], coder.high[0], resolution)
-    ys = np.linspace(coder.low[1], coder.high[1], resolution)
-    grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+    xs, ys, grid = _box_grid(coder, resolution)
     values = coder.value(weights, grid).max(axis=-1)
     return xs, ys, values.reshape(resolution, resolution)
 
@@ -135,8 +140,7 @@ def plot_tilings(
     span = coder.high - coder.low
     ax.set_xlim(coder.low[0] - 0.15 * span[0], coder.high[0] + 0.1 * span[0])
     ax.set_ylim(coder.low[1] - 0.15 * span[1], coder.high[1] + 0.1 * span[1])
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
+    ax.set(xlabel=names[0], ylabel=names[1])
     shown = len(chosen)
     return describe(
         ax,
@@ -154,17 +158,13 @@ def plot_update_spread(
     names: Sequence[str] = ("x", "y"),
 ) -> Axes:
     """A heat map of :func:`shared_fraction`: where one update at ``obs`` reaches."""
-    _check_2d(coder)
+    xs, ys, grid = _box_grid(coder, resolution)
     ax = _axes(ax)
-    xs = np.linspace(coder.low[0], coder.high[0], resolution)
-    ys = np.linspace(coder.low[1], coder.high[1], resolution)
-    grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
     share = shared_fraction(coder, obs, grid).reshape(resolution, resolution)
     mesh = ax.pcolormesh(xs, ys, share, cmap="Blues", vmin=0, vmax=1, shading="auto")
     ax.plot(*np.asarray(obs, dtype=float), "x", color="crimson", ms=8)
     plt.colorbar(mesh, ax=ax, label="share of the update")
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
+    ax.set(xlabel=names[0], ylabel=names[1])
     point = ", ".join(f"{v:.3g}" for v in np.asarray(obs, dtype=float))
     return describe(
         ax,
@@ -187,8 +187,7 @@ def plot_value_map(
     xs, ys, values = value_grid(weights, coder, resolution)
     mesh = ax.pcolormesh(xs, ys, -values, cmap="magma_r", shading="auto")
     plt.colorbar(mesh, ax=ax, label="-max_a Q(s, a)")
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
+    ax.set(xlabel=names[0], ylabel=names[1])
     return describe(
         ax,
         f"cost-to-go map over {names[0]} and {names[1]}: from "

@@ -1,18 +1,9 @@
 """CartPole-v1, step for step as Gymnasium computes it, compiled with numba.
 
-This is Gymnasium's ``CartPoleEnv`` (``gymnasium/envs/classic_control/
-cartpole.py``) rewritten on a float64 state array, with every constant and
-every operation in the same order, so that the results agree to the last bit:
-
-* :func:`reset` draws the four state variables from ``uniform(-0.05, 0.05)``
-  on the environment's own Generator, as ``env.reset()`` does;
-* :func:`step` applies one Euler step of the cart-pole physics and returns
-  the reward (+1 on every step, the terminating one included) and whether the
-  pole fell or the cart left the track;
-* :func:`observe` writes the float32 observation that ``env.step`` returns.
-
-The time limit (``gym.spec``'s) is not here: like Gymnasium's ``TimeLimit`` wrapper,
-the training loop in :mod:`rlcourse.fast.engine` counts the steps.
+Gymnasium's ``CartPoleEnv`` (``gymnasium/envs/classic_control/cartpole.py``)
+on a float64 state array, every constant and operation in the same order, so
+the results agree to the last bit. The time limit is counted by the loop in
+:mod:`rlcourse.fast.engine`, as Gymnasium's ``TimeLimit`` wrapper does.
 
 Example:
     >>> import numpy as np
@@ -51,27 +42,18 @@ X_THRESHOLD = 2.4
 
 @jit
 def reset(state: np.ndarray, rng: np.random.Generator) -> None:
-    """Start an episode: each state variable uniform in ``[-0.05, 0.05)``.
-
-    Args:
-        state: The float64 state ``(x, x_dot, theta, theta_dot)``, overwritten.
-        rng: The environment's Generator (``env.np_random``).
-    """
+    """Start an episode: ``(x, x_dot, theta, theta_dot)`` each uniform in
+    ``[-0.05, 0.05)``, drawn on the environment's Generator (``env.np_random``)."""
     for i in range(4):
         state[i] = rng.uniform(-0.05, 0.05)
 
 
 @jit
 def step(state: np.ndarray, action: int) -> tuple[float, bool]:
-    """Advance the cart-pole by one time step of ``TAU`` seconds, in place.
+    """One Euler step of ``TAU`` seconds, pushing right (1) or left (0), in place.
 
-    Args:
-        state: The float64 state ``(x, x_dot, theta, theta_dot)``, updated.
-        action: 1 pushes right with ``FORCE_MAG`` newtons, 0 pushes left.
-
-    Returns:
-        ``(reward, terminated)``: reward 1.0, and whether ``|x| > 2.4`` or
-        ``|theta| > 12 degrees`` after the step.
+    Returns ``(1.0, terminated)``: whether ``|x| > 2.4`` or ``|theta| > 12``
+    degrees after the step.
     """
     x, x_dot, theta, theta_dot = state[0], state[1], state[2], state[3]
     force = FORCE_MAG if action == 1 else -FORCE_MAG

@@ -1,16 +1,9 @@
 """Whole episodes of CartPole and MountainCar in compiled code.
 
-:func:`train_episodes` is the reference training loop of
-:mod:`rlcourse.training` written once more for numba: reset, then
-``epsilon_greedy`` / ``step`` / ``state_index`` / ``q_update`` until the
-episode terminates or reaches the time limit. :func:`evaluate_episodes` plays
-greedily without learning. Because every piece reproduces its reference bit
-for bit and draws from the same two Generators (the environment's and the
-agent's), the Q-tables, returns and lengths are *identical* to the Gymnasium
-engine's for the same seed. (The toy-text environments have their own copy
-of the loop, without the binning, in :mod:`rlcourse.fast.toytext`.)
-
-Running many seeds at once, on threads, is :mod:`rlcourse.fast.parallel`'s job.
+:func:`train_episodes` is the reference loop of :mod:`rlcourse.training` for
+numba (reset, then ``epsilon_greedy`` / ``step`` / ``state_index`` / update
+until the episode ends); :func:`evaluate_episodes` plays greedily. With the
+same two Generators, the results are identical to the Gymnasium engine's.
 """
 
 from __future__ import annotations
@@ -80,12 +73,9 @@ def train_episodes(
     """Train one seed for episodes ``first .. stop - 1``, updating ``q`` in place.
 
     Episode ``k`` explores with ``epsilons[k]`` and writes ``returns[k]`` and
-    ``lengths[k]``. Calling it for ``0..10`` and then ``10..20`` is the same
-    as calling it once for ``0..20``: all state lives in the arguments.
-    With ``omega > 0`` the ``n``-th update of a pair takes the step
-    ``alpha / n**omega``, counted in ``counts``; ``omega == 0`` keeps ``alpha``.
-    ``truncation_is_terminal`` makes the last step before the time limit
-    end the bootstrap, as ``QLearningConfig.truncation_is_terminal`` asks.
+    ``lengths[k]``; all state lives in the arguments, so ``0..10`` then
+    ``10..20`` is the same as ``0..20``. ``omega`` and
+    ``truncation_is_terminal`` are as in ``QLearningConfig``.
     """
     n_obs = edges.shape[0]
     state = np.empty(n_obs)  # the environment's float64 physics state
@@ -132,11 +122,8 @@ def evaluate_episodes(
     lengths: np.ndarray,
     terminations: np.ndarray,
 ) -> None:
-    """Play ``returns.size`` greedy episodes with table ``q``; no learning.
-
-    Episode ``e`` writes its return, its number of steps and whether it
-    terminated (rather than reaching the time limit).
-    """
+    """Play ``returns.size`` greedy episodes with ``q``, writing each one's return,
+    length and whether it terminated (rather than reaching the time limit)."""
     n_obs = edges.shape[0]
     state = np.empty(n_obs)
     obs = np.empty(n_obs, dtype=np.float32)

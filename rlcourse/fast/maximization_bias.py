@@ -1,16 +1,9 @@
 """Sutton & Barto's Example 6.7, compiled: thousands of runs in a second.
 
-:func:`train_episodes` is one seed of the reference learners on
-``gym.make("rlcourse/MaximizationBias-v0")``, written once more for numba:
-:func:`rlcourse.train`'s Q-learning loop, or
-:func:`rlcourse.double_q.train_double_q`'s Double Q-learning loop, with the
-world of :class:`rlcourse.maximization_bias.MaximizationBiasEnv` inlined. It
-draws from the same two Generators in the same order (the world's: one
-``normal(mean[b], std)`` per step in B; the agent's: the draws of
-:func:`~rlcourse.fast.agent.epsilon_greedy` and, for Double Q, the coin of
-:func:`~rlcourse.fast.agent.double_q_update`), and honours the same action
-masks, so the tables and the left/right choices are *identical* to the
-reference's, bit for bit (the tests check it).
+:func:`train_episodes` is one seed of :func:`rlcourse.train`'s Q-learning or
+:func:`rlcourse.double_q.train_double_q`'s Double Q-learning (S&B 6.7) on
+``rlcourse/MaximizationBias-v0``, with the world inlined; with the same draws
+in the same order and the same action masks, it matches the reference bit for bit.
 """
 
 from __future__ import annotations
@@ -43,20 +36,14 @@ def train_episodes(
     """Train one seed for ``epsilons.size`` episodes, updating ``q`` in place.
 
     Args:
-        double: False for Q-learning on ``q[0]``, True for Double Q-learning
-            on ``q[0]`` and ``q[1]`` (acting on their sum).
+        double: Double Q-learning on ``q[0]`` and ``q[1]`` (acting on their
+            sum), else Q-learning on ``q[0]``.
         q: float64 ``(n_tables, 2, n_actions)``, the starting tables.
         allowed: int8 ``(2, n_actions)``, each state's action mask.
-        means: float64 ``(n_actions,)``, B's mean reward per action.
-        std: The standard deviation of B's rewards.
-        time_limit: Steps after which an episode is truncated.
-        env_rng: The world's Generator (``reset(seed=s)``'s).
-        agent_rng: The agent's (``agent_rng(s)``).
-        epsilons: The exploration rate of each episode.
-        alpha: The learning rate.
-        gamma: The discount factor.
-        left: bool ``(episodes,)``, written: did the episode go left from A?
-        lengths: int64 ``(episodes,)``, written: its number of steps.
+        means, std: B's mean reward per action, and its standard deviation.
+        time_limit, epsilons, alpha, gamma: As in the reference.
+        env_rng, agent_rng: The world's (``reset(seed=s)``) and agent's Generators.
+        left, lengths: Written per episode: went left from A?, and its steps.
     """
     n_actions = q.shape[2]
     acting = np.empty((2, n_actions))  # q1 + q2, for Double Q's choice
@@ -71,7 +58,6 @@ def train_episodes(
                 action = epsilon_greedy(acting, s, epsilons[k], agent_rng, allowed)
             else:
                 action = epsilon_greedy(q[0], s, epsilons[k], agent_rng, allowed)
-            # The world's step.
             next_s, reward, terminated = s, 0.0, False
             if s == A and action == LEFT:
                 next_s = B

@@ -1,18 +1,9 @@
 """MountainCar-v0, step for step as Gymnasium computes it, compiled with numba.
 
-This is Gymnasium's ``MountainCarEnv`` (``gymnasium/envs/classic_control/
-mountain_car.py``) rewritten on a float64 state array ``(position,
-velocity)``, with the same constants and the same order of operations:
-
-* :func:`reset` puts the car at rest at a position uniform in
-  ``[-0.6, -0.4)``, drawn on the environment's own Generator;
-* :func:`step` pushes left (0), not at all (1) or right (2), clips the
-  velocity to ``±0.07`` and the position to ``[-1.2, 0.6]``, stops the car
-  dead at the left wall, and pays -1; the episode terminates at the flag,
-  position >= 0.5 with velocity >= 0;
-* :func:`observe` writes the float32 observation that ``env.step`` returns.
-
-The time limit (``gym.spec``'s) is counted by the loop in :mod:`rlcourse.fast.engine`.
+Gymnasium's ``MountainCarEnv`` (``gymnasium/envs/classic_control/
+mountain_car.py``) on a float64 state ``(position, velocity)``, with the same
+constants and order of operations; the time limit is counted by the loop in
+:mod:`rlcourse.fast.engine`.
 
 Example:
     >>> import numpy as np
@@ -48,27 +39,18 @@ GRAVITY = 0.0025
 
 @jit
 def reset(state: np.ndarray, rng: np.random.Generator) -> None:
-    """Start an episode: at rest, somewhere in the valley ``[-0.6, -0.4)``.
-
-    Args:
-        state: The float64 state ``(position, velocity)``, overwritten.
-        rng: The environment's Generator (``env.np_random``).
-    """
+    """Start an episode at rest, uniform in ``[-0.6, -0.4)`` (on ``env.np_random``)."""
     state[0] = rng.uniform(-0.6, -0.4)
     state[1] = 0.0
 
 
 @jit
 def step(state: np.ndarray, action: int) -> tuple[float, bool]:
-    """Advance the car by one step, in place.
+    """Push left (0), not (1) or right (2) for one step, in place.
 
-    Args:
-        state: The float64 state ``(position, velocity)``, updated.
-        action: 0 (push left), 1 (no push) or 2 (push right).
-
-    Returns:
-        ``(reward, terminated)``: reward -1.0, and whether the car reached
-        the flag.
+    Velocity is clipped to ``±0.07``, position to ``[-1.2, 0.6]``, and the left
+    wall stops the car. Returns ``(-1.0, terminated)``: at the flag
+    (position >= 0.5, velocity >= 0).
     """
     position, velocity = state[0], state[1]
     velocity += (action - 1) * FORCE + math.cos(3 * position) * (-GRAVITY)

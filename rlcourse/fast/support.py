@@ -1,19 +1,8 @@
 """Which environments the fast engine reproduces, and which engine a call gets.
 
-The facts are rows of :data:`rlcourse.environments.FACTS`: their ``fast``
-kernel and the ``gym.make`` keywords it reproduces. Two kinds are supported:
-
-* **physics** (:data:`PHYSICS`): CartPole and MountainCar, whose dynamics
-  :mod:`rlcourse.fast.cartpole` and :mod:`rlcourse.fast.mountaincar`
-  re-implement operation for operation, with default arguments only (the
-  time limit aside, which the compiled loop counts itself);
-* **toy text**: FrozenLake, CliffWalking and Taxi, which
-  :mod:`rlcourse.fast.toytext` runs from the environment's own transition
-  table. Keyword arguments that only change that table are fine.
-
-:func:`~rlcourse.environments.unsupported_reason` says why an environment is
-not supported, :func:`supports` is its yes/no, and :func:`choose_engine`
-turns ``engine="auto"`` into ``"fast"`` or ``"gymnasium"``.
+The facts are the ``fast`` fields of :data:`rlcourse.environments.FACTS`:
+physics (:data:`PHYSICS`, default arguments only) or toy text (any keywords
+that only change the transition table).
 
 Example:
     >>> supports("CartPole-v1", {}), supports("Acrobot-v1", {})
@@ -81,10 +70,8 @@ def supports(env_id: str, env_kwargs: dict[str, Any] | None = None) -> bool:
 def choose_engine(engine: str, env_id: str, env_kwargs: dict[str, Any] | None) -> str:
     """Resolve ``engine`` to ``"gymnasium"`` or ``"fast"``.
 
-    ``"auto"`` picks the fast engine when it supports the environment and
-    numba imports; otherwise it falls back to the reference engine (with a
-    one-line warning when only numba is missing). ``"fast"`` raises instead,
-    saying why.
+    ``"auto"`` falls back to the reference engine where the fast one does not
+    apply (warning if only numba is missing); ``"fast"`` raises, saying why.
     """
     if engine not in ENGINES:
         raise ValueError(f"`engine` must be one of {ENGINES}, got {engine!r}")

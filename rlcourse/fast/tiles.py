@@ -1,21 +1,11 @@
 """Tile-coded Q-learning on CartPole and MountainCar, compiled.
 
-The loops of :mod:`rlcourse.fast.engine` with a state's row of the table
-replaced by its active tiles, one per tiling, as
-:func:`rlcourse.training.train_one_tile_episode` plays them on ``gym.make``:
-
-* :func:`tile_features` is :meth:`rlcourse.tiles.TileCoder.index`: each
-  tiling is a grid of bins, placed as :func:`~rlcourse.fast.agent.state_index`
-  places an observation, its features numbered after the tilings before it;
-* :func:`tile_values` is :func:`rlcourse.tiles.tile_values`, summing the
-  weights in the same order, so that both round alike;
-* the action is chosen by :mod:`rlcourse.fast.agent`'s own
-  ``epsilon_greedy`` and ``greedy_action``, on a one-row table holding the
-  summed values: the same draws as the reference;
-* the update is :func:`rlcourse.tiles.semi_gradient_q_update`.
-
-So for the same seed the weights, returns and lengths are *identical* to
-the reference engine's; the test suite checks it.
+The loops of :mod:`rlcourse.fast.engine` with a state's row replaced by its
+active tiles, as :func:`rlcourse.training.train_one_tile_episode` plays them:
+:func:`tile_features` is ``TileCoder.index``, :func:`tile_values` sums the
+weights in :func:`rlcourse.tiles.tile_values`' order, actions come from
+:mod:`rlcourse.fast.agent` on a one-row table, and the update is
+:func:`rlcourse.tiles.semi_gradient_q_update` (S&B 10.1), bit for bit.
 
 Example:
     >>> import numpy as np
@@ -42,10 +32,8 @@ from rlcourse.tiles import TileCoder
 def pack_tilings(coder: TileCoder) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every tiling's interior edges, packed as :func:`pack_edges` packs one grid.
 
-    Returns:
-        ``(edges, n_edges, strides)``: float64 ``(tilings, n_dims,
-        max_edges)``, int64 ``(tilings, n_dims)`` and the row-major strides
-        of one tiling (all tilings have the same shape).
+    Returns ``(edges, n_edges, strides)``: ``(tilings, n_dims, max_edges)``,
+    ``(tilings, n_dims)``, and one tiling's strides (all have one shape).
     """
     packed = [pack_edges(grid.edges, grid.bins) for grid in coder.grids]
     width = max(table.shape[1] for table, _, _ in packed)
@@ -67,10 +55,8 @@ def tile_features(
 ) -> None:
     """Write each tiling's active feature into ``out`` (see :func:`pack_tilings`).
 
-    In each tiling and dimension the tile is the number of interior edges
-    ``<= obs[i]``, as in :func:`~rlcourse.fast.agent.state_index`, found by
-    a binary search (the edges increase): 16 tilings of 16 edges would cost
-    512 comparisons an observation by counting, 80 this way.
+    The tile is the number of edges ``<= obs[i]``, as in
+    :func:`~rlcourse.fast.agent.state_index`, found by binary search.
     """
     for t in range(edges.shape[0]):
         tile = 0
@@ -119,9 +105,8 @@ def train_tile_episodes(
 ) -> None:
     """Train one seed's weights for episodes ``first .. stop - 1``, in place.
 
-    As :func:`rlcourse.fast.engine.train_episodes`, with semi-gradient
-    Q-learning on the tiles: one TD error per step, and each active weight
-    of the action taken moved by ``alpha / tilings`` times it.
+    Semi-gradient Q-learning: each active weight of the action taken moves by
+    ``alpha / tilings`` times the step's TD error.
     """
     n_obs = edges.shape[1]
     tilings = edges.shape[0]

@@ -1,17 +1,10 @@
 """FrozenLake, CliffWalking and Taxi, compiled from their own transition tables.
 
-Gymnasium's toy-text environments are finite Markov decision processes: the
-unwrapped env holds ``P[s][a]``, a list of ``(probability, next_state,
-reward, terminated)`` outcomes, and an ``initial_state_distrib``. Their
-``reset`` and ``step`` just sample from these with Gymnasium's
-``categorical_sample``: one ``np_random.random()`` per call, and the first
-outcome whose running sum of probabilities exceeds it. :func:`tables` copies
-``P`` into arrays and :func:`reset` / :func:`step` sample from them in
-exactly that way, so a slippery FrozenLake slips exactly as Gymnasium's does.
-
-The observation *is* the state number, so no discretizer is needed, and the
-training loop here is :func:`rlcourse.fast.engine.train_episodes` without the
-binning.
+They are finite MDPs (S&B 3.1): the unwrapped env holds ``P[s][a]``, a list
+of ``(probability, next_state, reward, terminated)`` outcomes. :func:`tables`
+copies ``P`` into arrays, and :func:`reset` / :func:`step` sample them as
+Gymnasium's ``categorical_sample`` does, so a slippery FrozenLake slips the
+same way. The loops are :mod:`rlcourse.fast.engine`'s without the binning.
 
 Example:
     >>> import gymnasium as gym
@@ -59,14 +52,7 @@ class Tables(NamedTuple):
 
 
 def tables(env: Any) -> Tables:
-    """Copy an unwrapped toy-text env's ``P`` and initial distribution.
-
-    Args:
-        env: ``gym.make(...).unwrapped`` of FrozenLake, CliffWalking or Taxi.
-
-    Returns:
-        The :class:`Tables`.
-    """
+    """Copy ``P`` and the initial distribution of ``gym.make(...).unwrapped``."""
     transitions = env.P
     n_states = len(transitions)
     n_actions = len(transitions[0])
@@ -96,11 +82,8 @@ def tables(env: Any) -> Tables:
 
 @jit
 def categorical(probs: np.ndarray, n: int, rng: np.random.Generator) -> int:
-    """Gymnasium's ``categorical_sample`` over ``probs[:n]``.
-
-    ``np.argmax(np.cumsum(probs) > rng.random())``: the first index whose
-    running sum exceeds one uniform draw (index 0 if none does).
-    """
+    """Gymnasium's ``categorical_sample`` over ``probs[:n]``: the first index
+    whose running sum exceeds one ``rng.random()`` (0 if none does)."""
     u = rng.random()
     total = 0.0
     for j in range(n):
