@@ -100,7 +100,6 @@ def plot_value_map(
     cells never updated (all Q exactly 0) are left blank.
 
     Example:
-        >>> from rlcourse.discretization import Discretizer
         >>> disc = Discretizer([0, 0], [1, 1], bins=(3, 2))
         >>> q = np.arange(12.0).reshape(6, 2)
         >>> ax = plot_value_map(q, disc, names=("x", "y"))
@@ -150,7 +149,6 @@ def plot_policy_map(
     cells never updated are grey and blank, not a fake action 0.
 
     Example:
-        >>> from rlcourse.discretization import Discretizer
         >>> disc = Discretizer([0, 0], [1, 1], bins=2)
         >>> q = np.array([[1.0, 0.0], [0.0, 2.0], [0.0, 0.0], [3.0, 1.0]])
         >>> ax = plot_policy_map(q, disc, action_names=("left", "right"))

@@ -160,7 +160,6 @@ def plot_epsilon_schedules(
         schedules: Label -> a :class:`~rlcourse.config.QLearningConfig` or epsilons.
 
     Example:
-        >>> from rlcourse.config import QLearningConfig
         >>> ax = plot_epsilon_schedules({
         ...     "decay": QLearningConfig(episodes=50, epsilon_decay=0.9),
         ...     "fixed 0.5": [0.5] * 50,
