@@ -23,10 +23,8 @@ import numpy as np
 
 from rlcourse.fast._jit import jit
 
-N_OBS = 4
-"""Observation: cart position, cart velocity, pole angle, pole angular velocity."""
-N_ACTIONS = 2
-"""Actions: 0 pushes the cart left, 1 pushes it right."""
+N_OBS = 4  # cart position, cart velocity, pole angle, pole angular velocity
+N_ACTIONS = 2  # 0 pushes the cart left, 1 pushes it right
 
 GRAVITY = 9.8
 MASSCART = 1.0

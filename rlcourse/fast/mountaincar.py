@@ -23,10 +23,8 @@ import numpy as np
 
 from rlcourse.fast._jit import jit
 
-N_OBS = 2
-"""Observation: position, velocity."""
-N_ACTIONS = 3
-"""Actions: 0 accelerates left, 1 does nothing, 2 accelerates right."""
+N_OBS = 2  # position, velocity
+N_ACTIONS = 3  # 0 accelerates left, 1 does nothing, 2 accelerates right
 
 MIN_POSITION = -1.2
 MAX_POSITION = 0.6

@@ -32,31 +32,28 @@ from rlcourse.validation import check_int
 
 
 class FastRun(NamedTuple):
-    """Everything :func:`train_seeds` learned, one row per seed."""
+    """Everything :func:`train_seeds` learned, one row per seed.
+
+    ``returns`` and ``lengths`` are ``(n_seeds, episodes_done)``, ``q`` the
+    final tables; ``steps`` counts all transitions, ``episodes_done`` is fewer
+    than asked after a Ctrl-C, and ``snapshots`` maps episodes to tables.
+    """
 
     returns: np.ndarray
-    """float64 ``(n_seeds, episodes_done)``: each episode's summed reward."""
     lengths: np.ndarray
-    """int64 ``(n_seeds, episodes_done)``: each episode's number of steps."""
     q: np.ndarray
-    """float64 ``(n_seeds, n_states, n_actions)``: the final Q-tables."""
     steps: int
-    """Total transitions over all seeds."""
     episodes_done: int
-    """Episodes finished per seed (fewer than asked after a Ctrl-C)."""
     snapshots: dict[int, np.ndarray] | None = None
-    """With ``train_seeds(..., snapshots=...)``: the tables after those episodes."""
 
 
 class FastEvaluation(NamedTuple):
-    """Greedy play of every table, one row per table."""
+    """Greedy play, ``(n_tables, episodes)`` each: return, length, and whether
+    the episode terminated (rather than reaching the time limit)."""
 
     returns: np.ndarray
-    """float64 ``(n_tables, episodes)``: each episode's summed reward."""
     lengths: np.ndarray
-    """int64 ``(n_tables, episodes)``: each episode's number of steps."""
     terminated: np.ndarray
-    """bool ``(n_tables, episodes)``: ended by termination, not the time limit."""
 
 
 class _Problem(NamedTuple):

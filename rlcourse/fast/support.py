@@ -32,14 +32,10 @@ MOUNTAINCAR = 1
 class EnvSpec(NamedTuple):
     """What the compiled loop needs to know about one physics environment."""
 
-    code: int
-    """Which physics the kernels run (:data:`CARTPOLE` or :data:`MOUNTAINCAR`)."""
-    n_obs: int
-    """Length of the observation (and of the float64 state)."""
+    code: int  # CARTPOLE or MOUNTAINCAR
+    n_obs: int  # the observation's (and the float64 state's) length
     n_actions: int
-    """Number of discrete actions."""
-    time_limit: int
-    """``max_episode_steps`` of ``gym.make(env_id)``'s ``TimeLimit``."""
+    time_limit: int  # gym.spec(env_id).max_episode_steps
 
 
 _KERNELS = {"cartpole": (CARTPOLE, cartpole), "mountaincar": (MOUNTAINCAR, mountaincar)}

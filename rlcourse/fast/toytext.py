@@ -35,20 +35,19 @@ from rlcourse.fast.agent import (
 
 
 class Tables(NamedTuple):
-    """A toy-text environment's dynamics as arrays (``K`` = most outcomes)."""
+    """A toy-text environment's dynamics as arrays.
+
+    ``probs``, ``next_states``, ``rewards`` and ``terminals`` are ``(n_states,
+    n_actions, K)``, one entry per outcome (``K`` the most); ``n_outcomes``
+    counts each pair's outcomes; ``initial`` is the first state's distribution.
+    """
 
     probs: np.ndarray
-    """float64 ``(n_states, n_actions, K)``: probability of each outcome."""
     next_states: np.ndarray
-    """int64 ``(n_states, n_actions, K)``: where each outcome leads."""
     rewards: np.ndarray
-    """float64 ``(n_states, n_actions, K)``: the reward it pays."""
     terminals: np.ndarray
-    """bool ``(n_states, n_actions, K)``: whether it ends the episode."""
     n_outcomes: np.ndarray
-    """int64 ``(n_states, n_actions)``: how many outcomes are listed."""
     initial: np.ndarray
-    """float64 ``(n_states,)``: the distribution of the first state."""
 
 
 def tables(env: Any) -> Tables:
