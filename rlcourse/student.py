@@ -9,6 +9,8 @@ lines removed are those nbgrader removes (``tests/test_nbgrader.py``).
 copy, or nothing if it refuses a near-miss marker (``### Begin Solution``), a
 target holding solutions (folders the wrong way round), or a target changed
 since it last wrote it (a student's work; ``--force`` overwrites that).
+``--nbgrader-metadata NOTEBOOK...`` instead gives the exercise and check cells
+the metadata of :func:`nbgrader_metadata`.
 
 (Over 300 lines: each refusal is a rule with its own message.)
 """

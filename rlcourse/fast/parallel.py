@@ -79,12 +79,9 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
                 f"{env_id} has a discrete observation space; use no discretizer "
                 f"(bins=None), got {discretizer!r}"
             )
-        env = make_env(env_id, env_kwargs)
-        try:
+        with make_env(env_id, env_kwargs) as env:
             model = toytext.tables(env.unwrapped)
             limit = time_limit(env)
-        finally:
-            env.close()
         if limit is None:
             raise ValueError(f"{env_id} needs a time limit (max_episode_steps)")
         n_states, n_actions = model.n_outcomes.shape
