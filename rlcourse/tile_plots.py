@@ -1,10 +1,8 @@
 """Pictures of tile coding over a 2-D observation: the tilings, one update's
 reach, and the learnt value (notebook 07).
 
-Each function draws on ``ax`` (a new figure when None) and returns the Axes;
-the numbers behind a picture come from pure functions
-(:func:`shared_fraction`, :func:`value_grid`), which tests check without
-drawing.
+The numbers behind the pictures come from pure functions (:func:`shared_fraction`,
+:func:`value_grid`), checked without drawing.
 
 Example:
     >>> import matplotlib
@@ -54,21 +52,20 @@ def _check_2d(coder: TileCoder) -> None:
         )
 
 
+def _box_grid(coder: TileCoder, resolution: int):
+    """A ``resolution`` x ``resolution`` grid over the 2-D box, and its points."""
+    _check_2d(coder)
+    xs = np.linspace(coder.low[0], coder.high[0], resolution)
+    ys = np.linspace(coder.low[1], coder.high[1], resolution)
+    return xs, ys, np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+
+
 def shared_fraction(coder: TileCoder, obs: ArrayLike, points: ArrayLike) -> np.ndarray:
     """The fraction of ``obs``'s tiles that each of ``points`` shares.
 
-    One semi-gradient update at ``obs`` (step ``alpha / tilings`` for each
-    of its active weights) moves the value of a point that shares ``k`` of
-    those tiles by ``k / tilings`` of what it moves the value at ``obs``:
-    this is how far, and how much, one update generalises.
-
-    Args:
-        coder: The tile coder.
-        obs: One observation.
-        points: A batch ``(N, d)`` of observations.
-
-    Returns:
-        ``(N,)`` floats in [0, 1]: 1 at ``obs`` itself.
+    One semi-gradient update at ``obs`` moves the value of a point sharing
+    ``k`` of its tiles by ``k / tilings`` of the move at ``obs`` (S&B 9.5.4):
+    how far one update generalises. ``points`` is ``(N, d)``; returns ``(N,)``.
 
     Example:
         >>> coder = TileCoder([0.0], [1.0], bins=4, tilings=4)
@@ -85,9 +82,7 @@ def value_grid(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``max_a Q(s, a)`` on a regular grid over the coder's 2-D box.
 
-    Returns:
-        ``(xs, ys, values)``: the grid's coordinates in each dimension and
-        the values, shape ``(resolution, resolution)`` indexed ``[y, x]``.
+    Returns ``(xs, ys, values)``, the values indexed ``[y, x]``.
 
     Example:
         >>> coder = TileCoder([0.0, 0.0], [1.0, 1.0], bins=2, tilings=2)
@@ -95,10 +90,7 @@ def value_grid(
         >>> v.shape, float(v.max())  # two tilings of weight 1
         ((5, 5), 2.0)
     """
-    _check_2d(coder)
-    xs = np.linspace(coder.low[0], coder.high[0], resolution)
-    ys = np.linspace(coder.low[1], coder.high[1], resolution)
-    grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
+    xs, ys, grid = _box_grid(coder, resolution)
     values = coder.value(weights, grid).max(axis=-1)
     return xs, ys, values.reshape(resolution, resolution)
 
@@ -111,11 +103,7 @@ def plot_tilings(
 ) -> Axes:
     """Draw each tiling's tile edges over the box, one colour per tiling.
 
-    Args:
-        coder: A 2-D tile coder.
-        ax: The Axes, or None for a new figure.
-        tilings: Which tilings to draw (default: all).
-        names: The two axis labels.
+    ``tilings`` picks which (default: all); ``names`` are the axis labels.
     """
     _check_2d(coder)
     ax = _axes(ax)
@@ -152,8 +140,7 @@ def plot_tilings(
     span = coder.high - coder.low
     ax.set_xlim(coder.low[0] - 0.15 * span[0], coder.high[0] + 0.1 * span[0])
     ax.set_ylim(coder.low[1] - 0.15 * span[1], coder.high[1] + 0.1 * span[1])
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
+    ax.set(xlabel=names[0], ylabel=names[1])
     shown = len(chosen)
     return describe(
         ax,
@@ -171,17 +158,13 @@ def plot_update_spread(
     names: Sequence[str] = ("x", "y"),
 ) -> Axes:
     """A heat map of :func:`shared_fraction`: where one update at ``obs`` reaches."""
-    _check_2d(coder)
+    xs, ys, grid = _box_grid(coder, resolution)
     ax = _axes(ax)
-    xs = np.linspace(coder.low[0], coder.high[0], resolution)
-    ys = np.linspace(coder.low[1], coder.high[1], resolution)
-    grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
     share = shared_fraction(coder, obs, grid).reshape(resolution, resolution)
     mesh = ax.pcolormesh(xs, ys, share, cmap="Blues", vmin=0, vmax=1, shading="auto")
     ax.plot(*np.asarray(obs, dtype=float), "x", color="crimson", ms=8)
     plt.colorbar(mesh, ax=ax, label="share of the update")
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
+    ax.set(xlabel=names[0], ylabel=names[1])
     point = ", ".join(f"{v:.3g}" for v in np.asarray(obs, dtype=float))
     return describe(
         ax,
@@ -204,8 +187,7 @@ def plot_value_map(
     xs, ys, values = value_grid(weights, coder, resolution)
     mesh = ax.pcolormesh(xs, ys, -values, cmap="magma_r", shading="auto")
     plt.colorbar(mesh, ax=ax, label="-max_a Q(s, a)")
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
+    ax.set(xlabel=names[0], ylabel=names[1])
     return describe(
         ax,
         f"cost-to-go map over {names[0]} and {names[1]}: from "
