@@ -1,20 +1,14 @@
 """Turning a continuous observation into a row of the Q-table.
 
-A Q-table needs a finite set of states, but CartPole and MountainCar observe
-real numbers. A :class:`Discretizer` cuts each dimension of the box
-``[low, high]`` into equal bins and numbers the resulting grid cells
-``0 .. n_states - 1`` in row-major order, so that each observation maps to one
-row of a 2-D ``(n_states, n_actions)`` table.
+CartPole and MountainCar observe real numbers. A :class:`Discretizer` cuts
+each dimension of the box ``[low, high]`` into equal bins and numbers the grid
+cells ``0 .. n_states - 1`` in row-major order: one row of the Q-table each.
 
-Two details matter:
-
-* Values below ``low`` or above ``high`` belong in the *edge* bins. The common
-  idiom ``np.digitize(x, np.linspace(low, high, n)) - 1`` returns ``-1`` below
-  the range, and ``-1`` silently indexes the *last* bin. The seed tutorial
-  clips the result to ``0 .. n - 1``, which avoids that, but its ``n`` edges
-  make only ``n - 1`` bins across the range: its last index holds nothing but
-  values at or above ``high`` (notebook 04 checks this).
-* A dimension with a single bin carries no information and is ignored.
+Values outside the box belong in the *edge* bins. The idiom
+``np.digitize(x, np.linspace(low, high, n)) - 1`` gives ``-1`` below the range,
+which silently indexes the *last* bin; clipping it (as the seed tutorial does)
+leaves ``n - 1`` bins across the range, the last one holding only values at or
+above ``high`` (notebook 04 checks this).
 """
 
 from __future__ import annotations
@@ -32,25 +26,19 @@ from rlcourse.validation import check_bins
 class Discretizer:
     """Uniform bins over a box, giving one flat state index per observation.
 
-    Dimension ``i`` is split into ``bins[i]`` equal bins over
-    ``[low[i], high[i]]``. A value ``x`` falls into bin number
-    ``#{interior edges <= x}``, so a value exactly on an edge belongs to the
-    bin above it, ``low`` itself is in bin 0, ``high`` itself is in the last
-    bin, and anything outside the box lands in the nearest edge bin.
+    A value ``x`` falls into bin ``#{interior edges <= x}``: a value on an
+    edge belongs to the bin above, ``high`` to the last bin, and anything
+    outside the box to the nearest edge bin.
 
     Args:
-        low: Lower bound of each dimension.
-        high: Upper bound of each dimension; must exceed ``low``.
+        low, high: The box's bounds per dimension (``high > low``).
         bins: One int for every dimension, or one int per dimension (>= 1).
 
     Attributes:
-        low: The lower bounds, as a float64 array.
-        high: The upper bounds, as a float64 array.
-        bins: The number of bins per dimension, as a tuple of ints.
-        shape: The grid's shape (the same tuple as ``bins``).
+        low, high: The bounds, as float64 arrays.
+        bins, shape: The bins per dimension (the grid's shape), a tuple of ints.
         n_states: The number of grid cells, ``prod(bins)``.
-        edges: One float64 array per dimension holding its ``bins[i] - 1``
-            interior edges.
+        edges: Per dimension, a float64 array of its ``bins[i] - 1`` interior edges.
 
     Example:
         >>> disc = Discretizer(low=[-1.0, 0.0], high=[1.0, 10.0], bins=(2, 5))
@@ -102,8 +90,7 @@ class Discretizer:
             np.linspace(lo, hi, n + 1)[1:-1]
             for lo, hi, n in zip(low, high, self.bins, strict=True)
         )
-        # Plain Python copies for the scalar path: bisect on a list of floats is
-        # about ten times faster than numpy on a single 4-number observation.
+        # Plain lists for the scalar path: bisect beats numpy on one observation.
         self._edge_lists = [edges.tolist() for edges in self.edges]
         self._strides = _row_major_strides(self.bins)
 
@@ -117,18 +104,8 @@ class Discretizer:
     ) -> Discretizer:
         """Build a discretizer whose bounds come from a Gymnasium ``Box``.
 
-        ``low`` and ``high`` replace the box's bounds; an entry of ``None``
-        keeps the box's own bound for that dimension. Infinite bounds that are
-        not replaced are refused, naming the dimensions that need one.
-
-        Args:
-            box: A ``gymnasium.spaces.Box`` observation space.
-            bins: One int for every dimension, or one per dimension.
-            low: Optional lower bounds overriding ``box.low``.
-            high: Optional upper bounds overriding ``box.high``.
-
-        Returns:
-            The discretizer.
+        ``low`` and ``high`` replace the box's bounds where not None; bounds
+        left infinite are refused, naming the dimensions.
 
         Raises:
             TypeError: If ``box`` is not a ``Box``.
@@ -140,7 +117,6 @@ class Discretizer:
             >>> Discretizer.from_space(space, bins=20).n_states
             400
         """
-
         if not isinstance(box, Box):
             raise TypeError(
                 f"`box` must be a gymnasium.spaces.Box, got {type(box).__name__}: "
@@ -176,36 +152,18 @@ class Discretizer:
     def __call__(self, obs: Sequence[float] | np.ndarray) -> int | np.ndarray:
         """Return the flat state index of one observation, or of a batch.
 
-        Args:
-            obs: One observation of shape ``(d,)``, or a batch ``(N, d)``.
-
-        Returns:
-            An ``int`` for one observation, an int64 array of shape ``(N,)``
-            for a batch.
-
-        Raises:
-            ValueError: If the shape does not match or a value is NaN.
+        ``obs`` is ``(d,)`` (gives an ``int``) or ``(N, d)`` (an int64 ``(N,)``
+        array); a wrong shape or a NaN raises ValueError.
         """
         obs = self._check(obs)
         if obs.ndim == 2:
             return self.indices(obs) @ np.asarray(self._strides, dtype=np.int64)
-        values = obs.tolist()
-        state = 0
-        for x, edges, stride in zip(
-            values, self._edge_lists, self._strides, strict=True
-        ):
-            state += bisect.bisect_right(edges, x) * stride
-        return state
+        return self.index(obs)
 
     def index(self, obs: Sequence[float] | np.ndarray) -> int:
         """The flat state index of ONE observation: the lean path for a loop.
 
-        The same number as ``self(obs)``, computed in plain Python (about
-        a microsecond for CartPole's four numbers): no array is made, and
-        each value is placed by a binary search among its dimension's edges.
-
-        Raises:
-            ValueError: If ``obs`` has the wrong length or holds NaN.
+        ``self(obs)`` in plain Python: a binary search per value, no array.
 
         Example:
             >>> disc = Discretizer(low=[-1.0, 0.0], high=[1.0, 10.0], bins=(2, 5))

@@ -2,10 +2,9 @@
 
 Q-learning's target ``r + gamma * max_a' Q(s', a')`` uses the *same* noisy
 estimates twice: to pick the best next action and to say how good it is.
-Whichever estimate happens to be too high wins the max, so the target is too
-high on average: the *maximization bias*. Double Q-learning keeps two
-tables, learned from different halves of the experience, and lets one pick
-while the other evaluates. Each step a fair coin chooses the table to update:
+The estimate that happens to be too high wins the max, so the target is too
+high on average: the *maximization bias*. Double Q-learning keeps two tables
+and lets one pick while the other evaluates; a fair coin chooses which to update:
 
 .. math::
 
@@ -14,28 +13,12 @@ while the other evaluates. Each step a fair coin chooses the table to update:
     \\cdot (1 - \\text{terminated}) - Q_1(s, a)\\bigr]
 
 and the same with 1 and 2 swapped (Sutton & Barto 2nd ed., equation 6.10).
-The agent acts epsilon-greedily on the sum ``Q_1 + Q_2``, so it uses
-everything both tables have learned.
+The agent acts epsilon-greedily on ``Q_1 + Q_2``. The double target is not
+unbiased for the max either: it *underestimates* it (van Hasselt 2010,
+"Double Q-learning", NeurIPS); :func:`max_estimates` shows both biases.
 
-Double Q-learning does not make the estimate of ``max_a q(s', a)``
-unbiased. Its target is unbiased for the value of the action ``Q_1`` picks;
-when the true values differ, that pick is sometimes not the best action, so
-it *underestimates* the max (van Hasselt 2010, "Double Q-learning",
-NeurIPS). :func:`max_estimates` shows both biases side by side.
-
-This module holds
-
-* :func:`double_q_update`, the update rule, a short pure function;
-* :func:`train_double_q`, the readable training loop on a real Gymnasium
-  environment (plain Q-learning's is :func:`rlcourse.train`);
-* :func:`maximization_bias_runs` and :func:`left_fraction`, both algorithms
-  on :mod:`rlcourse.maximization_bias`'s world for thousands of seeds at
-  once (Figure 6.5), compiled, identical to the readable loops seed by seed;
-* :func:`max_estimates`, the single and the double estimator of
-  ``max_a q(a)`` from samples.
-
-(Over 300 lines: the readable loop, the compiled many-seed runs it is tested
-against, and the estimator demo of section 6.7 are one lesson, notebook 06.)
+Over 300 lines because the readable loop, the compiled many-seed runs of
+Figure 6.5 tested against it, and the estimator demo are one lesson (notebook 06).
 """
 
 from __future__ import annotations
@@ -90,21 +73,15 @@ def double_q_update(
     """Apply one Double Q-learning update to ``q1`` or ``q2``, in place.
 
     A fair coin (``rng.random() < 0.5``: update ``q1``) chooses the table to
-    update. That table's argmax picks the next action (ties: the lowest
-    index, as ``np.argmax``; with ``next_mask``, among the allowed actions
-    only); the *other* table says what it is worth.
+    update. Its argmax picks the next action (ties: lowest index; with
+    ``next_mask``, allowed actions only); the *other* table says what it is worth.
 
     Args:
-        q1: The first Q-table, shape ``(n_states, n_actions)``.
-        q2: The second, same shape.
-        state: The state ``s`` the action was taken in.
-        action: The action ``a``.
-        reward: The reward ``r`` received.
-        next_state: The state ``s'`` reached.
-        terminated: True if ``s'`` is terminal (no bootstrapping; pass
-            ``terminated``, never ``terminated or truncated``).
-        alpha: The learning rate, in (0, 1].
-        gamma: The discount factor, in [0, 1].
+        q1, q2: The two Q-tables, shape ``(n_states, n_actions)``.
+        state, action, reward, next_state: The transition ``(s, a, r, s')``.
+        terminated: True if ``s'`` is terminal (pass ``terminated``, never
+            ``terminated or truncated``).
+        alpha, gamma: The learning rate in (0, 1] and discount in [0, 1].
         rng: The generator that flips the coin (one ``random()`` draw).
         next_mask: None, or the action mask of ``s'`` (nonzero = allowed).
 
@@ -140,10 +117,8 @@ class DoubleQResult:
     """What :func:`train_double_q` learned from one seed.
 
     Attributes:
-        q1: The first table, shape ``(n_states, n_actions)``.
-        q2: The second table.
-        returns: The return of each training episode.
-        lengths: The number of steps of each training episode.
+        q1, q2: The two tables, shape ``(n_states, n_actions)``.
+        returns, lengths: The return and step count of each training episode.
         seed: The training seed.
     """
 
@@ -168,14 +143,11 @@ def train_double_q(
 ) -> DoubleQResult:
     """Train Double Q-learning for one seed, on the real Gymnasium environment.
 
-    The loop of :func:`rlcourse.training.train_one_episode` with two tables,
-    both starting at ``config.q_init``: act epsilon-greedily on ``q1 + q2``,
-    then :func:`double_q_update`. Where
-    :func:`~rlcourse.exploration.masks_actions` says so, both honour
-    ``info["action_mask"]``. Seed
-    ``s`` seeds the environment (``reset(seed=s)`` in the first episode) and
-    the agent's generator :func:`~rlcourse.exploration.agent_rng` (``s``),
-    which makes the action choices and the coin flips.
+    The loop of :func:`rlcourse.training.train_one_episode` with two tables
+    starting at ``config.q_init``: act epsilon-greedily on ``q1 + q2``, then
+    :func:`double_q_update`, honouring ``info["action_mask"]`` where
+    :func:`~rlcourse.exploration.masks_actions` says so. Seed ``s`` seeds the
+    first ``reset`` and :func:`~rlcourse.exploration.agent_rng` (actions, coins).
 
     Args:
         env_id: A Gymnasium id with Discrete observation and action spaces.
@@ -249,14 +221,9 @@ class BiasRuns:
 
     Attributes:
         method: ``"q_learning"`` or ``"double_q"``.
-        left: Whether episode ``k`` of seed ``i`` went left from A, a bool
-            array ``(n_seeds, episodes)``.
-        q: The final tables, ``(n_seeds, n_tables, 2, n_actions)``: one
-            table for Q-learning, two for Double Q-learning.
-        seeds: The seeds, one per row.
-        config: The :class:`~rlcourse.config.QLearningConfig` used.
-        env_kwargs: The keyword arguments of the world
-            (:class:`~rlcourse.maximization_bias.MaximizationBiasEnv`).
+        left: bool ``(n_seeds, episodes)``: episode ``k`` of seed ``i`` went left.
+        q: The final tables, ``(n_seeds, n_tables, 2, n_actions)`` (1 or 2 tables).
+        seeds, config, env_kwargs: The seeds (one per row), config and world kwargs.
     """
 
     method: str
@@ -282,30 +249,22 @@ def maximization_bias_runs(
 ) -> BiasRuns:
     """Run ``method`` on the maximization-bias world, one row per seed, compiled.
 
-    This is the experiment of Sutton & Barto's Figure 6.5 (section 6.7) for
-    thousands of seeds in a second. Row ``i`` with seed ``s`` is *exactly*
-    what the reference learners give on
-    ``gym.make("rlcourse/MaximizationBias-v0")`` for that seed: for
-    ``"q_learning"``, :func:`rlcourse.train` (engine ``"gymnasium"``); for
-    ``"double_q"``, :func:`train_double_q`. Same tables, same choices, bit
-    for bit: the compiled loop (:mod:`rlcourse.fast.maximization_bias`) makes
-    the same random draws in the same order, honours A's two-action mask in
-    the same way, and the tests compare the two. A row depends on its seed
-    only, not on the other seeds run with it.
+    Sutton & Barto's Figure 6.5 (section 6.7) for thousands of seeds in a
+    second. Row ``i`` with seed ``s`` is bit for bit what :func:`rlcourse.train`
+    (``"q_learning"``, engine ``"gymnasium"``) or :func:`train_double_q` give on
+    ``gym.make("rlcourse/MaximizationBias-v0")`` for that seed: the compiled
+    loop (:mod:`rlcourse.fast.maximization_bias`) makes the same draws in the
+    same order, and the tests compare the two.
 
     Args:
         method: ``"q_learning"`` or ``"double_q"``.
-        config: alpha, gamma, episodes, the epsilon schedule and ``q_init``
-            (:data:`BOOK_CONFIG` by default).
+        config: The settings (:data:`BOOK_CONFIG` by default).
         seeds: One seed, or distinct seeds (ints >= 0), one row each.
-        q_init: None to start every entry at ``config.q_init``; a float to
-            start every entry there; or a ``(2, n_actions)`` table of
-            starting values per state and action (for example
-            :func:`~rlcourse.maximization_bias.true_q`, or B's row at -0.1
-            alone), given to both tables of Double Q-learning.
-        env_kwargs: Keyword arguments of the world
-            (:class:`~rlcourse.maximization_bias.MaximizationBiasEnv`:
-            ``n_actions``, ``mean``, ``std``), as ``gym.make`` would take them.
+        q_init: None (``config.q_init``), a float, or a ``(2, n_actions)``
+            starting table (e.g. :func:`~rlcourse.maximization_bias.true_q`),
+            given to both tables of Double Q-learning.
+        env_kwargs: Keyword arguments of
+            :class:`~rlcourse.maximization_bias.MaximizationBiasEnv`.
 
     Returns:
         A :class:`BiasRuns`.
@@ -358,13 +317,11 @@ def left_fraction(
 ) -> np.ndarray:
     """Figure 6.5's curve: the share of ``runs`` runs that go left in each episode.
 
-    Run ``r`` uses seed ``seed + r``; the settings are ``config``'s (the
-    book's by default: epsilon 0.1, alpha 0.1, gamma 1) with ``episodes``
-    episodes. See :func:`maximization_bias_runs`, which this wraps.
+    Run ``r`` uses seed ``seed + r`` and ``config`` with ``episodes``
+    episodes; a wrapper of :func:`maximization_bias_runs`.
 
     Returns:
-        float64 ``(episodes,)``: entry ``k`` is the share of runs whose
-        episode ``k + 1`` went left from A.
+        float64 ``(episodes,)``: the share of runs whose episode ``k + 1`` went left.
 
     Example:
         >>> share = left_fraction("q_learning", runs=200, episodes=50)
@@ -417,12 +374,9 @@ class MaxEstimates:
 
     Attributes:
         true_max: ``max_a q(a)``, the quantity estimated.
-        single: The mean over trials of the single estimator
-            ``max_a mean_1(a)`` (Q-learning's).
-        double: The mean of the double estimator ``mean_2(argmax_a mean_1(a))``
-            (Double Q-learning's).
-        single_se: The standard error of ``single`` over the trials.
-        double_se: The standard error of ``double``.
+        single: The mean over trials of ``max_a mean_1(a)`` (Q-learning's).
+        double: The mean of ``mean_2(argmax_a mean_1(a))`` (Double Q-learning's).
+        single_se, double_se: Their standard errors over the trials.
     """
 
     true_max: float
@@ -441,16 +395,12 @@ def max_estimates(
 ) -> MaxEstimates:
     """Estimate ``max_a q(a)`` the single way and the double way, over many trials.
 
-    Each trial draws ``samples`` rewards ``N(means[a], std)`` for every
-    action ``a``, twice (two independent sets). The *single estimator*
-    ``max_a mean_1(a)`` both picks and values with the same averages; it is
-    biased upwards, ``E[max_a mean_1(a)] >= max_a q(a)`` (the maximization
-    bias, Sutton & Barto section 6.7). The *double estimator* picks with set
-    1 and values with set 2, ``mean_2(argmax_a mean_1(a))``. It is unbiased
-    for the value of the action it picks, but that action is not always the
-    best, so it *underestimates* ``max_a q(a)`` whenever the true means
-    differ and the pick is sometimes wrong: ``E[double] <= max_a q(a)``
-    (van Hasselt 2010, "Double Q-learning", NeurIPS, Lemma 1 and section 3).
+    Each trial draws two independent sets of ``samples`` rewards
+    ``N(means[a], std)`` per action. The *single estimator* ``max_a mean_1(a)``
+    picks and values with the same averages: ``E[single] >= max_a q(a)``
+    (Sutton & Barto section 6.7). The *double estimator*
+    ``mean_2(argmax_a mean_1(a))`` is unbiased for the action it picks, which
+    is not always the best: ``E[double] <= max_a q(a)`` (van Hasselt 2010, Lemma 1).
 
     Args:
         means: The true values ``q(a)``, at least two numbers.

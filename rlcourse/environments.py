@@ -1,17 +1,13 @@
 """The environments: one table of their facts, and making them.
 
-Tabular Q-learning needs a finite set of actions (a ``Discrete`` action
-space) and a way to number states: a ``Discrete`` observation space numbers
-them already, and a ``Box`` is cut into bins by a
-:class:`~rlcourse.discretization.Discretizer`.
+Tabular Q-learning needs ``Discrete`` actions and numbered states: a
+``Discrete`` observation space numbers them, a ``Box`` is cut into bins by a
+:class:`~rlcourse.discretization.Discretizer`. Each environment id is one row
+of :data:`FACTS` (plus its physics in :mod:`rlcourse.fast` for the fast
+engine); time limits and "solved" levels come from ``gym.spec``.
 
-Everything the package knows about one environment id is one row of
-:data:`FACTS` (an :class:`EnvFacts`); adding an environment is one row, plus
-its physics in :mod:`rlcourse.fast` if the fast engine is to run it. The
-time limit and the "solved" level come from ``gym.spec``, never a literal.
-
-(Over 300 lines: it is the one place for every environment fact, the
-presets included, and for the resolve step every entry point shares.)
+Over 300 lines because it is the one place for every environment fact, presets
+included, and for the resolve step every entry point shares.
 """
 
 from __future__ import annotations
@@ -35,9 +31,8 @@ from rlcourse.validation import (
     table_shape,
 )
 
-#: Episodes of environments that have no time limit of their own (such as
-#: CliffWalking-v1) are cut off after this many steps, in training and in
-#: evaluation, so that a policy walking in circles cannot hang a notebook.
+#: The step limit of environments that have none of their own (CliffWalking-v1),
+#: so that a policy walking in circles cannot hang a notebook.
 DEFAULT_MAX_STEPS = 1000
 
 #: CartPole's bins: at the termination limits (x 2.4, theta 0.2095 rad) and
@@ -56,15 +51,14 @@ class EnvFacts:
     Attributes:
         preset: The tuned :class:`~rlcourse.config.QLearningConfig`, or None.
         former_id: A retired id that now means this one (with a warning).
-        observation_names: A name per observation dimension, for axis labels.
-        action_names: A name per action, for legends.
+        observation_names, action_names: For axis labels and legends.
         action_deltas: The grid move ``(d_row, d_col)`` of each action.
-        fast: Which fast-engine kernel runs it: ``"cartpole"``,
-            ``"mountaincar"``, ``"toytext"`` or None (not supported).
-        fast_kwargs: The ``gym.make`` keywords the fast engine reproduces
-            (``max_episode_steps`` is always one).
-        fixed_map: Refuse ``map_name=None`` without a ``desc``: that draws a
-            new random map for every environment made (FrozenLake).
+        fast: The fast-engine kernel (``"cartpole"``, ``"mountaincar"``,
+            ``"toytext"``), or None.
+        fast_kwargs: The ``gym.make`` keywords it reproduces, besides
+            ``max_episode_steps``.
+        fixed_map: Refuse ``map_name=None`` without a ``desc`` (a new random map
+            per environment: FrozenLake).
     """
 
     preset: QLearningConfig | None = None
@@ -105,10 +99,8 @@ _CARTPOLE = EnvFacts(
 #: checked by the test suite or the benchmark (see README).
 # fmt: off
 FACTS: dict[str, EnvFacts] = {
-    # Few bins on cart position/velocity, more on the pole, over
-    # CARTPOLE_BOUNDS. Epsilon decays towards 0 with no floor. Tuned on
-    # training seeds 0-31: gamma 0.99 solved 30 of 32, gamma 0.995 all 32.
-    # Notebook 04 judges it on seeds 100-107, never used for tuning.
+    # Few bins on the cart, more on the pole. Tuned on training seeds 0-31;
+    # notebook 04 judges it on seeds 100-107, never used for tuning.
     "CartPole-v1": dataclasses.replace(
         _CARTPOLE,
         preset=QLearningConfig(
@@ -119,9 +111,7 @@ FACTS: dict[str, EnvFacts] = {
     ),
     "CartPole-v0": _CARTPOLE,
     # Every reward is -1, so a zero table is optimistic: epsilon = 0 explores
-    # by itself. A fine 80 x 80 grid and many (cheap, compiled) episodes.
-    # Tuned on training seeds 0-7: 100k episodes put 6 of 8 seeds at -110 or
-    # better, 200k all 8. Notebook 05 judges it on seeds 100-107.
+    # by itself. Tuned on seeds 0-7; notebook 05 judges it on seeds 100-107.
     "MountainCar-v0": EnvFacts(
         preset=QLearningConfig(
             episodes=200_000, alpha=0.2, gamma=0.999,
@@ -167,14 +157,12 @@ FACTS: dict[str, EnvFacts] = {
 
 _FORMER = {f.former_id: env_id for env_id, f in FACTS.items() if f.former_id}
 
-#: Names of each observation dimension, for axis labels (from :data:`FACTS`).
+#: Views of :data:`FACTS`: names per observation dimension, per action, and
+#: grid moves per action (for :func:`~rlcourse.maps.plot_grid_values`).
 OBSERVATION_NAMES = {
     k: f.observation_names for k, f in FACTS.items() if f.observation_names
 }
-#: Names of each action, for legends (from :data:`FACTS`).
 ACTION_NAMES = {k: f.action_names for k, f in FACTS.items() if f.action_names}
-#: Grid moves ``(d_row, d_col)`` of each action, for arrows on a grid world
-#: (:func:`~rlcourse.maps.plot_grid_values`), from :data:`FACTS`.
 ACTION_DELTAS = {k: f.action_deltas for k, f in FACTS.items() if f.action_deltas}
 #: Every id the fast engine can run, for messages.
 FAST_SUPPORTED = tuple(k for k, f in FACTS.items() if f.fast)
@@ -201,11 +189,6 @@ def resolve_env_id(env_id: str, stacklevel: int = 3) -> str:
 
 def config_for(env_id: str) -> QLearningConfig:
     """Return the tuned configuration for a Gymnasium environment id.
-
-    Args:
-        env_id: One of ``CartPole-v1``, ``MountainCar-v0``, ``FrozenLake-v1``,
-            ``CliffWalking-v1`` or ``Taxi-v4`` (``Taxi-v3`` is accepted and
-            mapped to ``Taxi-v4``, with a warning).
 
     Raises:
         ValueError: For an id that has no preset, listing the ones that do.
@@ -248,16 +231,13 @@ def config_or_preset(
 def make_env(env_id: str, env_kwargs: dict | None = None, **extra: Any) -> gym.Env:
     """Create ``env_id`` with :func:`gymnasium.make`, capped at a time limit.
 
-    An environment whose spec has no ``max_episode_steps`` gets
-    :data:`DEFAULT_MAX_STEPS`, unless ``env_kwargs`` sets one. An environment
-    left with no time limit at all is refused: an episode of it might never
-    end. A retired id such as ``Taxi-v3`` is replaced by its successor, with
-    a warning.
+    A spec without ``max_episode_steps`` gets :data:`DEFAULT_MAX_STEPS` unless
+    ``env_kwargs`` sets one; no time limit at all is refused. A retired id is
+    replaced by its successor, with a warning.
 
     Raises:
         ValueError: If ``max_episode_steps`` is not an int in [1, 2**63 - 1],
-            or is None for an environment that has no limit of its own (for
-            one that has, None means that limit, as in ``gym.make``).
+            or is None where the spec has no limit of its own.
 
     Example:
         >>> env = make_env("CliffWalking-v1")
@@ -336,10 +316,6 @@ def _random_map(env_id: str, env_kwargs: dict) -> bool:
 def check_reproducible_env(env_id: str, env_kwargs: dict) -> None:
     """Refuse environments that draw a new random world at every ``make``.
 
-    ``FrozenLake-v1`` with ``map_name=None`` and no ``desc`` generates a new
-    random map for each environment, so the same seed would train on one map
-    and be evaluated on another.
-
     Example:
         >>> check_reproducible_env("FrozenLake-v1", {"map_name": None})
         Traceback (most recent call last):
@@ -404,16 +380,12 @@ def state_encoder(
 ) -> tuple[Callable[[Any], int], int, Discretizer | None]:
     """Return ``(encode, n_states, discretizer)`` for ``env``'s observations.
 
-    ``encode(obs)`` maps one observation to a row of the Q-table. For a
-    ``Discrete`` space it is the observation itself; for a ``Box`` it is
-    :meth:`Discretizer.index <rlcourse.discretization.Discretizer.index>` of
-    the discretizer built from ``config.bins``, ``config.low`` and
-    ``config.high`` (``discretizer`` is None for discrete spaces).
+    ``encode(obs)`` is the row of the Q-table: the observation of a
+    ``Discrete`` space, or the index of the discretizer built from
+    ``config.bins``, ``low`` and ``high`` for a ``Box`` (else None).
 
     Raises:
-        TypeError: For spaces tabular Q-learning cannot use
-            (:func:`~rlcourse.validation.table_shape` says which).
-        ValueError: If a ``Box`` is given no bins, or needs bounds.
+        TypeError, ValueError: As :func:`~rlcourse.validation.table_shape`.
     """
     space = env.observation_space
     table_shape(space, env.action_space, config.bins)  # refuses what is not tabular
@@ -450,9 +422,8 @@ def encoder(
 ) -> tuple[Callable[[Any], int], int]:
     """Return ``(encode, n_states)`` for tables trained with ``discretizer``.
 
-    For a ``Discrete`` space pass ``discretizer=None``: the observation is
-    the state. For a ``Box`` pass the discretizer the tables were trained
-    with; ``encode`` is its lean :meth:`~rlcourse.discretization.Discretizer.index`.
+    ``discretizer`` is None for a ``Discrete`` space, else the one the tables
+    were trained with (``encode`` is its ``index``).
 
     Example:
         >>> encode, n_states = encoder(make_env("CliffWalking-v1"), None)
@@ -482,20 +453,16 @@ class Resolved:
     """An environment resolved once per call: what training and evaluation need.
 
     Made by :func:`resolve` at the entry (``train``, ``evaluate_tables``) and
-    handed down, so that the id, the arguments and the spaces are checked and
-    read once.
+    handed down: the current id, checked ``gym.make`` keywords, spaces, the
+    ``max_episode_steps`` of what :meth:`make` makes, and ``reward_threshold``.
     """
 
     env_id: str
-    """The current Gymnasium id (a retired one already replaced)."""
     env_kwargs: dict[str, Any]
-    """The checked ``gym.make`` keywords."""
     observation_space: gym.Space
     action_space: gym.Space
     time_limit: int | None
-    """``max_episode_steps`` of the environments :meth:`make` makes."""
     threshold: float | None
-    """The spec's ``reward_threshold``."""
 
     def make(self) -> gym.Env:
         """A new environment, as :func:`make_env` makes it."""
@@ -517,8 +484,7 @@ def resolve(
 ) -> Resolved:
     """Check ``env_id`` and ``env_kwargs`` once and read the facts a call needs.
 
-    With ``engine="fast"``, an environment the fast engine cannot run is
-    refused first, saying why (:func:`unsupported_reason`).
+    With ``engine="fast"``, what the fast engine cannot run is refused first.
 
     Example:
         >>> env = resolve("CliffWalking-v1")

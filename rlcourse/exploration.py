@@ -1,19 +1,13 @@
 """Choosing actions: epsilon-greedy exploration and its decay schedule.
 
-With probability ``epsilon`` the agent tries a uniformly random action
-(exploration); otherwise it takes the action its Q-table rates best
-(exploitation). Ties between equally good actions are broken at random: with
-a zero-initialised table every action ties, and ``np.argmax`` would always
-pick action 0, so an "exploiting" agent would push CartPole left forever.
+With probability ``epsilon`` the agent tries a uniformly random action,
+otherwise the one its Q-table rates best. Ties are broken at random: in a zero
+table every action ties, and ``np.argmax`` would push CartPole left forever.
 
-**State-dependent actions.** Where not every action is allowed in every
-state, Gymnasium's convention is an ``info["action_mask"]`` returned by
-``reset`` and ``step``: an ``np.int8`` array with one entry per action, 1 for
-allowed (Taxi returns one). Given a ``mask``, :func:`epsilon_greedy` explores
-and exploits among the allowed actions only, and the updates take their max
-over them (:func:`rlcourse.update.q_update`). Whether training reads an
-environment's mask at all is a fact about the environment,
-:func:`masks_actions`, because a mask can mean two different things.
+Where not every action is allowed in every state, Gymnasium returns an
+``info["action_mask"]`` (int8, 1 = allowed); given a ``mask``, choices and
+the updates' max use the allowed actions only. Whether training reads an
+environment's mask is a fact about it (:func:`masks_actions`).
 """
 
 from __future__ import annotations
@@ -29,9 +23,7 @@ from rlcourse.validation import check_range
 def agent_rng(seed: int) -> np.random.Generator:
     """Return the agent's random generator for a training seed.
 
-    The environment is seeded with ``seed`` itself; the agent draws from the
-    generator seeded with the pair ``(seed, 1)``, so the two never share a
-    stream of numbers.
+    Seeded with ``(seed, 1)``, so it never shares a stream with the environment.
 
     Example:
         >>> float(agent_rng(0).random()) == float(agent_rng(0).random())
@@ -43,14 +35,11 @@ def agent_rng(seed: int) -> np.random.Generator:
 #: Whether training honours each environment's ``info["action_mask"]``
 #: (:func:`masks_actions`; an id not listed here: no).
 MASKS_ACTIONS: dict[str, bool] = {
-    # Sutton & Barto's Example 6.7: A *has* only two actions (left, right).
-    # The mask is part of the MDP, so every learner must honour it.
+    # S&B Example 6.7: A *has* only two actions; the mask is part of the MDP.
     "rlcourse/MaximizationBias-v0": True,
-    # Taxi's mask marks the actions that would change nothing (a move into a
-    # wall; a pickup or drop-off that fails). They are legal in Taxi's MDP:
-    # they cost their reward (-1, or -10) and leave the state as it is.
-    # Honouring the mask would make a different, easier MDP and change every
-    # Taxi figure of the course, so training ignores it.
+    # Taxi's mask marks actions that change nothing (a move into a wall, a
+    # failed pickup), which are legal and cost their reward: honouring it
+    # would make an easier MDP, so training ignores it.
     "Taxi-v4": False,
 }
 
@@ -58,9 +47,8 @@ MASKS_ACTIONS: dict[str, bool] = {
 def masks_actions(env_id: str) -> bool:
     """Whether training honours ``env_id``'s ``info["action_mask"]``.
 
-    True only where the mask is part of the task: the actions it forbids do
-    not exist in the MDP (see :data:`MASKS_ACTIONS`, which also says why
-    Taxi's mask is ignored). For any other id, False.
+    True only where the forbidden actions do not exist in the MDP
+    (:data:`MASKS_ACTIONS`); False for any id not listed.
 
     Example:
         >>> masks_actions("rlcourse/MaximizationBias-v0"), masks_actions("Taxi-v4")
@@ -72,10 +60,8 @@ def masks_actions(env_id: str) -> bool:
 def state_masks(env: Any) -> np.ndarray | None:
     """Every state's action mask, ``(n_states, n_actions)``, or None.
 
-    None unless :func:`masks_actions` is True for ``env``'s id. The masks come
-    from the unwrapped env's ``action_mask(state)`` method (Taxi's
-    convention), so they can serve a fixed greedy policy
-    (:func:`greedy_actions`) as well as the ``info`` of each step.
+    None unless :func:`masks_actions` is True for ``env``'s id; read from the
+    unwrapped env's ``action_mask(state)``, for :func:`greedy_actions`.
 
     Example:
         >>> import gymnasium as gym
@@ -94,10 +80,7 @@ def state_masks(env: Any) -> np.ndarray | None:
 def greedy_actions(q: np.ndarray, masks: np.ndarray | None = None) -> np.ndarray:
     """Each state's first best action, ``np.argmax`` over its allowed actions.
 
-    Args:
-        q: A Q-table, ``(n_states, n_actions)``.
-        masks: None (all actions allowed), or ``(n_states, n_actions)``
-            masks, nonzero = allowed.
+    ``masks`` is None (all allowed) or ``q``'s shape, nonzero = allowed.
 
     Example:
         >>> q = np.array([[0.0, -1.0, 5.0], [1.0, 2.0, 2.0]])
@@ -114,16 +97,8 @@ def greedy_actions(q: np.ndarray, masks: np.ndarray | None = None) -> np.ndarray
 def action_mask(info: dict, n_actions: int) -> np.ndarray:
     """Read and check ``info["action_mask"]``: one entry per action, 1 = allowed.
 
-    Args:
-        info: The info dict of ``env.reset`` or ``env.step``.
-        n_actions: The size of the Discrete action space.
-
-    Returns:
-        The mask, an int8 array of shape ``(n_actions,)`` of 0s and 1s.
-
-    Raises:
-        ValueError: If the mask is missing, has the wrong shape or values, or
-            allows no action.
+    Returns an int8 ``(n_actions,)`` array; raises ValueError if the mask of
+    ``info`` (from ``reset`` or ``step``) is missing, malformed or all zero.
 
     Example:
         >>> action_mask({"action_mask": np.array([1, 1, 0], dtype=np.int8)}, 3)
@@ -152,19 +127,15 @@ def epsilon_greedy(
 ) -> int:
     """Pick an action: random with probability ``epsilon``, else greedy.
 
-    The generator is always advanced by one draw first, even when
-    ``epsilon`` is 0, so that runs with different epsilons stay comparable.
-    Then one ``rng.integers(0, n)`` picks the random action among the ``n``
-    allowed ones, or, when greedy, one of the ``n`` tied best ones (no draw
-    when a single action is best).
+    One ``rng.random()`` draw always comes first, even at ``epsilon`` 0, so
+    runs with different epsilons stay comparable; then one ``rng.integers``
+    picks among the allowed actions, or among tied best ones (none if one is best).
 
     Args:
         q_values: The Q-values of the current state, shape ``(n_actions,)``.
         epsilon: The exploration probability, in [0, 1].
         rng: The generator to draw from.
-        mask: None (every action allowed), or the state's action mask, shape
-            ``(n_actions,)``, nonzero = allowed: only those actions are
-            explored or compared.
+        mask: None, or the state's action mask (nonzero = allowed).
 
     Returns:
         The chosen action, as a Python int.
@@ -247,8 +218,7 @@ def epsilon_schedule_values(
 def epsilon_schedule(config: QLearningConfig) -> np.ndarray:
     """The epsilon of every training episode of ``config``.
 
-    Both training engines read epsilon from this one array, so they agree to
-    the last bit.
+    Both training engines read this one array, so they agree to the last bit.
 
     Example:
         >>> from rlcourse.config import QLearningConfig

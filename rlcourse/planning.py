@@ -10,12 +10,10 @@ publish their whole model in ``env.unwrapped.P``:
     q_*(s, a) = \\sum_{s', r} p(s', r \\mid s, a)\\,
     \\bigl[r + \\gamma \\max_{a'} q_*(s', a') \\cdot (1 - \\text{terminated})\\bigr]
 
-Value iteration starts from a zero table and applies the right-hand side
-until the table stops changing. The result is the ground truth that the
-notebooks measure Q-learning against, with :func:`q_error`.
-
-A terminal transition (a hole, the goal, a delivered passenger) has no future,
-so it does not bootstrap, exactly as in :func:`rlcourse.q_update`.
+Value iteration (Sutton & Barto, 2nd ed., section 4.4) applies the right-hand
+side to a zero table until it stops changing: the ground truth the notebooks
+measure Q-learning against (:func:`q_error`). A terminal transition does not
+bootstrap, as in :func:`rlcourse.q_update`.
 """
 
 from __future__ import annotations
@@ -32,16 +30,13 @@ def transition_arrays(env_or_P: Any) -> tuple[np.ndarray, np.ndarray]:
     """The model as two arrays: expected rewards and non-terminal transitions.
 
     Args:
-        env_or_P: A toy-text Gymnasium environment (its ``env.unwrapped.P`` is
-            read), or such a table ``P[s][a] = [(p, next_state, reward,
-            terminated), ...]`` itself, for states ``0 .. S-1`` and actions
-            ``0 .. A-1``.
+        env_or_P: A toy-text environment (``env.unwrapped.P`` is read), or a
+            table ``P[s][a] = [(p, next_state, reward, terminated), ...]``.
 
     Returns:
-        ``(reward, moves)``: ``reward[s, a]`` is the expected reward of taking
-        ``a`` in ``s``, shape ``(S, A)``; ``moves[s, a, s2]`` the probability
-        of moving to ``s2`` *without* the episode terminating, shape
-        ``(S, A, S)``. So ``reward + gamma * moves @ v`` is one Bellman backup.
+        ``(reward, moves)``: the expected reward ``(S, A)`` and the probability
+        ``(S, A, S)`` of moving to ``s2`` *without* terminating, so that
+        ``reward + gamma * moves @ v`` is one Bellman backup.
 
     Example:
         >>> P = {0: {0: [(1.0, 1, 2.0, False)]}, 1: {0: [(1.0, 1, 5.0, True)]}}
@@ -86,23 +81,20 @@ def value_iteration(
 ) -> np.ndarray:
     """The optimal Q-table ``q_*``, by value iteration on the environment's model.
 
-    Each sweep replaces the table by the right-hand side of the Bellman
-    optimality equation, ``q = reward + gamma * moves @ max_a' q``, and stops
-    once no entry moves by more than ``tol``. With ``gamma < 1`` the answer is
-    then within ``tol * gamma / (1 - gamma)`` of ``q_*``. With ``gamma = 1``
-    it converges only if every policy the sweeps favour ends its episodes
-    (true of CliffWalking, FrozenLake and Taxi), and ``tol`` then bounds the
-    last change, not the distance to ``q_*``.
+    Sweeps ``q = reward + gamma * moves @ max_a' q`` until no entry moves by
+    ``tol``; with ``gamma < 1`` the answer is then within
+    ``tol * gamma / (1 - gamma)`` of ``q_*``. With ``gamma = 1`` it converges
+    only if the policies the sweeps favour end their episodes (true of the
+    toy-text worlds), and ``tol`` bounds the last change only.
 
     Args:
-        env_or_P: A toy-text environment or its table ``P`` (see
-            :func:`transition_arrays`).
+        env_or_P: As in :func:`transition_arrays`.
         gamma: The discount factor, in [0, 1].
-        tol: Stop when the largest change of a sweep is below this, > 0.
-        max_iterations: The most sweeps to run, an int >= 1.
+        tol, max_iterations: Stop below this change (> 0), or raise after this
+            many sweeps (>= 1).
 
     Returns:
-        ``q_*``, a float array of shape ``(n_states, n_actions)``.
+        ``q_*``, shape ``(n_states, n_actions)``.
 
     Raises:
         RuntimeError: If the table still changes after ``max_iterations``.
@@ -145,9 +137,6 @@ def state_values(q: np.ndarray) -> np.ndarray:
 def greedy_policy(q: np.ndarray) -> np.ndarray:
     """The greedy action of each state, ``argmax_a q(s, a)`` (ties: lowest index).
 
-    Any greedy policy of ``q_*`` is optimal, so the tie rule does not matter
-    for the optimal table.
-
     Example:
         >>> greedy_policy(np.array([[1.0, 3.0], [0.0, 0.0]])).tolist()
         [1, 0]
@@ -177,8 +166,7 @@ def start_distribution(env: Any) -> np.ndarray:
 def start_value(env: Any, q: np.ndarray) -> float:
     """The expected value of the start state, ``sum_s start(s) * max_a q(s, a)``.
 
-    For ``q = value_iteration(env, gamma)`` this is the best expected
-    (discounted) return any policy can get from ``env.reset()``.
+    For ``q_*`` this is the best expected return from ``env.reset()``.
 
     Example:
         >>> import gymnasium as gym
@@ -193,11 +181,8 @@ def start_value(env: Any, q: np.ndarray) -> float:
 def reachable_states(env: Any) -> np.ndarray:
     """The states the agent can ever act in, sorted.
 
-    These are the start states and every state a *non-terminal* transition
-    can lead to, from any sequence of actions. A state reached only by
-    terminating (CliffWalking's goal) or never reached at all (its cliff
-    cells, which send the agent back to the start) is left out: Q-learning
-    never updates its row, so it says nothing about learning.
+    The start states and every state a *non-terminal* transition can reach.
+    Others (CliffWalking's goal and cliff) have rows Q-learning never updates.
 
     Example:
         >>> import gymnasium as gym
@@ -220,15 +205,10 @@ def q_error(
 ) -> np.ndarray | float:
     """How far a learned table is from ``q_*``: the max-norm ``max |q - q_*|``.
 
-    The maximum runs over every action of the given ``states``: all states by
-    default, or pass :func:`reachable_states` to leave out rows no agent can
-    ever update.
-
     Args:
-        q: A Q-table of shape ``(n_states, n_actions)``, or a stack of them
-            with leading axes (such as ``TrainingResult.q``, one per seed).
+        q: A Q-table ``(n_states, n_actions)``, or a stack of them (one per seed).
         q_star: The optimal table, shape ``(n_states, n_actions)``.
-        states: The states to compare, or None for all.
+        states: The states to compare (e.g. :func:`reachable_states`), or None.
 
     Returns:
         A float for one table; an array of the leading shape for a stack.

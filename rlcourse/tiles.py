@@ -1,31 +1,17 @@
 """Tile coding: many offset grids, so that what is learnt in one place spreads.
 
-A grid of bins (:class:`~rlcourse.discretization.Discretizer`) gives each
-observation one cell, and what the agent learns there stays there: a cell
-next door learns nothing from it. Tile coding (Sutton & Barto, 2nd edition,
-section 9.5.4) lays several such grids, the *tilings*, over the same box,
-each shifted by a fraction of a tile. An observation falls into one tile of
-every tiling, so it activates ``tilings`` features at once, and two nearby
-observations share most of them. The value of a state is the sum of the
-weights of its active tiles, one per tiling.
+In a grid of bins (:class:`~rlcourse.discretization.Discretizer`) what is
+learnt in one cell stays there. Tile coding (Sutton & Barto, 2nd ed., section
+9.5.4) lays several grids, the *tilings*, over the same box, each shifted by a
+fraction of a tile: an observation activates one tile per tiling, nearby
+observations share most of them, and a value is the sum of the active tiles'
+weights. The book's *asymmetric* offsets shift tiling ``t`` by
+``t * (1, 3, 5, ...)`` in units of ``tile width / tilings``, wrapped, which
+spreads the tilings evenly in every direction (after Miller and Glanz 1996).
 
-How the tilings are shifted matters. Shifting every dimension by the same
-amount (the "uniform" offset) makes the tilings line up along the diagonal.
-The book recommends *asymmetric* offsets instead: tiling ``t`` is displaced
-by ``t * (1, 3, 5, ...)`` in units of ``tile width / tilings`` (one odd
-number per dimension), wrapped to less than one tile width, which spreads
-the tilings evenly in every direction (section 9.5.4, after Miller and
-Glanz 1996; the book suggests a power of two at least four times the
-number of dimensions for ``tilings``).
-
-Each tiling here is itself a :class:`~rlcourse.discretization.Discretizer`:
-one tile more per dimension than ``bins``, so that the shifted grid still
-covers the whole box, and values outside the box fall into the edge tiles,
-as in a grid of bins. With ``tilings=1`` there is no shift and no extra
-tile: the tile coder *is* the grid of ``bins``.
-
-(Over 300 lines: about two thirds are docstrings with runnable examples, as
-tile coding is notebook 07's new idea.)
+Each tiling is a :class:`~rlcourse.discretization.Discretizer` with one tile
+more per dimension than ``bins``, so the shifted grid still covers the box.
+With ``tilings=1`` the tile coder *is* the grid of ``bins``.
 """
 
 from __future__ import annotations
@@ -51,12 +37,10 @@ def asymmetric_offsets(tilings: int, n_dims: int) -> np.ndarray:
     """Each tiling's shift, as a fraction of a tile width, per dimension.
 
     Tiling ``t`` is shifted by ``(t * (2 i + 1)) mod tilings / tilings``
-    tile widths in dimension ``i``: the displacement vector (1, 3, 5, ...)
-    of Sutton & Barto, section 9.5.4.
+    tile widths in dimension ``i`` (S&B section 9.5.4).
 
     Args:
-        tilings: The number of tilings (>= 1).
-        n_dims: The number of dimensions (>= 1).
+        tilings, n_dims: The numbers of tilings and dimensions (>= 1).
 
     Returns:
         A float64 array of shape ``(tilings, n_dims)`` with values in [0, 1).
@@ -76,21 +60,15 @@ class TileCoder:
     """Offset grids over a box: each observation activates one tile per tiling.
 
     Args:
-        low: Lower bound of each dimension.
-        high: Upper bound of each dimension; must exceed ``low``.
+        low, high: The box's bounds per dimension (``high > low``).
         bins: Tiles per dimension across the box, one int or one per dimension.
-        tilings: How many offset grids (>= 1). With 1, this is exactly the
-            grid ``Discretizer(low, high, bins)``.
+        tilings: How many offset grids (>= 1).
 
     Attributes:
-        tilings: The number of tilings.
-        tile_width: The width of one tile in each dimension, ``(high - low) / bins``.
-        offsets: Each tiling's shift in each dimension, in the observation's
-            units, shape ``(tilings, n_dims)``; tiling ``t`` starts at
-            ``low - offsets[t]``.
+        tile_width: ``(high - low) / bins`` per dimension.
+        offsets: ``(tilings, n_dims)``; tiling ``t`` starts at ``low - offsets[t]``.
         grids: One :class:`Discretizer` per tiling.
-        tiles_per_tiling: The number of tiles in one tiling.
-        n_features: The number of weights per action, ``tilings * tiles_per_tiling``.
+        tiles_per_tiling, n_features: Tiles in one tiling, and in all of them.
 
     Example:
         >>> coder = TileCoder(low=[-1.2, -0.07], high=[0.6, 0.07], bins=8, tilings=4)
@@ -136,10 +114,9 @@ class TileCoder:
     ) -> TileCoder:
         """Tilings over a Gymnasium ``Box``, with bounds as for a grid of bins.
 
-        The box is the one :meth:`Discretizer.from_space
-        <rlcourse.discretization.Discretizer.from_space>` would cut into
-        ``bins``: the space's own bounds, replaced by ``low`` and ``high``
-        where given (infinite bounds must be replaced).
+        The box of :meth:`Discretizer.from_space
+        <rlcourse.discretization.Discretizer.from_space>`: the space's bounds,
+        replaced by ``low`` and ``high`` where given.
 
         Example:
             >>> import gymnasium as gym
@@ -153,9 +130,7 @@ class TileCoder:
     def index(self, obs: Sequence[float] | np.ndarray) -> list[int]:
         """The active features of ONE observation: the lean path for a loop.
 
-        The same numbers as ``self.indices(obs)``, as a list of Python ints,
-        computed with each tiling's :meth:`Discretizer.index
-        <rlcourse.discretization.Discretizer.index>` (no array is made).
+        ``self.indices(obs)`` as a list of Python ints, without making an array.
 
         Example:
             >>> coder = TileCoder([0.0], [1.0], bins=2, tilings=2)
@@ -195,12 +170,7 @@ class TileCoder:
     ) -> np.ndarray:
         """The action values of ``obs``: the sum of its active tiles' weights.
 
-        Args:
-            weights: An array of shape ``(n_features, n_actions)``.
-            obs: One observation.
-
-        Returns:
-            One value per action, ``weights[indices(obs)].sum(axis=0)``.
+        ``weights`` has shape ``(n_features, n_actions)``.
 
         Example:
             >>> coder = TileCoder([0.0], [1.0], bins=2, tilings=2)
@@ -233,9 +203,7 @@ class TileCoder:
 def initial_weight(q_init: float, tilings: int) -> float:
     """The weight every feature starts at, so that each Q(s, a) starts at ``q_init``.
 
-    A value is the sum of ``tilings`` weights, so each starts at
-    ``q_init / tilings`` (Q then starts at ``q_init`` up to rounding; exactly,
-    for ``q_init = 0`` and for one tiling).
+    A value is the sum of ``tilings`` weights (exact up to rounding).
 
     Example:
         >>> initial_weight(-8.0, 16), initial_weight(3.0, 1)
@@ -247,16 +215,9 @@ def initial_weight(q_init: float, tilings: int) -> float:
 def tile_values(weights: np.ndarray, features: Sequence[int]) -> np.ndarray:
     """Q(s, .) of a state: the sum of its active features' weights, per action.
 
-    The sum runs over the features in order, one tiling after the other
-    (the fast engine adds them in the same order, so both round alike).
-
-    Args:
-        weights: The weights, shape ``(n_features, n_actions)``.
-        features: The state's active features, one per tiling
-            (:meth:`TileCoder.index`).
-
-    Returns:
-        A new float64 array of shape ``(n_actions,)``.
+    Summed in order, one tiling after the other, as the fast engine does.
+    ``weights`` is ``(n_features, n_actions)``; ``features`` is
+    :meth:`TileCoder.index`'s; the result is a new ``(n_actions,)`` array.
 
     Example:
         >>> w = np.arange(12.0).reshape(6, 2)
@@ -281,29 +242,23 @@ def semi_gradient_q_update(
 ) -> float:
     """One semi-gradient Q-learning update of the weights, in place.
 
-    With linear values ``Q(s, a) = w_a . x(s)`` and binary features
-    ``x(s)`` (one active tile per tiling), the gradient of ``Q(s, a)`` with
-    respect to ``w_a`` is ``x(s)``. The semi-gradient update (Sutton & Barto,
-    2nd edition, section 10.1, equations 10.1-10.2, with Q-learning's max target) is::
+    With ``Q(s, a) = w_a . x(s)`` and binary features ``x(s)``, the gradient
+    is ``x(s)``; the semi-gradient update (Sutton & Barto, 2nd ed., section
+    10.1, equations 10.1-10.2, with Q-learning's max target) is::
 
         delta = r + gamma * (not terminated) * max_a' Q(s', a') - Q(s, a)
         w_a[f] += (alpha / tilings) * delta   for each active feature f of s
 
-    Dividing by the number of tilings makes ``alpha`` mean what it means in a
-    table: a step of ``alpha`` moves Q(s, a) by ``alpha * delta`` (S&B
-    section 9.5.4). With one tiling this is exactly
-    :func:`rlcourse.update.q_update`: each state activates one feature, its
-    row of the table.
+    Dividing by the tilings makes ``alpha`` move Q(s, a) by ``alpha * delta``,
+    as in a table (S&B section 9.5.4); with one tiling this is
+    :func:`rlcourse.update.q_update`.
 
     Args:
         weights: ``(n_features, n_actions)``, updated in place.
-        features: The active features of ``s``.
-        action: The action ``a`` taken.
-        reward: The reward ``r``.
-        next_features: The active features of ``s'``.
+        features, next_features: The active features of ``s`` and ``s'``.
+        action, reward: The action ``a`` taken and the reward ``r``.
         terminated: True if ``s'`` is terminal (no bootstrap).
-        alpha: The step size, divided among the tilings.
-        gamma: The discount factor.
+        alpha, gamma: The step size (divided among the tilings) and discount.
 
     Returns:
         The TD error ``delta`` before the update.

@@ -1,18 +1,13 @@
 """Training tabular Q-learning agents, over one seed or many.
 
-:func:`train` runs the same algorithm on two engines:
+:func:`train` runs one algorithm on two engines: ``"gymnasium"``, the readable
+reference loop :func:`train_one_episode` on the real environment, and
+``"fast"``, the same loop compiled with numba (:mod:`rlcourse.fast`), which
+``engine="auto"`` takes where it exists. For the same seed both give
+*identical* Q-tables and returns; the tests check it.
 
-* ``"gymnasium"``, the reference: the readable loop in :func:`train_one_episode`,
-  stepping the real environment made by :func:`gymnasium.make`;
-* ``"fast"``, the same loop compiled with numba, with CartPole's and
-  MountainCar's physics re-implemented bit for bit, and the toy-text
-  environments run from their own transition tables (see :mod:`rlcourse.fast`).
-
-``engine="auto"`` takes the fast one where it exists. For the same seed both
-engines give *identical* Q-tables and returns; the test suite checks it.
-
-(Over 300 lines: the two readable episode loops, table and tiles, sit beside
-the bookkeeping of seeds, engines and interruption.)
+Over 300 lines because the two readable episode loops (table and tiles) sit
+beside the bookkeeping of seeds, engines and interruption.
 """
 
 from __future__ import annotations
@@ -57,23 +52,16 @@ class TrainingResult:
     """What :func:`train` learned, for every seed.
 
     Attributes:
-        returns: Return of each training episode, shape ``(n_seeds, episodes)``.
-        lengths: Steps in each training episode, same shape.
-        q: The learned Q-tables, shape ``(n_seeds, n_states, n_actions)``;
-            with ``config.tilings > 1``, the learned weights, shape
-            ``(n_seeds, n_features, n_actions)``.
-        config: The :class:`~rlcourse.config.QLearningConfig` used.
-        seeds: The training seeds, one per row.
-        env_id: The Gymnasium environment id.
-        env_kwargs: Extra keyword arguments given to ``gymnasium.make``.
-        discretizer: The observation discretizer, or None for a discrete
-            space; with ``config.tilings > 1``, the
-            :class:`~rlcourse.tiles.TileCoder`.
-        steps: The number of transitions learned from, over all seeds.
-        seconds: Wall-clock time of the training.
+        returns, lengths: Return and steps of each episode, ``(n_seeds, episodes)``.
+        q: The Q-tables ``(n_seeds, n_states, n_actions)``, or with
+            ``config.tilings > 1`` the weights ``(n_seeds, n_features, n_actions)``.
+        config, seeds, env_id, env_kwargs: What was trained (a seed per row).
+        discretizer: The Discretizer, the TileCoder, or None (discrete space).
+        steps, seconds: Transitions learned from over all seeds, wall time.
         engine: The engine that ran: ``"gymnasium"`` or ``"fast"``.
-        interrupted: True if training was stopped early (then ``returns`` has
-            fewer than ``config.episodes`` columns).
+        interrupted: True if stopped early (fewer than ``config.episodes`` columns).
+        resolved: The :func:`~rlcourse.environments.resolve` facts, for
+            :func:`~rlcourse.evaluation.evaluate` (``dataclasses.replace`` drops it).
     """
 
     returns: np.ndarray
@@ -89,9 +77,6 @@ class TrainingResult:
     engine: str = "gymnasium"
     interrupted: bool = False
     resolved: Resolved | None = dataclasses.field(default=None, init=False)
-    """The environment as :func:`~rlcourse.environments.resolve` read it, for
-    :func:`~rlcourse.evaluation.evaluate` to reuse; ``dataclasses.replace``
-    drops it (None: resolve again)."""
 
     @property
     def episodes(self) -> int:
@@ -124,30 +109,24 @@ def train_one_episode(
 ) -> tuple[float, int]:
     """Play one epsilon-greedy episode, updating ``q`` after every step.
 
-    This is the whole algorithm; everything else in this module is
-    bookkeeping around it.
+    This is the whole algorithm; the rest of this module is bookkeeping.
 
     Args:
         env: A Gymnasium environment.
         encode: Maps an observation to a row of ``q``.
         q: The Q-table, updated in place.
-        epsilon: The exploration probability for this episode.
-        alpha: The learning rate.
-        gamma: The discount factor.
+        epsilon, alpha, gamma: This episode's exploration rate, the learning
+            rate and the discount.
         rng: The agent's random generator.
         seed: Passed to ``env.reset`` (give it for the first episode only).
-        omega: None for the constant step ``alpha``; else the step of a
-            pair's ``n``-th update is ``alpha / n**omega``
-            (:func:`~rlcourse.update.step_size`).
-        counts: With ``omega``, how often each pair has been updated, an
-            array shaped like ``q`` (float64), updated in place.
-        truncation_is_terminal: Treat a time-limit truncation like a
-            termination, with no bootstrap (the seed tutorial's error, kept
-            to measure it; see :class:`~rlcourse.config.QLearningConfig`).
-        masked: Honour ``info["action_mask"]`` (acting and in the max), for
-            an environment where :func:`~rlcourse.exploration.masks_actions`.
-        algorithm: The TD target (:attr:`QLearningConfig.algorithm`). SARSA
-            chooses ``a'`` before the update, as its target needs it.
+        omega: None for the constant step ``alpha``, else the exponent of
+            :func:`~rlcourse.update.step_size`.
+        counts: With ``omega``, each pair's update count (float64, like ``q``).
+        truncation_is_terminal: No bootstrap at a time limit (the tutorial's
+            error, kept to measure it).
+        masked: Honour ``info["action_mask"]`` (acting and in the max).
+        algorithm: The TD target (:attr:`QLearningConfig.algorithm`); SARSA
+            chooses ``a'`` before the update.
 
     Returns:
         The episode's return and its number of steps.
@@ -168,8 +147,6 @@ def train_one_episode(
         if omega is not None and counts is not None:  # shrinks with each visit
             counts[state, action] += 1.0
             step = step_size(alpha, counts[state, action], omega)
-        # Bootstrap unless the episode really ended: a time limit is not an end
-        # (unless told to make the tutorial's error).
         ended = terminated or (truncation_is_terminal and truncated)
         if algorithm == "sarsa":
             # After an ending there is no a' to draw (and none is used).
@@ -211,22 +188,16 @@ def train_one_tile_episode(
 ) -> tuple[float, int]:
     """Play one epsilon-greedy episode with tile coding, updating ``weights``.
 
-    :func:`train_one_episode` with a state's row of the table replaced by
-    its active tiles: Q(s, .) is the sum of their weights
-    (:func:`~rlcourse.tiles.tile_values`), and the update is semi-gradient
-    Q-learning (:func:`~rlcourse.tiles.semi_gradient_q_update`). The actions
-    are chosen as in a table, ties broken at random.
+    :func:`train_one_episode` with a state's row replaced by its active tiles:
+    Q(s, .) is :func:`~rlcourse.tiles.tile_values`, and the update is
+    :func:`~rlcourse.tiles.semi_gradient_q_update`.
 
     Args:
         env: A Gymnasium environment with a Box observation space.
         coder: The :class:`~rlcourse.tiles.TileCoder`.
         weights: ``(coder.n_features, n_actions)``, updated in place.
-        epsilon: The exploration probability for this episode.
-        alpha: The step size (each active weight moves ``alpha / tilings``).
-        gamma: The discount factor.
-        rng: The agent's random generator.
-        seed: Passed to ``env.reset`` (give it for the first episode only).
-        truncation_is_terminal: As in :func:`train_one_episode`.
+        epsilon, alpha, gamma, rng, seed, truncation_is_terminal: As in
+            :func:`train_one_episode`.
 
     Returns:
         The episode's return and its number of steps.
@@ -262,28 +233,20 @@ def train(
 ) -> TrainingResult:
     """Train one Q-learning agent per seed on a Gymnasium environment.
 
-    Seed ``s`` seeds the environment (``reset(seed=s)`` and
-    ``action_space.seed(s)``) and the agent's generator
-    (:func:`~rlcourse.exploration.agent_rng`). A seed's result depends on
-    nothing else: not on the other seeds trained with it, nor on the engine.
-
-    Interrupting the kernel (or Ctrl-C) stops training early with a warning
-    and returns the episodes finished so far.
+    Seed ``s`` seeds the environment (``reset`` and ``action_space``) and
+    :func:`~rlcourse.exploration.agent_rng`; a seed's result depends on
+    nothing else, not the other seeds nor the engine. Interrupting the kernel
+    stops training with a warning and returns the episodes finished so far.
 
     Args:
-        env_id: A Gymnasium id with a Discrete action space and a Discrete
-            or Box observation space.
+        env_id: A Gymnasium id with Discrete actions and Discrete or Box observations.
         config: The hyperparameters; None uses :func:`config_for(env_id)`.
         seeds: One seed, or a sequence of distinct seeds (ints >= 0).
         env_kwargs: Extra keyword arguments for ``gymnasium.make``.
         engine: ``"auto"``, ``"gymnasium"`` (reference) or ``"fast"``.
-        progress: None (the default) shows a progress bar (a widget in
-            Jupyter) once training has run for 2 s; True shows it at once,
-            False never (:func:`~rlcourse.progress.progress_bar`).
-        max_table_bytes: Refuse, before allocating, Q-tables (over all seeds,
-            8 bytes an entry) larger than this; the default
-            :data:`~rlcourse.validation.MAX_TABLE_BYTES` is 2 GiB. None lifts
-            the limit.
+        progress: None shows a progress bar after 2 s, True at once, False never.
+        max_table_bytes: Refuse larger Q-tables (all seeds) before allocating;
+            None lifts the limit.
 
     Returns:
         A :class:`TrainingResult`.
@@ -342,8 +305,7 @@ def _train_reference(
     )
     done = 0  # episodes finished by every seed
     try:
-        # Seeds take turns, one episode each, so an interruption leaves all
-        # of them with the same number of finished episodes.
+        # Seeds take turns, so an interruption leaves all with equal episodes.
         for k in range(config.episodes):
             for i, (env, seed) in enumerate(zip(envs, seeds, strict=True)):
                 first = seed if k == 0 else None

@@ -1,20 +1,15 @@
-"""The Q-learning update rule, one transition at a time.
+"""The Q-learning update rule (Sutton & Barto, 2nd ed., section 6.5), step by step.
 
 .. math::
 
     Q(s, a) \\leftarrow Q(s, a) + \\alpha \\bigl[r + \\gamma \\max_{a'} Q(s', a')
     \\cdot (1 - \\text{terminated}) - Q(s, a)\\bigr]
 
-The bracket is the *temporal-difference (TD) error*: how far the new estimate
-``r + gamma * max Q[s']`` (the TD target) lies from the old one.
-
-Only a *terminal* transition (the pole fell, the car reached the flag) has no
-future to bootstrap from. An episode cut short by a time limit is *truncated*:
-the state it stopped in still has a future, so its value is bootstrapped. The
-seed tutorial multiplies by ``not (terminated or truncated)`` and so teaches
-the agent that step 500 of CartPole is a cliff
-(``QLearningConfig(truncation_is_terminal=True)`` reproduces that error, so
-that its cost can be measured).
+The bracket is the *TD error*: how far the TD target ``r + gamma * max Q[s']``
+lies from the old estimate. Only a *terminal* transition has no future; an
+episode cut by a time limit is *truncated* and still bootstraps. Treating
+truncation as terminal teaches that step 500 of CartPole is a cliff
+(``QLearningConfig(truncation_is_terminal=True)`` reproduces that error).
 """
 
 from __future__ import annotations
@@ -37,16 +32,12 @@ def q_update(
 
     Args:
         q: The Q-table, a float array of shape ``(n_states, n_actions)``.
-        state: The state ``s`` the action was taken in.
-        action: The action ``a``.
-        reward: The reward ``r`` received.
-        next_state: The state ``s'`` the environment moved to.
+        state, action, reward, next_state: The transition ``(s, a, r, s')``.
         terminated: True if ``s'`` is terminal (no bootstrapping). Pass
             ``terminated``, never ``terminated or truncated``.
-        alpha: The learning rate, in (0, 1].
-        gamma: The discount factor, in [0, 1].
-        next_mask: None, or the action mask of ``s'`` (nonzero = allowed):
-            the max is then taken over the allowed actions only.
+        alpha, gamma: The learning rate in (0, 1] and discount in [0, 1].
+        next_mask: None, or the action mask of ``s'`` (nonzero = allowed)
+            over which the max is taken.
 
     Returns:
         The TD error ``target - Q(s, a)`` before the update.
@@ -78,17 +69,14 @@ def step_size(alpha: float, n: float, omega: float | None) -> float:
 
     .. math:: \\alpha_n = \\alpha / n^{\\omega}
 
-    ``omega=None`` keeps the step constant at ``alpha``: recent targets
-    weigh most, so in a stochastic world the estimate keeps jittering around
-    the true value. With ``omega`` in (0.5, 1] the steps shrink: their sum
-    still diverges (every value can be reached) while the sum of their
-    squares converges (the noise averages out). These are the Robbins-Monro
-    conditions under which Q-learning converges (Sutton & Barto, section 2.5).
+    ``omega=None`` keeps it at ``alpha``, so in a stochastic world the estimate
+    keeps jittering. With ``omega`` in (0.5, 1] the steps' sum diverges while
+    their squares' sum converges: the Robbins-Monro conditions under which
+    Q-learning converges (Sutton & Barto, section 2.5).
 
     Args:
         alpha: The first step, in (0, 1].
-        n: How many times the pair has been updated, this update included
-            (a float >= 1; the engines count in float64).
+        n: The updates of the pair so far, this one included (a float >= 1).
         omega: The decay exponent, or None for a constant step.
 
     Example:
@@ -115,23 +103,14 @@ def sarsa_update(
 ) -> float:
     """Apply one SARSA update to ``q[state, action]``, in place.
 
-    SARSA is Q-learning's on-policy twin: its target bootstraps from the
-    action the agent really takes next, ``r + gamma * Q(s', a')``, not from
-    the best one, so it learns the values of the policy it follows,
-    exploration included. It needs no action mask: ``a'`` was chosen among
-    the allowed actions (``epsilon_greedy(..., mask)``), so the target
-    honours the mask already.
+    SARSA (Sutton & Barto, section 6.4) bootstraps from the action the agent
+    really takes next, ``r + gamma * Q(s', a')``, so it learns the values of
+    the policy it follows, exploration included (``a'`` already honours a mask).
 
     Args:
-        q: The Q-table, a float array of shape ``(n_states, n_actions)``.
-        state: The state ``s`` the action was taken in.
-        action: The action ``a``.
-        reward: The reward ``r`` received.
-        next_state: The state ``s'`` the environment moved to.
+        q, state, action, reward, next_state, terminated, alpha, gamma: As
+            for :func:`q_update`.
         next_action: The action ``a'`` chosen in ``s'`` (by the same policy).
-        terminated: True if ``s'`` is terminal (no bootstrapping).
-        alpha: The learning rate, in (0, 1].
-        gamma: The discount factor, in [0, 1].
 
     Returns:
         The TD error ``target - Q(s, a)`` before the update.
@@ -175,12 +154,9 @@ def expected_sarsa_update(
         Q(s, a) \\leftarrow Q(s, a) + \\alpha \\bigl[r + \\gamma
         \\textstyle\\sum_{a'} \\pi(a' \\mid s') Q(s', a') - Q(s, a)\\bigr]
 
-    Under the course's epsilon-greedy, :math:`\\pi` gives ``epsilon / n`` to
-    each of the ``n`` actions and shares ``1 - epsilon`` among the tied best
-    ones. The tied best all have the value ``max(q[s'])``, so the sum is
-    ``epsilon * mean(q[s']) + (1 - epsilon) * max(q[s'])``. It removes the
-    noise of SARSA's sampled ``a'``; with a *greedy* target policy
-    (``epsilon = 0``) it is Q-learning's target (section 6.6).
+    Under epsilon-greedy the sum is ``epsilon * mean(q[s']) + (1 - epsilon) *
+    max(q[s'])`` (the tied best share ``1 - epsilon``). It removes the noise of
+    SARSA's sampled ``a'``; with ``epsilon = 0`` it is Q-learning's target.
 
     Args:
         q, state, action, reward, next_state, terminated, alpha, gamma: As

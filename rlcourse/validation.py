@@ -1,10 +1,8 @@
 """Checks for user input, with messages that name the argument, value and range.
 
-Every public function validates eagerly: a typo such as ``alpha=10`` should
-fail at once with a sentence a student can act on, not deep inside training.
-
-(Over 300 lines: every argument check of the package is here, each with a
-message naming the argument, the value and what is allowed.)
+A typo such as ``alpha=10`` should fail at once with a sentence a student can
+act on, not deep inside training. Over 300 lines because every argument check
+of the package is here.
 """
 
 from __future__ import annotations
@@ -31,10 +29,8 @@ def check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -
     """Return ``value`` as an int, or raise if it is not an int in range.
 
     Args:
-        name: The argument's name, quoted in the message.
-        value: The value to check.
-        minimum: The smallest int allowed.
-        maximum: The largest int allowed, or None for no upper end.
+        name, value: The argument's name (quoted in the message) and value.
+        minimum, maximum: The smallest and largest ints allowed (None: no top).
 
     Example:
         >>> check_int("episodes", 10, minimum=1)
@@ -71,12 +67,9 @@ def check_range(
     """Return ``value`` as a float, or raise if it lies outside the interval.
 
     Args:
-        name: The argument's name, quoted in the message.
-        value: The value to check.
-        low: The interval's lower end.
-        high: The interval's upper end.
-        low_open: Whether ``low`` itself is excluded.
-        high_open: Whether ``high`` itself is excluded.
+        name, value: The argument's name (quoted in the message) and value.
+        low, high: The interval's ends.
+        low_open, high_open: Whether ``low`` or ``high`` itself is excluded.
 
     Example:
         >>> check_range("alpha", 0.1, 0, 1, low_open=True)
@@ -118,9 +111,7 @@ def check_bins(bins: Any, n_dims: int | None = None) -> tuple[int, ...]:
     if isinstance(bins, numbers.Integral) and not isinstance(bins, bool):
         if bins < 1:
             raise ValueError(f"`bins` must hold ints >= 1, got {bins!r}")
-        if n_dims is None:
-            return (int(bins),)
-        return (int(bins),) * n_dims
+        return (int(bins),) * (1 if n_dims is None else n_dims)
     if not isinstance(bins, Sequence) or isinstance(bins, str):
         try:
             bins = tuple(bins)
@@ -148,17 +139,13 @@ class Interval:
     """The allowed values of one numeric field, as data.
 
     One table of these (:data:`rlcourse.config.CONSTRAINTS`) drives the
-    configuration's own checks, the explorer's slider bounds and the test
-    suite's generated bad inputs, so that a range is written in one place.
+    config's checks, the explorer's sliders and the tests' bad inputs.
 
     Attributes:
         name: The field's name, quoted in error messages.
-        kind: ``int`` or ``float``: the Python type the value is stored as
-            (numpy integers and floats are accepted and converted).
-        low: The lower end, or None for no lower end.
-        high: The upper end, or None for no upper end.
-        closed: Which ends belong to the interval: ``"both"``, ``"left"``,
-            ``"right"`` or ``"neither"``.
+        kind: ``int`` or ``float``, the type stored (numpy numbers converted).
+        low, high: The ends, or None for none.
+        closed: ``"both"``, ``"left"``, ``"right"`` or ``"neither"`` end included.
         doc: What the field means, in a few words.
 
     Example:
@@ -241,20 +228,15 @@ class Interval:
         return f"{left}{low}, {high}{right}"
 
 
-#: The largest Q-table :func:`rlcourse.train` allocates (and :func:`rlcourse.load`
-#: reads) unless told otherwise: 2 GiB, over all seeds. Pass
-#: ``train(..., max_table_bytes=None)`` to lift it.
+#: The largest Q-tables :func:`rlcourse.train` allocates (and :func:`rlcourse.load`
+#: reads), over all seeds, unless ``max_table_bytes=None``.
 MAX_TABLE_BYTES = 2 * 1024**3
 
-#: The most episodes a :class:`~rlcourse.config.QLearningConfig` may ask for:
-#: 250 times the largest preset's, and few enough that one seed's per-episode
-#: arrays (return, length and epsilon, 8 bytes each) stay within
-#: :data:`MAX_TABLE_BYTES` (50 million x 24 bytes = 1.2 GB).
+#: The most episodes a config may ask for: one seed's per-episode arrays
+#: (3 x 8 bytes an episode, 1.2 GB) stay within :data:`MAX_TABLE_BYTES`.
 MAX_EPISODES = 50_000_000
 
-#: The most tilings a :class:`~rlcourse.config.QLearningConfig` may ask for
-#: (Sutton & Barto suggest a power of two at least four times the number of
-#: dimensions: 16 for CartPole's four).
+#: The most tilings a config may ask for.
 MAX_TILINGS = 1024
 
 
@@ -266,12 +248,10 @@ def table_shape(
 ) -> tuple[int, int]:
     """The ``(n_states, n_actions)`` of a Q-table for these spaces.
 
-    The one place that computes it. A ``Discrete`` observation space has one
-    row per state (and takes no ``bins``); a ``Box`` one row per cell of the
-    grid ``bins`` makes. With ``tilings > 1`` (tile coding) a row is a
-    feature: ``tilings`` grids of ``bins + 1`` tiles per dimension (the
-    extra tile covers the offset; :class:`~rlcourse.tiles.TileCoder`). The
-    action space must be ``Discrete``, starting at 0. Nothing is allocated.
+    The one place that computes it: a row per state of a ``Discrete`` space
+    (no ``bins``), per cell of a ``Box``'s grid, or with ``tilings > 1`` per
+    feature of a :class:`~rlcourse.tiles.TileCoder` (``bins + 1`` tiles per
+    dimension per tiling). Actions must be ``Discrete`` from 0.
 
     Raises:
         TypeError: If a space is not one tabular Q-learning can use.
@@ -347,8 +327,7 @@ def table_bytes(
 ) -> int | None:
     """The bytes of ``n_seeds`` float64 Q-tables for these spaces, or None.
 
-    :func:`table_shape` times 8 bytes an entry. None means the spaces are not
-    tabular (the caller's later checks say why).
+    None means the spaces are not tabular (the caller's later checks say why).
 
     Example:
         >>> from gymnasium import spaces
@@ -449,8 +428,7 @@ def check_seeds(seeds: Any) -> tuple[int, ...]:
 def check_env_kwargs(env_kwargs: Any) -> dict[str, Any]:
     """Return a copy of ``env_kwargs`` as a dict (None gives ``{}``).
 
-    numpy numbers among the values become Python numbers (Gymnasium's
-    ``TimeLimit`` refuses ``np.int64``), so that sweeps over ``np.arange`` work.
+    numpy numbers become Python numbers (``TimeLimit`` refuses ``np.int64``).
 
     Example:
         >>> check_env_kwargs({"max_episode_steps": np.int64(50)})
