@@ -1,27 +1,12 @@
 """rlcourse: the small package behind a course on tabular Q-learning.
 
-The course notebooks call these names; each lives in a module named for its
-concept, short enough to read in one sitting:
-
-* :mod:`rlcourse.discretization` -- :class:`Discretizer`
-* :mod:`rlcourse.update` -- :func:`q_update` (and SARSA's ``sarsa_update``)
-* :mod:`rlcourse.planning` -- ``value_iteration``: the exact q* of a toy-text world
-* :mod:`rlcourse.exploration` -- :func:`epsilon_greedy`, the epsilon schedule
-* :mod:`rlcourse.config` -- :class:`QLearningConfig`, :func:`config_for`
-* :mod:`rlcourse.training` -- :func:`train`, :class:`TrainingResult`
-* :mod:`rlcourse.evaluation` -- :func:`evaluate`, :func:`evaluate_tables`,
-  :class:`Evaluation`: greedy play, refereed by the real environment
-* :mod:`rlcourse.storage` -- :func:`save`, :func:`load`
-* :mod:`rlcourse.double_q` -- Double Q-learning (notebook 06)
-* :mod:`rlcourse.maximization_bias` -- Sutton & Barto's Example 6.7 as a
-  Gymnasium env, registered here as ``rlcourse/MaximizationBias-v0``
-
-The fast engine is the subpackage :mod:`rlcourse.fast`. Plots, animations,
-experiments, exercise checks and widgets live in their own modules
-(:mod:`rlcourse.plots` with :mod:`rlcourse.curves`, :mod:`rlcourse.animation`,
-:mod:`rlcourse.experiment`, :mod:`rlcourse.checks`, and :mod:`rlcourse.widgets`
-with :mod:`rlcourse.controls` and :mod:`rlcourse.experiment_figure`) and are
-imported only when used.
+Each name below lives in a module named for its concept (:mod:`~rlcourse.update`,
+:mod:`~rlcourse.exploration`, :mod:`~rlcourse.discretization`,
+:mod:`~rlcourse.config`, :mod:`~rlcourse.environments`, :mod:`~rlcourse.training`,
+:mod:`~rlcourse.evaluation`, :mod:`~rlcourse.storage`). Importing the package
+registers ``rlcourse/MaximizationBias-v0`` (:mod:`~rlcourse.maximization_bias`).
+The fast engine (:mod:`rlcourse.fast`), plots, checks and widgets are imported
+only when used.
 """
 
 from rlcourse.config import QLearningConfig

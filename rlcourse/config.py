@@ -1,10 +1,8 @@
 """Hyperparameters, as one frozen dataclass, and two named configurations.
 
-The tuned preset of each environment is in :data:`rlcourse.environments.FACTS`.
-
-Every hyperparameter of a run lives in a :class:`QLearningConfig`, which
-checks itself when it is made. Because it is frozen, variants are made with
-:func:`dataclasses.replace`, which checks them again::
+A :class:`QLearningConfig` checks itself when made; variants are made with
+:func:`dataclasses.replace`, which checks them again (the tuned presets are in
+:data:`rlcourse.environments.FACTS`)::
 
     >>> import dataclasses
     >>> base = QLearningConfig(alpha=0.1)
@@ -28,11 +26,8 @@ import numpy as np
 
 from rlcourse.validation import MAX_EPISODES, MAX_TILINGS, Interval, check_bins
 
-#: The allowed range of every numeric field of :class:`QLearningConfig`, as
-#: data: ``QLearningConfig.__post_init__`` checks each field against it, the
-#: explorer's sliders read their bounds from it, and the test suite generates
-#: bad inputs from it. ``bins``, ``low`` and ``high`` are sequences, and
-#: ``truncation_is_terminal`` a bool: they are checked by hand below.
+#: The allowed range of every numeric field of :class:`QLearningConfig`, read by
+#: its checks, the explorer's sliders and the tests (the rest is checked by hand).
 CONSTRAINTS: dict[str, Interval] = {
     c.name: c
     for c in (
@@ -81,60 +76,32 @@ OPTIONAL = frozenset({"omega"})
 class QLearningConfig:
     """The hyperparameters of one tabular Q-learning run.
 
-    Epsilon in episode ``k`` (counting from 0) is
-    ``max(epsilon_end, epsilon_start * epsilon_decay**k)``, so
-    ``epsilon_decay=1`` keeps epsilon constant at ``epsilon_start``.
+    Epsilon in episode ``k`` is ``max(epsilon_end, epsilon_start *
+    epsilon_decay**k)``; the ranges are in :data:`CONSTRAINTS`.
 
     Attributes:
-        episodes: Number of training episodes, an int in [1, 50_000_000]
-            (:data:`~rlcourse.validation.MAX_EPISODES`).
-        alpha: Learning rate, in (0, 1].
-        gamma: Discount factor, in [0, 1].
-        epsilon_start: Exploration probability in episode 0, in [0, 1].
-        epsilon_end: The floor epsilon never decays below, in [0, 1].
-        epsilon_decay: Factor applied to epsilon after each episode, in (0, 1].
-        omega: None for a constant step size ``alpha``. A number in (0.5, 1]
-            makes the ``n``-th update of each pair ``(s, a)`` take the step
-            ``alpha / n**omega``: steps that shrink slowly enough to reach
-            every value (their sum diverges) and fast enough to stop the
-            jitter (the sum of their squares converges), the Robbins-Monro
-            conditions. With ``alpha=1, omega=1`` each Q-value is the plain
-            average of its targets.
+        episodes, alpha, gamma: Training episodes, learning rate, discount.
+        epsilon_start, epsilon_end, epsilon_decay: The epsilon schedule.
+        omega: None for a constant step ``alpha``; in (0.5, 1], the ``n``-th
+            update of a pair steps ``alpha / n**omega``, meeting the
+            Robbins-Monro conditions (:func:`~rlcourse.update.step_size`).
         bins: Bins per observation dimension (one int for all, or one each);
             None for a discrete observation space.
-        low: Lower bound of each dimension's bins, or None to use the
-            observation space's own (finite) bounds.
-        high: Upper bound of each dimension's bins, or None likewise.
-        q_init: The value every entry of the Q-table starts at, a finite
-            float. 0 is the usual start; above the returns an episode can
-            earn it is *optimistic* (untried actions look best, so a greedy
-            agent tries them), below them *pessimistic* (Sutton & Barto,
-            section 2.6).
-        truncation_is_terminal: False (right when the time limit is not part
-            of the task): a transition cut short by the time limit still
-            bootstraps from the state it reached. True treats a truncation
-            like a termination, with no bootstrap: the seed tutorial's
-            ``reward + gamma * max(...) * (not done)`` with ``done =
-            terminated or truncated``. It is wrong when the limit is not part
-            of the task (Pardo et al. 2018, "Time Limits in Reinforcement
-            Learning"), and exists so that its cost can be measured.
-        tilings: 1 (the default) for a plain grid of ``bins``: tabular
-            Q-learning, exactly as without this field. More makes it *tile
-            coding* (:class:`~rlcourse.tiles.TileCoder`, Sutton & Barto
-            section 9.5.4): ``tilings`` offset grids of ``bins`` tiles per
-            dimension, Q(s, a) the sum of one weight per tiling, learnt by
-            semi-gradient Q-learning (S&B section 10.1), each active weight moved by
-            ``alpha / tilings`` times the TD error
-            (:func:`~rlcourse.tiles.semi_gradient_q_update`). So ``alpha``
-            keeps its tabular meaning: the step Q(s, a) itself takes. Every
-            weight starts at ``q_init / tilings``, so Q starts at ``q_init``.
-            An int in [1, 1024]; needs ``bins`` (a Box observation space) and
-            ``omega=None``.
-        algorithm: The TD target: ``"q_learning"`` (``max Q(s', .)``),
-            ``"sarsa"`` (``Q(s', a')`` for the ``a'`` taken next, S&B
-            section 6.4) or ``"expected_sarsa"`` (the epsilon-greedy
-            average of ``Q(s', .)``, section 6.6). For a table only
-            (``tilings=1``).
+        low, high: The bins' bounds per dimension, or None (an entry of None:
+            the space's own finite bound).
+        q_init: Every Q-table entry's start. Above the returns an episode can
+            earn it is *optimistic* (a greedy agent tries untried actions),
+            below them *pessimistic* (Sutton & Barto, section 2.6).
+        truncation_is_terminal: True treats a time-limit truncation like a
+            termination, with no bootstrap: the seed tutorial's error when the
+            limit is not part of the task (Pardo et al. 2018, "Time Limits in
+            Reinforcement Learning"), kept so that its cost can be measured.
+        tilings: 1 for a plain grid of ``bins``; more for *tile coding*
+            (:class:`~rlcourse.tiles.TileCoder`, S&B section 9.5.4) learnt by
+            semi-gradient Q-learning (section 10.1), where ``alpha`` keeps its
+            tabular meaning. Needs ``bins`` and ``omega=None``.
+        algorithm: The TD target: ``"q_learning"``, ``"sarsa"`` (S&B section
+            6.4) or ``"expected_sarsa"`` (section 6.6); tables only.
 
     Example:
         >>> QLearningConfig(episodes=500, alpha=0.5, gamma=1.0).epsilon_decay
@@ -161,8 +128,7 @@ class QLearningConfig:
     algorithm: str = "q_learning"
 
     def __post_init__(self) -> None:
-        # Numbers are checked against CONSTRAINTS and stored as Python numbers,
-        # so numpy scalars (from np.arange sweeps, say) act as their equivalents.
+        # Stored as Python numbers, so numpy scalars from sweeps act alike.
         for name, constraint in CONSTRAINTS.items():
             value = getattr(self, name)
             if value is None and name in OPTIONAL:
@@ -253,24 +219,18 @@ def _as_bounds(name: str, value) -> tuple[float | None, ...]:
     return tuple(bounds)
 
 
-#: The seed tutorial's Example 2 settings, kept to measure against: 20 bins in
-#: every dimension over bounds twice CartPole's termination limits, and an
-#: epsilon floor of 0.01. It does not solve CartPole-v1 (see notebook 04).
+#: The seed tutorial's Example 2 settings, kept to measure against: it does not
+#: solve CartPole-v1 (notebook 04).
 TUTORIAL_CARTPOLE = QLearningConfig(
     episodes=5000, alpha=0.1, gamma=0.99,
     epsilon_start=1.0, epsilon_end=0.01, epsilon_decay=0.995,
     bins=20, low=(-4.8, -4.0, -0.42, -4.0), high=(4.8, 4.0, 0.42, 4.0),
 )  # fmt: skip
 
-#: Tile coding for MountainCar-v0 (notebook 07): 16 tilings of 16 x 16 tiles
-#: (Sutton & Barto, section 9.5.4, asymmetric offsets), alpha 0.2 (each
-#: active weight moves 0.2 / 16 of the TD error), gamma 1, epsilon 0 and zero
-#: weights (optimistic, as every reward is -1), 5,000 episodes: 1/40 of the
-#: bins preset's 200,000. Tuned on training seeds 0-7 (alpha 0.5 put 6 of 8 at
-#: -110 or better after 2,000 episodes, 16 x 16 tiles at alpha 0.2 all 8);
-#: judged on the fresh seeds 1000-1063, never used for tuning: 64 of 64 at
-#: -110 or better over 100 greedy episodes on the real environment (worst
-#: -106.0, mean -103.0), asserted by tests/test_presets.py.
+#: Tile coding for MountainCar-v0 (notebook 07): 16 tilings of 16 x 16 tiles,
+#: zero weights (optimistic: every reward is -1), 1/40 of the bins preset's
+#: episodes. Tuned on seeds 0-7; tests/test_presets.py asserts -110 or better
+#: over 100 greedy episodes for 64 of 64 fresh seeds (1000-1063).
 TILES_MOUNTAINCAR = QLearningConfig(
     episodes=5000, alpha=0.2, gamma=1.0,
     epsilon_start=0.0, epsilon_end=0.0, epsilon_decay=1.0, bins=(16, 16), tilings=16,
@@ -280,8 +240,7 @@ _MOVED = ("config_for", "config_or_preset", "resolve_env_id")
 
 
 def __getattr__(name: str) -> Any:
-    """The presets live in :data:`rlcourse.environments.FACTS`, which imports
-    this module; ``rlcourse.config.config_for`` still works, read from there."""
+    """``config_for`` and its kin, moved to :mod:`rlcourse.environments`."""
     if name in _MOVED:
         from rlcourse import environments  # a cycle: environments imports us
 

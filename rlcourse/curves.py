@@ -1,17 +1,9 @@
 """The numbers behind a learning curve: rolling means, thinned for the screen.
 
-A run of 200,000 episodes is far more points than a figure has pixels.
-:func:`smooth` averages the returns over a window, :func:`thin` keeps the
-points that a line of them needs on screen, and :func:`curve_layers` does
-both for the three layers of :func:`~rlcourse.plots.plot_learning_curves`.
-Everything here is numpy, with no drawing.
-
-Example:
-    >>> smooth([1, 2, 3, 4], window=2).tolist()
-    [1.0, 1.5, 2.5, 3.5]
-    >>> layers = curve_layers([[0, 1, 2, 3], [2, 3, 4, 5]], window=2)
-    >>> layers.band[1].tolist()  # the lower edge: the lower seed's rolling mean
-    [0.0, 0.5, 1.5, 2.5]
+A run of 200,000 episodes is far more points than a figure has pixels:
+:func:`smooth` averages over a window, :func:`thin` keeps the points a line
+needs on screen, and :func:`curve_layers` does both for
+:func:`~rlcourse.plots.plot_learning_curves`. Numpy only, no drawing.
 """
 
 from __future__ import annotations
@@ -23,24 +15,15 @@ from numpy.typing import ArrayLike
 
 from rlcourse.validation import check_int
 
-#: The most vertices a learning curve's layer gets: about one per pixel
-#: column of a wide figure, twice over. Longer runs are thinned by :func:`thin`.
+#: The most vertices a learning curve's layer gets (twice a wide figure's columns).
 MAX_POINTS = 1000
 
 
 def smooth(values: ArrayLike, window: int) -> np.ndarray:
     """Trailing rolling mean, with the same length as ``values``.
 
-    Entry ``t`` is the mean of ``values[max(0, t - window + 1) : t + 1]``, so
-    the first entries average the shorter windows available so far. A 2-D
-    array is smoothed along its last axis (one row per seed).
-
-    Args:
-        values: A 1-D sequence, or a 2-D array of rows.
-        window: The number of entries averaged, an int >= 1.
-
-    Returns:
-        A float array of the same shape.
+    Entry ``t`` is the mean of ``values[max(0, t - window + 1) : t + 1]``. A
+    2-D array (one row per seed) is smoothed along its last axis.
 
     Example:
         >>> smooth([1, 2, 3, 4], window=2).tolist()
@@ -65,8 +48,8 @@ class CurveLayers(NamedTuple):
     """The three layers of :func:`~rlcourse.plots.plot_learning_curves`, to draw.
 
     Attributes:
-        faint: ``(x, y)`` of the per-episode mean over seeds.
-        mean: ``(x, y)`` of its rolling mean.
+        faint, mean: ``(x, y)`` of the per-episode mean over seeds, and of its
+            rolling mean.
         band: ``(x, lower, upper)`` of the band over seeds; None for one seed.
         n_seeds: How many seeds were summarised.
     """
@@ -86,9 +69,8 @@ def curve_layers(
 ) -> CurveLayers:
     """Compute the layers of a learning-curve plot, thinned to ``max_points``.
 
-    Episodes are numbered from 1. The rolling means are computed on every
-    episode first and thinned afterwards, so thinning changes what is drawn,
-    never what is averaged.
+    Episodes count from 1. Thinning comes after the rolling means, so it
+    changes what is drawn, never what is averaged.
 
     Example:
         >>> layers = curve_layers([[0.0, 2.0], [2.0, 4.0]], window=1)
@@ -128,19 +110,10 @@ def curve_layers(
 def thin(values: ArrayLike, max_points: int = MAX_POINTS) -> np.ndarray:
     """Indices of the entries of ``values`` that a line of them needs on screen.
 
-    A line of 200,000 points on a figure 700 pixels wide puts hundreds of
-    points in every pixel column; what shows is each column's lowest and
-    highest point. So the entries are cut into ``max_points // 2``
-    consecutive buckets, and each bucket keeps the index of its lowest and of
-    its highest entry, in their order. Up to ``max_points`` entries are all
-    kept.
-
-    Args:
-        values: A 1-D sequence of numbers.
-        max_points: The most indices returned, an int >= 2.
-
-    Returns:
-        Increasing indices into ``values``.
+    What shows of a pixel column's many points is its lowest and highest, so
+    the entries are cut into ``max_points // 2`` buckets, each keeping its
+    lowest and highest entry's index (increasing). Up to ``max_points``
+    entries are all kept; ``max_points`` is an int >= 2.
 
     Example:
         >>> thin([0, 5, 1, 2, 9, 3], max_points=4).tolist()  # 2 buckets of 3
@@ -176,11 +149,7 @@ def _blocks(values: np.ndarray, size: int) -> np.ndarray:
 def _envelope(
     x: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_points: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A band's ``(x, lower, upper)`` with at most ``max_points`` vertices a side.
-
-    Each bucket of episodes becomes a flat step from its first to its last
-    episode, spanning the lowest ``lower`` to the highest ``upper`` in it.
-    """
+    """A band's ``(x, lower, upper)``, each bucket one flat step of its extremes."""
     size = _bucket_size(len(x), max_points)
     if size == 1:
         return x, lower, upper

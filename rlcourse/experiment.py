@@ -1,9 +1,7 @@
 """One experiment: train a configuration on several seeds, then evaluate it.
 
-This is what an explorer runs at every slider change, as a plain function
-that needs no widgets: :func:`run_experiment` trains one Q-table per seed
-with :func:`~rlcourse.training.train` and plays each table's greedy policy
-with :func:`~rlcourse.evaluation.evaluate`, timing both parts.
+What an explorer runs at every slider change, without widgets:
+:func:`run_experiment` trains and evaluates, timing both parts.
 
 Example:
     >>> from rlcourse.config import QLearningConfig
@@ -25,10 +23,9 @@ from rlcourse.config import QLearningConfig
 from rlcourse.evaluation import Evaluation, evaluate
 from rlcourse.training import TrainingResult, train
 
-#: The seeds an experiment (and an explorer) trains unless told otherwise.
+#: The seeds an experiment (and an explorer) trains, and the greedy evaluation
+#: episodes per seed, unless told otherwise.
 DEFAULT_SEEDS = (0, 1, 2, 3)
-
-#: Greedy evaluation episodes per seed, unless told otherwise.
 DEFAULT_EVAL_EPISODES = 20
 
 
@@ -37,10 +34,9 @@ class Experiment:
     """One training run over several seeds, and its greedy evaluation.
 
     Attributes:
-        result: What :func:`~rlcourse.training.train` returned.
-        evaluation: What :func:`~rlcourse.evaluation.evaluate` returned.
-        train_seconds: Wall time of the training call.
-        evaluate_seconds: Wall time of the evaluation call.
+        result, evaluation: What :func:`~rlcourse.training.train` and
+            :func:`~rlcourse.evaluation.evaluate` returned.
+        train_seconds, evaluate_seconds: The wall time of each call.
     """
 
     result: TrainingResult
@@ -84,19 +80,13 @@ def run_experiment(
     """Train ``config`` on every seed, then evaluate each table greedily.
 
     Args:
-        env_id: The Gymnasium environment.
-        config: The hyperparameters.
-        seeds: One seed, or a sequence of distinct seeds.
-        engine: The training engine, passed to :func:`~rlcourse.training.train`.
+        env_id, config, seeds, engine, env_kwargs, progress: As in
+            :func:`~rlcourse.training.train` (progress also for the evaluation).
         eval_episodes: Greedy evaluation episodes per seed.
-        env_kwargs: Extra keyword arguments for ``gymnasium.make``.
-        progress: Progress bars for the training and the evaluation, as in
-            :func:`~rlcourse.training.train` (the explorers pass False).
 
     Returns:
-        An :class:`Experiment`. The evaluation runs on
-        :func:`~rlcourse.evaluation.evaluate`'s default engine, which has the
-        real Gymnasium environment referee what it plays.
+        An :class:`Experiment`, evaluated on :func:`~rlcourse.evaluation.evaluate`'s
+        default engine (refereed by the real environment).
     """
     start = time.perf_counter()
     result = train(

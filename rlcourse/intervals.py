@@ -1,12 +1,9 @@
 """Confidence intervals for verdicts counted over seeds ("31 of 32 solved").
 
-A claim such as "every seed solves CartPole" is a statement about a
-proportion ``p`` (the chance that a fresh seed solves it) measured on a
-finite sample. :func:`clopper_pearson` gives the exact two-sided interval
-for ``p`` from ``successes`` out of ``trials`` (Clopper & Pearson 1934,
-"The use of confidence or fiducial limits illustrated in the case of the
-binomial", Biometrika 26(4)). Its bounds are the ``p`` at which the observed
-count just stops being surprising:
+"Every seed solves CartPole" is a claim about a proportion ``p`` measured on
+a finite sample. :func:`clopper_pearson` gives the exact two-sided interval for
+``p`` (Clopper & Pearson 1934, "The use of confidence or fiducial limits
+illustrated in the case of the binomial", Biometrika 26(4)):
 
 .. math::
 
@@ -14,13 +11,9 @@ count just stops being surprising:
     P(X \\le k \\mid p_{high}) = \\frac{1 - c}{2},
     \\qquad X \\sim \\mathrm{Binomial}(n, p),
 
-with ``p_low = 0`` when ``k = 0`` and ``p_high = 1`` when ``k = n``. For
-``k = n`` the lower bound has the closed form ``((1 - c) / 2) ** (1 / n)``:
-32 of 32 seeds only say that ``p >= 0.891`` (at 95%).
-
-The binomial tail is monotone in ``p``, so each bound is found by bisection
-on ``[0, 1]``, stopped once the interval can no longer be halved in floating
-point (at most :data:`MAX_BISECTIONS` steps). numpy only: no scipy.
+with ``p_low = 0`` when ``k = 0`` and ``p_high = 1`` when ``k = n``: 32 of 32
+seeds only say that ``p >= 0.891`` (at 95%). The tails are monotone in ``p``,
+so each bound is found by bisection (numpy only, no scipy).
 
 Example:
     >>> low, high = clopper_pearson(32, 32)
@@ -37,8 +30,7 @@ import numpy as np
 
 from rlcourse.validation import check_int, check_range
 
-#: Bisection steps allowed per bound. Halving [0, 1] reaches the spacing of
-#: doubles near any p in fewer than 1,100 steps (down to the subnormals).
+#: Bisection steps allowed per bound: enough to reach the spacing of doubles.
 MAX_BISECTIONS = 1100
 
 
@@ -48,18 +40,12 @@ def clopper_pearson(
     """The exact (Clopper-Pearson) confidence interval of a binomial proportion.
 
     Args:
-        successes: The number of successes ``k``, an int in ``0..trials``.
-        trials: The number of trials ``n``, an int >= 1.
-        confidence: The coverage ``c``, in (0, 1); the interval leaves
-            ``(1 - c) / 2`` in each tail.
+        successes, trials: ``k`` in ``0..n`` and ``n >= 1``, ints.
+        confidence: The coverage ``c``, in (0, 1), leaving ``(1 - c) / 2`` a tail.
 
     Returns:
-        ``(low, high)``, with ``0 <= low <= k / n <= high <= 1``. The interval
-        covers the true proportion with probability at least ``c``.
-
-    Raises:
-        TypeError: If ``successes`` or ``trials`` is not an int.
-        ValueError: If an argument is out of range, naming it.
+        ``(low, high)``, ``0 <= low <= k / n <= high <= 1``, covering the true
+        proportion with probability at least ``c``.
 
     Example:
         >>> [round(b, 4) for b in clopper_pearson(0, 10)]  # 1 - 0.025 ** (1/10)

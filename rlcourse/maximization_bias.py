@@ -5,50 +5,24 @@ Two non-terminal states, A (where every episode starts) and B::
         end  <--any of B's-- B <--left-- A --right--> end
              N(-0.1, 1)                0            0
 
-* **A** offers exactly two actions: :data:`LEFT` (action 0) moves to B with
-  reward 0; :data:`RIGHT` (action 1) ends the episode with reward 0.
-* **B** offers *many* actions, every one of which ends the episode with a
-  reward drawn from a normal distribution with mean -0.1 and standard
-  deviation 1 (Sutton & Barto 2nd ed., section 6.7, Example 6.7).
+In A, :data:`LEFT` moves to B and :data:`RIGHT` ends the episode, both with
+reward 0; each of B's *many* actions ends it with a reward ``N(-0.1, 1)``
+(Sutton & Barto 2nd ed., section 6.7, Example 6.7). Left is worth -0.1, right
+0, but ``max_a Q(B, a)`` picks whichever of B's actions paid well so far, so
+Q-learning goes left far too often (Figure 6.5; :mod:`rlcourse.double_q`).
 
-Going left is a mistake: it is worth -0.1 on average, going right 0. But
-*some* of B's actions will have paid well in the few samples seen so far,
-and ``max_a Q(B, a)`` picks exactly those: Q-learning believes that left
-pays and goes there far more often than it should (Figure 6.5). Double
-Q-learning (:mod:`rlcourse.double_q`) is unbiased for the value of the
-action it picks.
+B has 10 actions by default, as in the widely used reproduction of the book's
+figures (github.com/ShangtongZhang/reinforcement-learning-an-introduction,
+``chapter06/maximization_bias.py``); the book says only "many".
 
-**How many actions B has.** The book says only "many". 10 is what the widely
-used reproduction of the book's figures takes (Shangtong Zhang et al.,
-github.com/ShangtongZhang/reinforcement-learning-an-introduction,
-``chapter06/maximization_bias.py``: "possible actions in B, maybe 10
-actions", ``ACTIONS_B = range(0, 10)``), and the default here.
-
-**State-dependent actions, Gymnasium's way.** The action space is
-``Discrete(n_actions)`` in both states (a Gymnasium space cannot change with
-the state), and ``reset`` and ``step`` return ``info["action_mask"]``, an
-``np.int8`` array with one entry per action, 1 = allowed, as Taxi does: in A
-it allows actions 0 and 1 only, in B all of them. Every learner of the
-course honours this mask, when acting and in its max
-(:func:`rlcourse.exploration.masks_actions` is True for this env). An action
-the mask forbids is, as in Taxi, a no-op: it stays in A with reward 0 (so
-Gymnasium's ``check_env``, which steps with ``action_space.sample()``,
-passes).
-
-Observations are ``Discrete(2)``: **0 is A and 1 is B** (:data:`A`,
-:data:`B`). The episode ends on the step that leaves A to the right or
-leaves B; that step returns the observation of the state it was taken in
-(there is no terminal state to observe, and ``terminated=True`` says that
-nothing follows).
-
-The reward noise comes from the environment's own ``np_random``, seeded by
-``reset(seed=...)`` as in every Gymnasium environment: one
-``np_random.normal(mean, std)`` per step taken in B, and no other draw.
-
-Importing :mod:`rlcourse` registers the env as ``rlcourse/MaximizationBias-v0``
-with a time limit of :data:`MAX_EPISODE_STEPS` steps (an episode that honours
-the mask has at most two, so the limit never binds; it is there so that
-nothing can hang).
+The action space is ``Discrete(n_actions)`` in both states; ``info["action_mask"]``
+(int8, 1 = allowed, as Taxi's) allows only 0 and 1 in A, and every learner
+honours it. A forbidden action is a no-op (stay in A, reward 0), so
+``check_env`` passes. Observations are ``Discrete(2)``, **0 is A and 1 is B**;
+the ending step returns the state it was taken in. The noise is one
+``np_random.normal`` per step in B. ``import rlcourse`` registers
+``rlcourse/MaximizationBias-v0`` with a time limit of :data:`MAX_EPISODE_STEPS`,
+so that nothing can hang.
 
 Example:
     >>> import gymnasium as gym
@@ -76,17 +50,11 @@ from gymnasium import spaces
 
 from rlcourse.validation import check_int
 
-#: The observation of state A, where every episode starts.
-A = 0
-#: The observation of state B, reached by going left from A.
-B = 1
-#: The action that goes left in A (to B).
-LEFT = 0
-#: The action that goes right in A (the end).
-RIGHT = 1
-#: The registered id.
+#: The observations of A (the start) and B, and A's two actions.
+A, B = 0, 1
+LEFT, RIGHT = 0, 1
 ENV_ID = "rlcourse/MaximizationBias-v0"
-#: The time limit of the registered env (episodes last one or two steps).
+#: The registered time limit (episodes last one or two steps).
 MAX_EPISODE_STEPS = 10
 #: The number of B's actions, and so of the action space, by default.
 N_ACTIONS = 10
@@ -119,11 +87,9 @@ def true_q(
 ) -> np.ndarray:
     """The true action values ``q*`` (``gamma = 1``), ``(2, n_actions)``.
 
-    ``q*(B, b)`` is B's mean reward for action ``b``; ``q*(A, left)`` is the
-    best of them, ``q*(A, right)`` is 0. The entries of the actions A does
-    not have are 0 (no learner that honours the mask reads them). Starting a
-    learner at ``q*`` leaves nothing to optimism: any drift towards left is
-    the maximization bias alone.
+    ``q*(B, b)`` is B's mean reward; ``q*(A, left)`` is the best of them,
+    ``q*(A, right)`` and A's masked actions are 0. Starting a learner at
+    ``q*`` leaves nothing to optimism: any drift left is the bias alone.
 
     Example:
         >>> true_q(3).tolist()
@@ -141,12 +107,8 @@ class MaximizationBiasEnv(gym.Env):
     """Sutton & Barto's Example 6.7: start in A; left leads to B and a noisy end.
 
     Args:
-        n_actions: The number of B's actions, an int >= 2: the size of the
-            action space (A allows actions 0 and 1 of it). Default 10, as in
-            the reproduction code the module docstring names.
-        mean: The mean of the reward paid on leaving B (the book: -0.1), one
-            number for every action or one per action (to give B's actions
-            different true values).
+        n_actions: The number of B's actions (the action space), an int >= 2.
+        mean: B's mean reward (the book: -0.1), one number or one per action.
         std: Its standard deviation, > 0 (the book: 1).
     """
 
@@ -220,10 +182,7 @@ class MaximizationBiasEnv(gym.Env):
 
 
 def register() -> None:
-    """Register :data:`ENV_ID` with Gymnasium (done by ``import rlcourse``).
-
-    Registering again is harmless: an id already registered is left alone.
-    """
+    """Register :data:`ENV_ID` with Gymnasium, once (``import rlcourse`` does)."""
     if ENV_ID not in gym.registry:
         gym.register(
             id=ENV_ID,

@@ -1,10 +1,8 @@
 """Recorded predictions: write a guess down before a run, compare it after.
 
-A notebook's "Predict first" prompt is a code cell such as ``guess = None``:
-the student replaces ``None`` by a number or one of the offered choices
-before the experiment runs, and the cell after it prints
-:func:`compare_prediction`. Nothing is graded, and a blank guess (``None`` or
-``""``) only prints the measured answer, so a run never fails on it.
+A "Predict first" cell such as ``guess = None`` takes a number or a choice
+before the experiment runs; the cell after prints :func:`compare_prediction`.
+Nothing is graded, and a blank guess only prints the measured answer.
 """
 
 from __future__ import annotations
@@ -24,18 +22,14 @@ def compare_prediction(
     """Say how far a recorded guess is from the measured answer.
 
     Args:
-        guess: The student's guess: ``None`` or ``""`` if not written, a
-            number, or one of ``choices`` (case and spaces do not matter).
+        guess: ``None`` or ``""`` if not written, a number, or one of
+            ``choices`` (case and spaces do not matter).
         measured: What the run measured: a number, or one of ``choices``.
         choices: The answers a choice question allows; empty for a number.
         unit: Written after each number (``" seeds"``).
 
-    Returns:
-        One line for the notebook to print.
-
     Raises:
-        TypeError: If a number was asked for and ``guess`` is not one.
-        ValueError: If ``guess`` is not one of ``choices``, or a number is NaN.
+        TypeError, ValueError: For a guess that is not a number or a choice, or NaN.
 
     Example:
         >>> compare_prediction(3, 0, unit=" seeds")

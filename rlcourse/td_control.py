@@ -1,12 +1,9 @@
 """Sarsa, Expected Sarsa and Q-learning side by side: Sutton & Barto's Figure 6.3.
 
-The three differ only in their TD target (S&B sections 6.4-6.6; see
-``QLearningConfig.algorithm``). Figure 6.3 runs each on the cliff walk with a
-constant epsilon 0.1 and no discounting, for step sizes alpha from 0.1 to 1,
-and reports two numbers per alpha: the *interim* performance, the mean return
-of the first 100 episodes (averaged over 50,000 runs in the book), and the
-*asymptotic* one, the mean return of 100,000 episodes (over 10 runs). Both
-are online returns: of the epsilon-greedy behaviour while it learns.
+The three differ only in their TD target (S&B sections 6.4-6.6). Figure 6.3
+runs each on the cliff walk (epsilon 0.1, gamma 1) for alpha from 0.1 to 1 and
+reports the online mean return of the first 100 episodes (*interim*, 50,000
+runs in the book) and of 100,000 episodes (*asymptotic*, 10 runs).
 
 Example:
     >>> runs = alpha_sweep([0.5], episodes=10, runs=3, algorithms=("sarsa",))
@@ -49,8 +46,8 @@ def alpha_sweep(
 ) -> dict[str, np.ndarray]:
     """Each run's mean return over its ``episodes``, for every algorithm and alpha.
 
-    Run ``i`` is seed ``first_seed + i``, the same for every algorithm and
-    alpha; epsilon stays constant, gamma is 1 and the table starts at 0.
+    Run ``i`` is seed ``first_seed + i`` for every algorithm and alpha;
+    epsilon is constant, gamma 1, the table starts at 0.
 
     Returns:
         ``{algorithm: (len(alphas), runs) array}``.
