@@ -70,7 +70,7 @@ def double_q_update(
     rng: np.random.Generator,
     next_mask: np.ndarray | None = None,
 ) -> float:
-    """Apply one Double Q-learning update to ``q1`` or ``q2``, in place.
+    """Apply one Double Q-learning update to ``q1`` or ``q2``; return its TD error.
 
     A fair coin (``rng.random() < 0.5``: update ``q1``) chooses the table to
     update. Its argmax picks the next action (ties: lowest index; with
@@ -84,9 +84,6 @@ def double_q_update(
         alpha, gamma: The learning rate in (0, 1] and discount in [0, 1].
         rng: The generator that flips the coin (one ``random()`` draw).
         next_mask: None, or the action mask of ``s'`` (nonzero = allowed).
-
-    Returns:
-        The TD error of the table that was updated, before the update.
 
     Example:
         >>> q1, q2 = np.zeros((2, 2)), np.zeros((2, 2))
@@ -155,9 +152,6 @@ def train_double_q(
             :func:`~rlcourse.config.config_for`.
         seed: The training seed, an int >= 0.
         env_kwargs: Extra keyword arguments for ``gymnasium.make``.
-
-    Returns:
-        A :class:`DoubleQResult`.
 
     Example:
         >>> import rlcourse
@@ -265,9 +259,6 @@ def maximization_bias_runs(
             given to both tables of Double Q-learning.
         env_kwargs: Keyword arguments of
             :class:`~rlcourse.maximization_bias.MaximizationBiasEnv`.
-
-    Returns:
-        A :class:`BiasRuns`.
 
     Example:
         >>> runs = maximization_bias_runs("double_q", seeds=range(100))
@@ -408,9 +399,6 @@ def max_estimates(
         samples: Rewards per action in each set, an int >= 1.
         trials: Independent repetitions, an int >= 2.
         rng: The generator (None: ``np.random.default_rng(0)``).
-
-    Returns:
-        A :class:`MaxEstimates`.
 
     Example:
         >>> e = max_estimates([0.0, -0.1], samples=10, trials=20_000)

@@ -137,9 +137,6 @@ def epsilon_greedy(
         rng: The generator to draw from.
         mask: None, or the state's action mask (nonzero = allowed).
 
-    Returns:
-        The chosen action, as a Python int.
-
     Example:
         >>> rng = np.random.default_rng(0)
         >>> epsilon_greedy(np.array([0.0, 2.0, 1.0]), epsilon=0.0, rng=rng)

@@ -93,9 +93,6 @@ def value_iteration(
         tol, max_iterations: Stop below this change (> 0), or raise after this
             many sweeps (>= 1).
 
-    Returns:
-        ``q_*``, shape ``(n_states, n_actions)``.
-
     Raises:
         RuntimeError: If the table still changes after ``max_iterations``.
 

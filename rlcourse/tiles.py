@@ -42,9 +42,6 @@ def asymmetric_offsets(tilings: int, n_dims: int) -> np.ndarray:
     Args:
         tilings, n_dims: The numbers of tilings and dimensions (>= 1).
 
-    Returns:
-        A float64 array of shape ``(tilings, n_dims)`` with values in [0, 1).
-
     Example:
         >>> asymmetric_offsets(4, 2).tolist()
         [[0.0, 0.0], [0.25, 0.75], [0.5, 0.5], [0.75, 0.25]]
@@ -240,7 +237,7 @@ def semi_gradient_q_update(
     alpha: float,
     gamma: float,
 ) -> float:
-    """One semi-gradient Q-learning update of the weights, in place.
+    """One semi-gradient Q-learning update of the weights; return the TD error.
 
     With ``Q(s, a) = w_a . x(s)`` and binary features ``x(s)``, the gradient
     is ``x(s)``; the semi-gradient update (Sutton & Barto, 2nd ed., section
@@ -259,9 +256,6 @@ def semi_gradient_q_update(
         action, reward: The action ``a`` taken and the reward ``r``.
         terminated: True if ``s'`` is terminal (no bootstrap).
         alpha, gamma: The step size (divided among the tilings) and discount.
-
-    Returns:
-        The TD error ``delta`` before the update.
 
     Example:
         >>> w = np.zeros((6, 2))

@@ -107,7 +107,7 @@ def train_one_episode(
     masked: bool = False,
     algorithm: str = "q_learning",
 ) -> tuple[float, int]:
-    """Play one epsilon-greedy episode, updating ``q`` after every step.
+    """Play one epsilon-greedy episode, updating ``q`` each step: (return, steps).
 
     This is the whole algorithm; the rest of this module is bookkeeping.
 
@@ -127,9 +127,6 @@ def train_one_episode(
         masked: Honour ``info["action_mask"]`` (acting and in the max).
         algorithm: The TD target (:attr:`QLearningConfig.algorithm`); SARSA
             chooses ``a'`` before the update.
-
-    Returns:
-        The episode's return and its number of steps.
     """
     if omega is not None and counts is None:
         raise ValueError("`omega` needs `counts`, an array shaped like `q`")
@@ -186,10 +183,10 @@ def train_one_tile_episode(
     *,
     truncation_is_terminal: bool = False,
 ) -> tuple[float, int]:
-    """Play one epsilon-greedy episode with tile coding, updating ``weights``.
+    """:func:`train_one_episode` with tile coding, updating ``weights``.
 
-    :func:`train_one_episode` with a state's row replaced by its active tiles:
-    Q(s, .) is :func:`~rlcourse.tiles.tile_values`, and the update is
+    A state's row is replaced by its active tiles: Q(s, .) is
+    :func:`~rlcourse.tiles.tile_values`, the update
     :func:`~rlcourse.tiles.semi_gradient_q_update`.
 
     Args:
@@ -198,9 +195,6 @@ def train_one_tile_episode(
         weights: ``(coder.n_features, n_actions)``, updated in place.
         epsilon, alpha, gamma, rng, seed, truncation_is_terminal: As in
             :func:`train_one_episode`.
-
-    Returns:
-        The episode's return and its number of steps.
     """
     obs, _ = env.reset(seed=seed)
     features = coder.index(obs)
@@ -247,9 +241,6 @@ def train(
         progress: None shows a progress bar after 2 s, True at once, False never.
         max_table_bytes: Refuse larger Q-tables (all seeds) before allocating;
             None lifts the limit.
-
-    Returns:
-        A :class:`TrainingResult`.
 
     Example:
         >>> from rlcourse.config import QLearningConfig

@@ -101,7 +101,7 @@ def sarsa_update(
     alpha: float,
     gamma: float,
 ) -> float:
-    """Apply one SARSA update to ``q[state, action]``, in place.
+    """Apply one SARSA update to ``q[state, action]`` in place; return the TD error.
 
     SARSA (Sutton & Barto, section 6.4) bootstraps from the action the agent
     really takes next, ``r + gamma * Q(s', a')``, so it learns the values of
@@ -111,9 +111,6 @@ def sarsa_update(
         q, state, action, reward, next_state, terminated, alpha, gamma: As
             for :func:`q_update`.
         next_action: The action ``a'`` chosen in ``s'`` (by the same policy).
-
-    Returns:
-        The TD error ``target - Q(s, a)`` before the update.
 
     Example:
         >>> q = np.zeros((2, 2))
@@ -144,7 +141,7 @@ def expected_sarsa_update(
     gamma: float,
     epsilon: float,
 ) -> float:
-    """Apply one Expected Sarsa update to ``q[state, action]``, in place.
+    """Apply one Expected Sarsa update to ``q[s, a]`` in place; return the TD error.
 
     Expected Sarsa (Sutton & Barto, section 6.6, equation 6.9) bootstraps
     from the *expected* next value under the policy the agent follows:
@@ -162,9 +159,6 @@ def expected_sarsa_update(
         q, state, action, reward, next_state, terminated, alpha, gamma: As
             for :func:`q_update`.
         epsilon: The exploration probability of the policy, in [0, 1].
-
-    Returns:
-        The TD error ``target - Q(s, a)`` before the update.
 
     Example:
         >>> q = np.zeros((2, 2))

@@ -33,12 +33,6 @@ def check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -
         minimum, maximum: The smallest and largest ints allowed (None: no top).
 
     Example:
-        >>> check_int("episodes", 10, minimum=1)
-        10
-        >>> check_int("episodes", 0, minimum=1)
-        Traceback (most recent call last):
-        ...
-        ValueError: `episodes` must be an int >= 1, got 0
         >>> check_int("steps", 2**63, minimum=1, maximum=INT64_MAX)
         Traceback (most recent call last):
         ...
@@ -72,8 +66,6 @@ def check_range(
         low_open, high_open: Whether ``low`` or ``high`` itself is excluded.
 
     Example:
-        >>> check_range("alpha", 0.1, 0, 1, low_open=True)
-        0.1
         >>> check_range("alpha", 0, 0, 1, low_open=True)
         Traceback (most recent call last):
         ...
@@ -96,30 +88,23 @@ def check_range(
 def check_bins(bins: Any, n_dims: int | None = None) -> tuple[int, ...]:
     """Return ``bins`` as a tuple of ints >= 1, one per dimension.
 
-    Args:
-        bins: One int for every dimension, or a sequence with one per dimension.
-        n_dims: The number of dimensions, or None to accept any length.
+    ``bins`` is one int for every dimension or one per dimension; ``n_dims``
+    is the number of dimensions, or None to accept any length.
 
     Example:
         >>> check_bins(3, n_dims=2)
         (3, 3)
-        >>> check_bins((3, 0))
-        Traceback (most recent call last):
-        ...
-        ValueError: `bins` must hold ints >= 1, got (3, 0)
     """
     if isinstance(bins, numbers.Integral) and not isinstance(bins, bool):
         if bins < 1:
             raise ValueError(f"`bins` must hold ints >= 1, got {bins!r}")
         return (int(bins),) * (1 if n_dims is None else n_dims)
-    if not isinstance(bins, Sequence) or isinstance(bins, str):
-        try:
-            bins = tuple(bins)
-        except TypeError:
-            raise TypeError(
-                f"`bins` must be an int or a sequence of ints, got {bins!r}"
-            ) from None
-    bins = tuple(bins)
+    try:
+        bins = tuple(bins)
+    except TypeError:
+        raise TypeError(
+            f"`bins` must be an int or a sequence of ints, got {bins!r}"
+        ) from None
     if not bins or not all(
         isinstance(b, numbers.Integral) and not isinstance(b, bool) for b in bins
     ):
@@ -149,14 +134,9 @@ class Interval:
         doc: What the field means, in a few words.
 
     Example:
-        >>> import numpy as np
         >>> alpha = Interval("alpha", float, 0, 1, closed="right", doc="step size")
         >>> str(alpha), alpha.check(np.float64(0.5)), 0 in alpha
         ('(0, 1]', 0.5, False)
-        >>> alpha.check(1.5)
-        Traceback (most recent call last):
-        ...
-        ValueError: `alpha` must be in (0, 1], got 1.5
     """
 
     name: str
@@ -254,13 +234,9 @@ def table_shape(
     dimension per tiling). Actions must be ``Discrete`` from 0.
 
     Raises:
-        TypeError: If a space is not one tabular Q-learning can use.
-        ValueError: If ``bins`` does not fit the observation space.
+        TypeError, ValueError: For spaces that are not tabular, or unfit ``bins``.
 
     Example:
-        >>> from gymnasium import spaces
-        >>> table_shape(spaces.Discrete(48), spaces.Discrete(4))
-        (48, 4)
         >>> table_shape(spaces.Box(-1, 1, shape=(2,)), spaces.Discrete(3), (4, 5))
         (20, 3)
         >>> table_shape(spaces.Box(-1, 1, shape=(2,)), spaces.Discrete(3), 12, 16)
@@ -302,7 +278,6 @@ def check_action_space(action_space: spaces.Space) -> int:
     """The number of actions, refusing anything but a ``Discrete`` space from 0.
 
     Example:
-        >>> from gymnasium import spaces
         >>> check_action_space(spaces.Discrete(3))
         3
     """
@@ -330,10 +305,8 @@ def table_bytes(
     None means the spaces are not tabular (the caller's later checks say why).
 
     Example:
-        >>> from gymnasium import spaces
-        >>> box = spaces.Box(-1, 1, shape=(4,))
-        >>> table_bytes(box, spaces.Discrete(2), 100, n_seeds=8) / 2**30
-        11.920928955078125
+        >>> table_bytes(spaces.Box(-1, 1, shape=(4,)), spaces.Discrete(2), 10, 8)
+        1280000
     """
     discrete = isinstance(observation_space, spaces.Discrete)
     try:
@@ -371,11 +344,7 @@ def check_table_size(
 ) -> None:
     """Refuse Q-tables larger than ``max_bytes`` before they are allocated.
 
-    Raises:
-        ValueError: Naming ``bins``, the seeds, the size and the limit.
-
     Example:
-        >>> from gymnasium import spaces
         >>> box = spaces.Box(-1, 1, shape=(4,))
         >>> check_table_size(box, spaces.Discrete(2), 100, seeds=range(8))
         Traceback (most recent call last):
