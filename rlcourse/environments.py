@@ -333,10 +333,7 @@ def check_reproducible_env(env_id: str, env_kwargs: dict) -> None:
 
 
 def unsupported_reason(env_id: str, env_kwargs: dict[str, Any] | None) -> str | None:
-    """Why the fast engine cannot reproduce ``gym.make(env_id, **env_kwargs)``.
-
-    Returns:
-        None when it can, else one sentence naming the obstacle.
+    """Why the fast engine cannot reproduce ``gym.make(env_id, **env_kwargs)``, or None.
 
     Example:
         >>> print(unsupported_reason("CartPole-v1", {"sutton_barto_reward": True}))

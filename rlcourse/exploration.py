@@ -84,8 +84,6 @@ def greedy_actions(q: np.ndarray, masks: np.ndarray | None = None) -> np.ndarray
 
     Example:
         >>> q = np.array([[0.0, -1.0, 5.0], [1.0, 2.0, 2.0]])
-        >>> greedy_actions(q).tolist()
-        [2, 1]
         >>> greedy_actions(q, [[1, 1, 0], [1, 1, 1]]).tolist()  # 2 not allowed in 0
         [0, 1]
     """
@@ -189,11 +187,10 @@ def epsilon_at(
         >>> round(epsilon_at(1000, 1.0, 0.01, 0.995), 4)  # 0.995**1000 = 0.0067
         0.01
     """
-    return float(
-        epsilon_schedule_values(episode + 1, epsilon_start, epsilon_end, epsilon_decay)[
-            -1
-        ]
+    values = epsilon_schedule_values(
+        episode + 1, epsilon_start, epsilon_end, epsilon_decay
     )
+    return float(values[-1])
 
 
 def epsilon_schedule_values(

@@ -90,11 +90,8 @@ def value_iteration(
     Args:
         env_or_P: As in :func:`transition_arrays`.
         gamma: The discount factor, in [0, 1].
-        tol, max_iterations: Stop below this change (> 0), or raise after this
-            many sweeps (>= 1).
-
-    Raises:
-        RuntimeError: If the table still changes after ``max_iterations``.
+        tol, max_iterations: Stop below this change (> 0), or raise
+            RuntimeError after this many sweeps (>= 1).
 
     Example:
         >>> import gymnasium as gym
