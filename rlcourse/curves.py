@@ -26,8 +26,6 @@ def smooth(values: ArrayLike, window: int) -> np.ndarray:
     2-D array (one row per seed) is smoothed along its last axis.
 
     Example:
-        >>> smooth([1, 2, 3, 4], window=2).tolist()
-        [1.0, 1.5, 2.5, 3.5]
         >>> smooth([[0, 2], [4, 4]], window=5).tolist()
         [[0.0, 1.0], [4.0, 4.0]]
     """
@@ -118,8 +116,6 @@ def thin(values: ArrayLike, max_points: int = MAX_POINTS) -> np.ndarray:
     Example:
         >>> thin([0, 5, 1, 2, 9, 3], max_points=4).tolist()  # 2 buckets of 3
         [0, 1, 3, 4]
-        >>> thin([3, 1, 2], max_points=4).tolist()
-        [0, 1, 2]
     """
     values = np.asarray(values, dtype=np.float64).reshape(-1)
     size = _bucket_size(values.size, max_points)

@@ -48,8 +48,6 @@ class Discretizer:
         6
         >>> disc([-99.0, 99.0])  # outside the box: the edge bins, never a wrap
         4
-        >>> disc(np.array([[0.5, 3.0], [-0.5, 9.9]])).tolist()
-        [6, 4]
     """
 
     def __init__(

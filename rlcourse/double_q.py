@@ -147,11 +147,9 @@ def train_double_q(
     first ``reset`` and :func:`~rlcourse.exploration.agent_rng` (actions, coins).
 
     Args:
-        env_id: A Gymnasium id with Discrete observation and action spaces.
-        config: alpha, gamma, episodes and the epsilon schedule; None uses
-            :func:`~rlcourse.config.config_for`.
+        env_id, config, env_kwargs: As in :func:`rlcourse.train`, with Discrete
+            observations.
         seed: The training seed, an int >= 0.
-        env_kwargs: Extra keyword arguments for ``gymnasium.make``.
 
     Example:
         >>> import rlcourse

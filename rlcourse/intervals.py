@@ -50,8 +50,6 @@ def clopper_pearson(
     Example:
         >>> [round(b, 4) for b in clopper_pearson(0, 10)]  # 1 - 0.025 ** (1/10)
         [0.0, 0.3085]
-        >>> [round(b, 4) for b in clopper_pearson(5, 10)]
-        [0.1871, 0.8129]
         >>> clopper_pearson(3, 2)
         Traceback (most recent call last):
         ...

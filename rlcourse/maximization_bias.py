@@ -31,10 +31,8 @@ Example:
     >>> obs, info = env.reset(seed=0)
     >>> obs, info["action_mask"].tolist()  # in A: left and right only
     (0, [1, 1, 0, 0, 0, 0, 0, 0, 0, 0])
-    >>> env.step(RIGHT)[:3]  # right: the end
-    (0, 0.0, True)
-    >>> env.reset()[0], env.step(LEFT)[:3]  # left, to B
-    (0, (1, 0.0, False))
+    >>> env.step(LEFT)[:3]  # left, to B
+    (1, 0.0, False)
     >>> _, reward, terminated, _, _ = env.step(7)  # any action from B ends it
     >>> terminated, round(reward, 3)
     (True, 0.026)

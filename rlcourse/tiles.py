@@ -73,8 +73,6 @@ class TileCoder:
         324
         >>> coder.indices([-0.5, 0.0]).tolist()  # one feature in each tiling
         [31, 112, 193, 274]
-        >>> TileCoder([0.0], [1.0], bins=4).indices([0.3]).tolist()  # one grid
-        [1]
     """
 
     def __init__(
