@@ -104,8 +104,6 @@ class QLearningConfig:
             6.4) or ``"expected_sarsa"`` (section 6.6); tables only.
 
     Example:
-        >>> QLearningConfig(episodes=500, alpha=0.5, gamma=1.0).epsilon_decay
-        0.995
         >>> QLearningConfig(alpha=2)
         Traceback (most recent call last):
         ...

@@ -214,12 +214,7 @@ class Discretizer:
 
 def _row_major_strides(shape: tuple[int, ...]) -> tuple[int, ...]:
     """Strides of a C-ordered grid, counted in cells: ``(2, 3, 4) -> (12, 4, 1)``."""
-    strides = []
-    step = 1
-    for n in reversed(shape):
-        strides.append(step)
-        step *= n
-    return tuple(reversed(strides))
+    return tuple(math.prod(shape[i + 1 :]) for i in range(len(shape)))
 
 
 def _override(bounds: np.ndarray, given, name: str, n_dims: int) -> np.ndarray:

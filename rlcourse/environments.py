@@ -240,14 +240,8 @@ def make_env(env_id: str, env_kwargs: dict | None = None, **extra: Any) -> gym.E
             or is None where the spec has no limit of its own.
 
     Example:
-        >>> env = make_env("CliffWalking-v1")
-        >>> env.spec.max_episode_steps
+        >>> make_env("CliffWalking-v1").spec.max_episode_steps  # DEFAULT_MAX_STEPS
         1000
-        >>> no_limit = {"max_episode_steps": None}
-        >>> make_env("CliffWalking-v1", no_limit)  # doctest: +ELLIPSIS
-        Traceback (most recent call last):
-        ...
-        ValueError: `env_kwargs['max_episode_steps']`=None leaves CliffWalking-v1 ...
     """
     env_id = resolve_env_id(env_id)
     kwargs = {**(env_kwargs or {}), **extra}

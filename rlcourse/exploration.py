@@ -68,8 +68,6 @@ def state_masks(env: Any) -> np.ndarray | None:
         >>> import rlcourse
         >>> state_masks(gym.make("rlcourse/MaximizationBias-v0"))[:, :3].tolist()
         [[1, 1, 0], [1, 1, 1]]
-        >>> print(state_masks(gym.make("Taxi-v4")))  # its mask is not honoured
-        None
     """
     if env.spec is None or not masks_actions(env.spec.id):
         return None

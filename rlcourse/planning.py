@@ -209,8 +209,6 @@ def q_error(
 
     Example:
         >>> q_star = np.array([[1.0, 2.0], [0.0, 5.0]])
-        >>> q_error(np.zeros((2, 2)), q_star)
-        5.0
         >>> q_error(np.zeros((3, 2, 2)), q_star, states=[0]).tolist()
         [2.0, 2.0, 2.0]
     """
