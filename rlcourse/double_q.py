@@ -13,9 +13,9 @@ and lets one pick while the other evaluates; a fair coin chooses which to update
     \\cdot (1 - \\text{terminated}) - Q_1(s, a)\\bigr]
 
 and the same with 1 and 2 swapped (Sutton & Barto 2nd ed., equation 6.10).
-The agent acts epsilon-greedily on ``Q_1 + Q_2``. The double target is not
-unbiased for the max either: it *underestimates* it (van Hasselt 2010,
-"Double Q-learning", NeurIPS); :func:`max_estimates` shows both biases.
+The agent acts epsilon-greedily on ``Q_1 + Q_2``. The double target in turn
+*underestimates* the max (van Hasselt 2010, "Double Q-learning", NeurIPS):
+:func:`max_estimates` shows both biases.
 
 Over 300 lines because the readable loop, the compiled many-seed runs of
 Figure 6.5 tested against it, and the estimator demo are one lesson (notebook 06).
