@@ -227,8 +227,8 @@ TUTORIAL_CARTPOLE = QLearningConfig(
 
 #: Tile coding for MountainCar-v0 (notebook 07): 16 tilings of 16 x 16 tiles,
 #: zero weights (optimistic: every reward is -1), 1/40 of the bins preset's
-#: episodes. Tuned on seeds 0-7; tests/test_presets.py asserts -110 or better
-#: over 100 greedy episodes for 64 of 64 fresh seeds (1000-1063).
+#: episodes. Tuned on seeds 0-7; tests/test_presets.py asserts a greedy mean of
+#: -110 or better over 100 episodes on each of 64 fresh seeds (1000-1063).
 TILES_MOUNTAINCAR = QLearningConfig(
     episodes=5000, alpha=0.2, gamma=1.0,
     epsilon_start=0.0, epsilon_end=0.0, epsilon_decay=1.0, bins=(16, 16), tilings=16,
