@@ -1,10 +1,8 @@
 """Checks for user input, with messages that name the argument, value and range.
 
-Every public function validates eagerly: a typo such as ``alpha=10`` should
-fail at once with a sentence a student can act on, not deep inside training.
-
-(Over 300 lines: every argument check of the package is here, each with a
-message naming the argument, the value and what is allowed.)
+A typo such as ``alpha=10`` should fail at once with a sentence a student can
+act on, not deep inside training. Over 300 lines because every argument check
+of the package is here.
 """
 
 from __future__ import annotations
@@ -31,18 +29,10 @@ def check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -
     """Return ``value`` as an int, or raise if it is not an int in range.
 
     Args:
-        name: The argument's name, quoted in the message.
-        value: The value to check.
-        minimum: The smallest int allowed.
-        maximum: The largest int allowed, or None for no upper end.
+        name, value: The argument's name (quoted in the message) and value.
+        minimum, maximum: The smallest and largest ints allowed (None: no top).
 
     Example:
-        >>> check_int("episodes", 10, minimum=1)
-        10
-        >>> check_int("episodes", 0, minimum=1)
-        Traceback (most recent call last):
-        ...
-        ValueError: `episodes` must be an int >= 1, got 0
         >>> check_int("steps", 2**63, minimum=1, maximum=INT64_MAX)
         Traceback (most recent call last):
         ...
@@ -71,16 +61,11 @@ def check_range(
     """Return ``value`` as a float, or raise if it lies outside the interval.
 
     Args:
-        name: The argument's name, quoted in the message.
-        value: The value to check.
-        low: The interval's lower end.
-        high: The interval's upper end.
-        low_open: Whether ``low`` itself is excluded.
-        high_open: Whether ``high`` itself is excluded.
+        name, value: The argument's name (quoted in the message) and value.
+        low, high: The interval's ends.
+        low_open, high_open: Whether ``low`` or ``high`` itself is excluded.
 
     Example:
-        >>> check_range("alpha", 0.1, 0, 1, low_open=True)
-        0.1
         >>> check_range("alpha", 0, 0, 1, low_open=True)
         Traceback (most recent call last):
         ...
@@ -103,32 +88,23 @@ def check_range(
 def check_bins(bins: Any, n_dims: int | None = None) -> tuple[int, ...]:
     """Return ``bins`` as a tuple of ints >= 1, one per dimension.
 
-    Args:
-        bins: One int for every dimension, or a sequence with one per dimension.
-        n_dims: The number of dimensions, or None to accept any length.
+    ``bins`` is one int for every dimension or one per dimension; ``n_dims``
+    is the number of dimensions, or None to accept any length.
 
     Example:
         >>> check_bins(3, n_dims=2)
         (3, 3)
-        >>> check_bins((3, 0))
-        Traceback (most recent call last):
-        ...
-        ValueError: `bins` must hold ints >= 1, got (3, 0)
     """
     if isinstance(bins, numbers.Integral) and not isinstance(bins, bool):
         if bins < 1:
             raise ValueError(f"`bins` must hold ints >= 1, got {bins!r}")
-        if n_dims is None:
-            return (int(bins),)
-        return (int(bins),) * n_dims
-    if not isinstance(bins, Sequence) or isinstance(bins, str):
-        try:
-            bins = tuple(bins)
-        except TypeError:
-            raise TypeError(
-                f"`bins` must be an int or a sequence of ints, got {bins!r}"
-            ) from None
-    bins = tuple(bins)
+        return (int(bins),) * (1 if n_dims is None else n_dims)
+    try:
+        bins = tuple(bins)
+    except TypeError:
+        raise TypeError(
+            f"`bins` must be an int or a sequence of ints, got {bins!r}"
+        ) from None
     if not bins or not all(
         isinstance(b, numbers.Integral) and not isinstance(b, bool) for b in bins
     ):
@@ -148,28 +124,19 @@ class Interval:
     """The allowed values of one numeric field, as data.
 
     One table of these (:data:`rlcourse.config.CONSTRAINTS`) drives the
-    configuration's own checks, the explorer's slider bounds and the test
-    suite's generated bad inputs, so that a range is written in one place.
+    config's checks, the explorer's sliders and the tests' bad inputs.
 
     Attributes:
         name: The field's name, quoted in error messages.
-        kind: ``int`` or ``float``: the Python type the value is stored as
-            (numpy integers and floats are accepted and converted).
-        low: The lower end, or None for no lower end.
-        high: The upper end, or None for no upper end.
-        closed: Which ends belong to the interval: ``"both"``, ``"left"``,
-            ``"right"`` or ``"neither"``.
+        kind: ``int`` or ``float``, the type stored (numpy numbers converted).
+        low, high: The ends, or None for none.
+        closed: ``"both"``, ``"left"``, ``"right"`` or ``"neither"`` end included.
         doc: What the field means, in a few words.
 
     Example:
-        >>> import numpy as np
         >>> alpha = Interval("alpha", float, 0, 1, closed="right", doc="step size")
         >>> str(alpha), alpha.check(np.float64(0.5)), 0 in alpha
         ('(0, 1]', 0.5, False)
-        >>> alpha.check(1.5)
-        Traceback (most recent call last):
-        ...
-        ValueError: `alpha` must be in (0, 1], got 1.5
     """
 
     name: str
@@ -241,20 +208,15 @@ class Interval:
         return f"{left}{low}, {high}{right}"
 
 
-#: The largest Q-table :func:`rlcourse.train` allocates (and :func:`rlcourse.load`
-#: reads) unless told otherwise: 2 GiB, over all seeds. Pass
-#: ``train(..., max_table_bytes=None)`` to lift it.
+#: The largest Q-tables :func:`rlcourse.train` allocates (and :func:`rlcourse.load`
+#: reads), over all seeds, unless ``max_table_bytes=None``.
 MAX_TABLE_BYTES = 2 * 1024**3
 
-#: The most episodes a :class:`~rlcourse.config.QLearningConfig` may ask for:
-#: 250 times the largest preset's, and few enough that one seed's per-episode
-#: arrays (return, length and epsilon, 8 bytes each) stay within
-#: :data:`MAX_TABLE_BYTES` (50 million x 24 bytes = 1.2 GB).
+#: The most episodes a config may ask for: one seed's per-episode arrays
+#: (3 x 8 bytes an episode, 1.2 GB) stay within :data:`MAX_TABLE_BYTES`.
 MAX_EPISODES = 50_000_000
 
-#: The most tilings a :class:`~rlcourse.config.QLearningConfig` may ask for
-#: (Sutton & Barto suggest a power of two at least four times the number of
-#: dimensions: 16 for CartPole's four).
+#: The most tilings a config may ask for.
 MAX_TILINGS = 1024
 
 
@@ -266,21 +228,15 @@ def table_shape(
 ) -> tuple[int, int]:
     """The ``(n_states, n_actions)`` of a Q-table for these spaces.
 
-    The one place that computes it. A ``Discrete`` observation space has one
-    row per state (and takes no ``bins``); a ``Box`` one row per cell of the
-    grid ``bins`` makes. With ``tilings > 1`` (tile coding) a row is a
-    feature: ``tilings`` grids of ``bins + 1`` tiles per dimension (the
-    extra tile covers the offset; :class:`~rlcourse.tiles.TileCoder`). The
-    action space must be ``Discrete``, starting at 0. Nothing is allocated.
+    The one place that computes it: a row per state of a ``Discrete`` space
+    (no ``bins``), per cell of a ``Box``'s grid, or with ``tilings > 1`` per
+    feature of a :class:`~rlcourse.tiles.TileCoder` (``bins + 1`` tiles per
+    dimension per tiling). Actions must be ``Discrete`` from 0.
 
     Raises:
-        TypeError: If a space is not one tabular Q-learning can use.
-        ValueError: If ``bins`` does not fit the observation space.
+        TypeError, ValueError: For spaces that are not tabular, or unfit ``bins``.
 
     Example:
-        >>> from gymnasium import spaces
-        >>> table_shape(spaces.Discrete(48), spaces.Discrete(4))
-        (48, 4)
         >>> table_shape(spaces.Box(-1, 1, shape=(2,)), spaces.Discrete(3), (4, 5))
         (20, 3)
         >>> table_shape(spaces.Box(-1, 1, shape=(2,)), spaces.Discrete(3), 12, 16)
@@ -322,7 +278,6 @@ def check_action_space(action_space: spaces.Space) -> int:
     """The number of actions, refusing anything but a ``Discrete`` space from 0.
 
     Example:
-        >>> from gymnasium import spaces
         >>> check_action_space(spaces.Discrete(3))
         3
     """
@@ -347,14 +302,11 @@ def table_bytes(
 ) -> int | None:
     """The bytes of ``n_seeds`` float64 Q-tables for these spaces, or None.
 
-    :func:`table_shape` times 8 bytes an entry. None means the spaces are not
-    tabular (the caller's later checks say why).
+    None means the spaces are not tabular (the caller's later checks say why).
 
     Example:
-        >>> from gymnasium import spaces
-        >>> box = spaces.Box(-1, 1, shape=(4,))
-        >>> table_bytes(box, spaces.Discrete(2), 100, n_seeds=8) / 2**30
-        11.920928955078125
+        >>> table_bytes(spaces.Box(-1, 1, shape=(4,)), spaces.Discrete(2), 10, 8)
+        1280000
     """
     discrete = isinstance(observation_space, spaces.Discrete)
     try:
@@ -392,11 +344,7 @@ def check_table_size(
 ) -> None:
     """Refuse Q-tables larger than ``max_bytes`` before they are allocated.
 
-    Raises:
-        ValueError: Naming ``bins``, the seeds, the size and the limit.
-
     Example:
-        >>> from gymnasium import spaces
         >>> box = spaces.Box(-1, 1, shape=(4,))
         >>> check_table_size(box, spaces.Discrete(2), 100, seeds=range(8))
         Traceback (most recent call last):
@@ -449,8 +397,7 @@ def check_seeds(seeds: Any) -> tuple[int, ...]:
 def check_env_kwargs(env_kwargs: Any) -> dict[str, Any]:
     """Return a copy of ``env_kwargs`` as a dict (None gives ``{}``).
 
-    numpy numbers among the values become Python numbers (Gymnasium's
-    ``TimeLimit`` refuses ``np.int64``), so that sweeps over ``np.arange`` work.
+    numpy numbers become Python numbers (``TimeLimit`` refuses ``np.int64``).
 
     Example:
         >>> check_env_kwargs({"max_episode_steps": np.int64(50)})
