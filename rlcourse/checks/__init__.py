@@ -1,65 +1,35 @@
 """Checks for the notebooks' exercises: run a student's function on known cases.
 
-Each exercise cell of a notebook is followed by a cell that checks it, by
-passing the function itself (not a call of it)::
+Each exercise cell is followed by a cell that passes the function itself (not
+a call of it) to its check::
 
     from rlcourse import checks
 
     checks.check_q_update(q_update)
 
-Each ``check_*`` function runs the student's function on several cases whose
-answers are known, and then either
+Every ``check_*(fn)`` runs ``fn`` on cases whose answers are known, and then
 
-* returns a true :class:`Verdict`, shown as one line such as
-  ``✓ q_update passes all 8 checks`` (as printed text: a notebook cell that
-  ends with the check shows that line and no ``True``);
-* raises :class:`ExerciseError` (an ``AssertionError``) whose message names
-  the case, the exact input, what was expected and what came back, with a
-  hint about the usual cause;
-* or, when the function still raises ``NotImplementedError`` (the stub in a
-  student copy of a notebook), returns a false :class:`Verdict`, one
-  friendly line and no traceback. Under nbgrader (which sets
-  ``NBGRADER_EXECUTION``) it raises :class:`ExerciseError` instead, so that
-  the graded cell scores zero.
+* returns a true :class:`Verdict`, printed as one line such as
+  ``✓ q_update passes all 8 checks``;
+* raises :class:`ExerciseError` (an ``AssertionError``) naming the case, the
+  input, what was expected and what came back, with a hint; it does so too
+  when ``fn`` is, wraps or calls the package's own answer;
+* or, while ``fn`` still raises ``NotImplementedError`` (a student copy's
+  stub), returns a false :class:`Verdict`, one line and no traceback (under
+  nbgrader, which sets ``NBGRADER_EXECUTION``, an :class:`ExerciseError`, so
+  that the graded cell scores zero).
 
-Every case runs under a time limit (10 s, see
-:data:`rlcourse.checks._framework.CASE_TIME_LIMIT_S`): a function that never
-returns is stopped with an :class:`ExerciseError` that names the case, and
-the kernel goes on.
+Every case runs under a time limit of 10 s: a function that never returns is
+stopped, even one that catches every exception (a bare ``except:``) most of
+the time. The answers come from the package itself (:func:`rlcourse.q_update`,
+:func:`rlcourse.evaluate`, ...), and the checks' modules refuse new values, so
+an assignment cannot change them. A student who sets out to cheat can still
+(same kernel: rebind ``checks``, patch the package, copy its source); under
+nbgrader the hidden tests of each graded cell run in the student's kernel too.
+Read the submissions whose scores surprise you.
 
-The expected answers come from the package itself (:func:`rlcourse.q_update`,
-:func:`rlcourse.epsilon_greedy`, :func:`rlcourse.evaluate`,
-:class:`rlcourse.Discretizer`, ...), so a function that passes a check can be
-swapped for the package's own. The package's own answer is refused as the
-student's: ``check_q_update(rlcourse.q_update)`` raises, and so does a
-``functools.partial``, a ``functools.wraps`` wrapper or a lambda around it.
-
-What a check in the student's kernel can and cannot prevent:
-
-* It can refuse the package's answer handed in (above), and its modules
-  refuse new values (``rlcourse.checks.update.reference_q_update = mine``
-  raises ``AttributeError``), so an assignment cannot change the answers.
-* It can stop a function that never returns, after the time limit; one that
-  catches every exception (a bare ``except:``) is retried at once with a
-  trace function and is usually stopped too; when it is not, the check says
-  after a few seconds that only a kernel restart helps (Ctrl-C, "Interrupt
-  the kernel", is caught by a bare ``except:`` as well).
-* It cannot stop a student who sets out to cheat: code in the same kernel
-  can rebind the notebook's ``checks``, write into a module's
-  ``__dict__``, patch the package functions the answers come from, or copy
-  the package's source into the exercise cell. Under nbgrader, each graded
-  check cell also holds hidden tests (``### BEGIN HIDDEN TESTS``) that the
-  release does not show and ``nbgrader autograde`` puts back: they grade
-  without any environment variable (a student can pop
-  ``NBGRADER_EXECUTION``), but they run in the student's kernel too. Read
-  the submissions whose scores surprise you.
-
-One module per exercise (:mod:`~rlcourse.checks.episode`,
-:mod:`~rlcourse.checks.update`, :mod:`~rlcourse.checks.loop`, ...); each
-check's docstring gives the signature it expects and a runnable example.
-
-What every check shares (the verdict, the error messages, the time limit,
-the refusals) is in :mod:`rlcourse.checks._framework`.
+One module per exercise; what every check shares is in
+:mod:`rlcourse.checks._framework`.
 """
 
 import sys

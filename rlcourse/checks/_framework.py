@@ -1,26 +1,14 @@
 """The machinery shared by every exercise check.
 
 A check is a list of *cases*, functions of no arguments that each call the
-student's function on one known input and judge the answer.
+student's function on one known input and judge the answer. :func:`_run_check`
+refuses the package's own answer, runs the cases under a time limit and returns
+the :class:`Verdict`; a :class:`Case` calls the student's function and fails
+in one shape (input, expected, got, hint); :func:`_diagnose` names a mistake by
+the small buggy function that gives the same answer.
 
-* :func:`_run_check` refuses the package's own answer, runs the cases in order,
-  each under a time limit, and returns the one-line :class:`Verdict`;
-* :class:`Case` names one case and its input: :meth:`Case.call` calls the
-  student's function (``NotImplementedError`` becomes the quiet "not written
-  yet" line, any other crash an :class:`ExerciseError` naming the case), and
-  :meth:`Case.fail` raises the :class:`ExerciseError` for a wrong answer,
-  always in one shape: input, expected, got, and a hint;
-* :meth:`Case.number` and :meth:`Case.td_error` judge a scalar result,
-  :func:`_judge_update` a table updated in place, and :func:`_diagnose` names
-  the mistake made by finding the small buggy function that gives the same
-  answer;
-* :class:`_WatchedEnv` wraps a real environment for the checks that let the
-  student's loop play it; :func:`_read_only` makes the checks' modules refuse
-  new values, so that a notebook cannot swap the functions the answers come from.
-
-It is longer than a module should be because every check leans on all of it,
-and the refusals and the time limit are the hardened, tested core (issue 14):
-they are kept in one place on purpose.
+(Over 300 lines: every check leans on all of it, and the refusals and the time
+limit are the hardened, tested core, kept in one place on purpose.)
 """
 
 from __future__ import annotations
@@ -43,13 +31,8 @@ import numpy as np
 
 
 class ExerciseError(AssertionError):
-    """A student's function gave a wrong answer on one of a check's cases.
+    """A student's function gave a wrong answer on one of a check's cases."""
 
-    The message names the exercise, the case, the input, what was expected,
-    what came back, and a hint.
-    """
-
-    # Students import it from rlcourse.checks, and tracebacks say so.
     __module__ = "rlcourse.checks"
 
 
@@ -57,18 +40,12 @@ class _NotWritten(Exception):
     """Internal: the student's function raised NotImplementedError."""
 
 
-#: Each case of a check must finish within this many seconds (see
-#: :func:`_time_limit`); a student's endless loop is stopped with a message.
+#: Each case of a check must finish within this many seconds.
 CASE_TIME_LIMIT_S = 10.0
 
 
 def graded_by_nbgrader() -> bool:
-    """Whether nbgrader is executing the notebook (``nbgrader autograde``/``validate``).
-
-    nbgrader sets the environment variable ``NBGRADER_EXECUTION`` (to
-    ``"autograde"`` or ``"validate"``) around the kernel it starts; see
-    ``nbgrader/converters/autograde.py`` and ``nbgrader/validator.py``.
-    """
+    """Whether nbgrader runs the notebook: it sets ``NBGRADER_EXECUTION``."""
     return bool(os.environ.get("NBGRADER_EXECUTION"))
 
 
@@ -76,9 +53,8 @@ def graded_by_nbgrader() -> bool:
 class Verdict:
     """What a check found: true when every case passed, false when not written.
 
-    A notebook shows it as its one line (``✓ q_update passes all 8 checks``),
-    printed as text, not as a cell's value: nbgrader grades a test cell by
-    its errors, and warns about a cell whose value is ``True``.
+    Shown as printed text, not as a cell's value ``True`` (nbgrader warns about
+    that).
 
     Attributes:
         passed: Whether every case passed.
@@ -90,7 +66,6 @@ class Verdict:
         (True, ✓ f passes all 3 checks)
     """
 
-    # Students import it from rlcourse.checks, and reprs say so.
     __module__ = "rlcourse.checks"
 
     passed: bool
@@ -102,9 +77,7 @@ class Verdict:
     def __repr__(self) -> str:
         return self.line
 
-    def _ipython_display_(self) -> None:
-        # IPython calls this instead of publishing the value as the cell's
-        # result, so the cell's output is this one line of text.
+    def _ipython_display_(self) -> None:  # the cell's output: this line, as text
         print(self.line)
 
 
@@ -119,23 +92,18 @@ def _run_check(
     """Run every case in order, each under a time limit; return the verdict.
 
     Args:
-        name: The student's function's name (``"q_update"``).
-        fn: The student's function.
+        name, fn: The student's function's name (``"q_update"``), and itself.
         cases: The cases, each a function of no arguments.
-        check: The public check's name (``"check_q_update"``), quoted when
-            ``fn`` is not a function.
-        answers: The package's own answers to this exercise, refused as
-            ``fn`` (see :func:`_refuse_package_answer`).
+        check: The public check's name, quoted when ``fn`` is not a function.
+        answers: The package's own answers, refused as ``fn``.
 
     Returns:
         A true :class:`Verdict` if every case passes; a false one if ``fn``
-        raises ``NotImplementedError`` (not written yet). Under nbgrader that
-        raises :class:`ExerciseError` instead, since nbgrader gives full
-        marks to a graded cell that does not raise.
+        raises ``NotImplementedError`` (under nbgrader, which gives full marks
+        to a cell that does not raise, an :class:`ExerciseError` instead).
 
     Raises:
-        ExerciseError: On the first wrong answer, or when ``fn`` is the
-            package's own answer.
+        ExerciseError: On the first wrong answer, or on the package's answer.
     """
     if not callable(fn):
         call = f"{check}({name})" if check else f"the check with {name}"
@@ -173,26 +141,20 @@ def _run_table(
     )
 
 
-# Refusing the package's own answers ------------------------------------------
-
 #: The folder of the package: code from here is rlcourse's, not a student's.
 _PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-#: How deep :func:`_package_answer` follows wrappers (partials, closures, ...).
-_UNWRAP_DEPTH = 4
+_UNWRAP_DEPTH = 4  # how deep _package_answer follows wrappers
 
 
 def _refuse_package_answer(
     name: str, fn: Callable[..., Any], answers: Iterable[object]
 ) -> None:
-    """Raise :class:`ExerciseError` if ``fn`` is, or merely calls, the answer.
+    """Raise :class:`ExerciseError` if ``fn`` is, wraps, or calls the answer.
 
-    ``fn`` is refused when it *is* a function of the package (by its code,
-    wherever it is imported from or copied to), when it wraps one
-    (``functools.partial``, ``functools.wraps``, a bound method, an instance
-    of a package class), and when a function or lambda written in the
-    notebook calls one of ``answers``, the package's own answers to this
-    exercise, or a package function of the exercise's name.
+    Refused: a package function (by its code), a wrapper of one (partial,
+    ``functools.wraps``, bound method, instance of a package class), and a
+    notebook function that calls one of ``answers`` or a package function of
+    the exercise's name.
     """
     found = _package_answer(fn, name, tuple(answers), _UNWRAP_DEPTH, set())
     if found is not None:
@@ -291,17 +253,11 @@ def _qualified_name(obj: Any) -> str:
     return f"{module}.{obj.__qualname__}"
 
 
-# The time limit --------------------------------------------------------------
-
-
 class _TimedOut(BaseException):
-    """Internal: a case ran out of time. A BaseException, like KeyboardInterrupt,
-    so that a student's ``except Exception`` cannot swallow it."""
+    """A case ran out of time; a BaseException, so ``except Exception`` misses it."""
 
 
-#: Once a time-out has been caught by the student's code, the next attempts
-#: come this often (seconds), each one also raising at the next line that
-#: runs (see :func:`_time_limit`).
+#: Once the student's code has caught a time-out, retry this often (seconds).
 RETRY_INTERVAL_S = 0.01
 
 #: After this many caught time-outs the check says it cannot stop the code.
@@ -316,9 +272,7 @@ _GIVE_UP_MESSAGE = (
 )
 
 
-#: The folders whose frames the time-out's trace function leaves alone: the
-#: checks' own code (so that the time-out reaches :func:`_time_limit`), and
-#: the ``with`` statement's machinery.
+#: Frames the time-out's trace function leaves alone: the checks' and ``with``'s.
 _UNTRACED = (os.path.dirname(os.path.abspath(__file__)), contextlib.__file__)
 
 
@@ -330,22 +284,12 @@ def _is_the_checks(frame: types.FrameType) -> bool:
 def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
     """Stop the block after ``seconds`` with an :class:`ExerciseError`.
 
-    Uses ``SIGALRM`` (``signal.setitimer``), so it works in the main thread
-    on POSIX systems, which is where a Jupyter kernel runs its cells. The
-    previous handler, timer and trace function are restored. Elsewhere
-    (Windows, or another thread) there is no time limit; the checks'
-    environments still cap the number of steps and resets, so a loop that
-    steps them cannot run forever.
-
-    The time-out is a :class:`_TimedOut` raised by the alarm's handler. Code
-    that catches every exception (a bare ``except:`` in the student's loop,
-    or numba compiling a kernel on its first call) may catch it. Then the
-    alarm comes back every :data:`RETRY_INTERVAL_S`, and each time a trace
-    function (``sys.settrace``) also raises at the next line the student's
-    code runs, which is usually the ``except`` block itself, whose exceptions
-    are not caught by its own ``try``. After :data:`GIVE_UP_AFTER` caught
-    time-outs it prints that only a kernel restart can stop the code (and
-    keeps trying).
+    Uses ``SIGALRM``, so only in the main thread on POSIX (where a Jupyter
+    kernel runs cells); elsewhere the checks' environments still cap steps
+    and resets. If the student's code catches the time-out (a bare
+    ``except:``), it comes back every :data:`RETRY_INTERVAL_S` with a trace
+    function that raises at the next line run, usually the ``except`` block
+    itself; after :data:`GIVE_UP_AFTER` catches it says to restart the kernel.
     """
     usable = (
         hasattr(signal, "setitimer")
@@ -419,8 +363,7 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
             signal.setitimer(signal.ITIMER_REAL, *before)
 
 
-#: The description of the case now running, per exercise, for the time-out
-#: message (set by :func:`_call`).
+#: The case now running, per exercise, for the time-out message.
 _CURRENT_CASE: dict[str, str] = {}
 
 
@@ -519,13 +462,6 @@ class Case:
         )
 
 
-def _td_error(
-    name: str, case: str, given: str, td: object, expected: float, table: str = "q"
-) -> None:
-    """:meth:`Case.td_error`, for the checks that do not build a :class:`Case`."""
-    Case(name, case, given).td_error(td, expected, table)
-
-
 #: A mistake: a small buggy version of the answer, and the hint for it.
 Mistake = tuple[Callable[..., Any], str]
 
@@ -561,12 +497,8 @@ def _judge_update(
     entry: tuple[int, ...] | None = None,
     label: str = "q",
 ) -> None:
-    """Judge ``fn(table, *args)``, an update of ``table`` in place that returns
-    its TD error, against the package's ``reference`` (same signature).
-
-    A wrong table gets the hint of the first of ``mistakes`` (buggy versions
-    of the reference) that changes it the same way; see :func:`_judge_table`.
-    """
+    """Judge ``fn(table, *args)``, an update in place returning its TD error,
+    against the package's ``reference``; see :func:`_judge_table`."""
     expected = start.copy()
     expected_td = reference(expected, *args)
     table = start.copy()
@@ -597,10 +529,9 @@ def _table_case(
 ) -> None:
     """One case of an exercise that updates ``q[state, action]`` in place.
 
-    ``rows`` is the table; ``args`` the rest of the call, starting with
-    ``state, action``; ``exercise`` gives the ``function``'s name, the ``names`` of all
-    its arguments (to show the input), the package's ``reference``, its
-    ``mistakes`` and the ``default`` hint, as :func:`_judge_update` takes them.
+    ``args`` start with ``state, action``; ``exercise`` gives the ``function``'s
+    name, its argument ``names``, and ``reference``, ``mistakes`` and ``default``
+    as :func:`_judge_update` takes them.
     """
     start = np.array(rows, dtype=np.float64)
     shown = zip(exercise["names"], [start.tolist(), *args], strict=True)
@@ -631,10 +562,9 @@ def _judge_table(
     entry: tuple[int, ...] | None,
     label: str,
 ) -> None:
-    """Judge a ``table`` updated in place from ``start`` and the TD error
-    returned: it must have changed in place, exactly to ``expected`` (only
-    ``entry`` moves, if given), and the TD error must be ``expected_td``. A
-    wrong table gets the hint of the first mistake that is the ``same``."""
+    """Judge a ``table`` updated in place from ``start`` to ``expected`` (only
+    ``entry`` moves, if given) and its TD error; a wrong table gets the hint of
+    the first mistake that is the ``same``."""
     where = f"{label}[{', '.join(map(str, entry))}]" if entry else label
     case.require(
         not (isinstance(td, np.ndarray) and td.shape == table.shape),
@@ -668,9 +598,8 @@ def _judge_table(
 def _frequencies(
     case: Case, draw: Callable[[], Any], shares: Sequence[float], calls: int, hint: str
 ) -> tuple[np.ndarray, bool]:
-    """Count the actions ``draw()`` returns over ``calls`` calls (each must be an
-    int action, else fail with ``hint``); say whether each count lies within
-    five binomial standard deviations of its expected share."""
+    """Count the int actions of ``calls`` draws; say whether each count lies
+    within five binomial standard deviations of its expected share."""
     p = np.asarray(shares, dtype=float)
     counts = np.zeros(p.size, dtype=int)
     for _ in range(calls):
@@ -731,12 +660,8 @@ def _close(a: float, b: float) -> bool:
 
 
 def _real(value: object) -> float | None:
-    """``value`` as a float if it is one real number, else None.
-
-    A Python or numpy int or float, or a numpy array holding one of them
-    (0-d or of size 1, as ``q[s, a:a + 1]`` gives), counts; a bool, a complex
-    number, a string or a longer array does not.
-    """
+    """``value`` as a float if it is one real number (a size-1 array counts,
+    a bool, complex or string does not), else None."""
     if isinstance(value, np.ndarray):
         if value.size != 1 or value.dtype.kind not in "iuf":
             return None
@@ -811,14 +736,9 @@ class _ReadOnlyError(AttributeError):
 def _read_only(*modules: types.ModuleType) -> None:
     """Make ``modules`` refuse assignments to their names, from now on.
 
-    The checks take their answers from functions they imported (the
-    package's ``q_update``, the case tables, :func:`_fail` itself); a cell
-    such as ``rlcourse.checks.update.reference_q_update = mine`` would
-    otherwise make a wrong answer pass. This uses Python's documented way of
-    customising a module's attribute access (setting its ``__class__`` to a
-    subclass of ``types.ModuleType``). It stops an assignment, not a
-    determined student: ``vars(module)[name] = ...`` still writes, which is
-    how the tests change a setting.
+    Else ``rlcourse.checks.update.reference_q_update = mine`` would make a
+    wrong answer pass. It stops an assignment, not a determined student:
+    ``vars(module)[name] = ...`` still writes (as the tests do).
     """
     for module in modules:
         if not isinstance(module, _ReadOnlyModule):

@@ -1,15 +1,9 @@
 """Tiny scripted worlds for checking a whole learning loop.
 
-A student's loop draws random numbers in its own order, so its Q-table can
-never be compared with ours bit for bit. These environments are built so
-that the answer does not depend on that order: with a single action there is
-nothing to choose, so the table is known exactly; with several, the check
-asks for something every correct loop reaches (every pair tried, q* found),
-or measures a share of random actions against its expected value.
-
-Each one also watches how it is used, and stops the check with a hint when a
-loop steps before ``reset``, steps on after an episode has ended, sends an
-action outside the action space, or takes more steps than the case allows.
+A student's loop draws random numbers in its own order, so its table is
+never compared with ours bit for bit: these worlds make the answer independent
+of that order. Each stops the check with a hint when a loop steps before
+``reset`` or after an episode ended, sends a bad action, or takes too many steps.
 """
 
 from __future__ import annotations
@@ -123,12 +117,8 @@ class ScriptedEnv(gym.Env):
 
 
 class TableEnv(ScriptedEnv):
-    """A deterministic world given by tables, starting in state 0.
-
-    ``next_states[s][a]``, ``rewards[s][a]`` and ``terminal[s][a]`` say where
-    action ``a`` leads from ``s``, what it pays and whether it ends the
-    episode. ``unwrapped.P`` holds the same model in the toy-text format, for
-    :func:`rlcourse.planning.value_iteration`.
+    """A deterministic world of tables ``[s][a]``, from state 0; ``P`` holds it
+    in the toy-text format, for :func:`rlcourse.planning.value_iteration`.
 
     Example:
         >>> env = TableEnv("demo", "a two-step chain", [[1], [0]], [[1.0], [2.0]],
@@ -181,7 +171,6 @@ class ContextEnv(ScriptedEnv):
     """
 
     def __init__(self, name: str, case: str, n_states: int, n_actions: int):
-        # A time limit it never reaches, for loops that read env.spec.
         super().__init__(name, case, n_states, n_actions, 10, 10_000)
 
     def _start(self) -> int:

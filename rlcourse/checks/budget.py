@@ -10,11 +10,10 @@ episodes of a run. Without a floor, the geometric schedule
          = \\varepsilon_0 \\frac{1 - d^N}{1 - d} \\quad (d < 1),
     \\qquad B(1) = \\varepsilon_0 N .
 
-``decay_for_budget(budget, episodes, epsilon_start)`` inverts this: it
-returns the decay ``d`` in (0, 1] whose schedule spends exactly ``budget``.
-:func:`check_decay_for_budget` judges the answer by what it promises, the sum
-of :func:`rlcourse.exploration.epsilon_schedule_values` over the episodes, so
-any correct method passes (bisection, Newton's method, ...).
+``decay_for_budget(budget, episodes, epsilon_start)`` inverts this. The check
+judges the answer by the sum of
+:func:`rlcourse.exploration.epsilon_schedule_values`, so any correct method
+passes (bisection, Newton's method, ...).
 """
 
 from __future__ import annotations
@@ -48,8 +47,7 @@ IMPOSSIBLE = [
 
 
 def schedule_budget(episodes: int, epsilon_start: float, epsilon_decay: float) -> float:
-    """The sum of the no-floor schedule's epsilons over ``episodes`` episodes,
-    summed from the package's own schedule.
+    """The sum of the package's no-floor schedule over ``episodes`` episodes.
 
     Example:
         >>> schedule_budget(3, 1.0, 0.5)  # 1 + 0.5 + 0.25
@@ -62,16 +60,10 @@ def schedule_budget(episodes: int, epsilon_start: float, epsilon_decay: float) -
 def check_decay_for_budget(fn: Callable[..., Any]) -> Verdict:
     """Check ``decay_for_budget(budget, episodes, epsilon_start=1.0) -> float``.
 
-    The student's function returns the decay ``d`` in (0, 1] such that the
-    schedule ``epsilon_start * d**k``, with no floor, sums to ``budget`` over
-    ``episodes`` episodes (to a relative error of :data:`BUDGET_TOLERANCE`).
-    A budget of exactly ``epsilon_start * episodes`` needs ``d = 1``. A budget
-    that no ``d`` in (0, 1] can spend, at most ``epsilon_start`` (episode 0
-    alone spends that much) or above ``epsilon_start * episodes``, must raise
-    ``ValueError``.
-
-    Args:
-        fn: The student's ``decay_for_budget``.
+    The function returns the ``d`` in (0, 1] whose schedule sums to
+    ``budget`` (within :data:`BUDGET_TOLERANCE`, relative), and raises
+    ``ValueError`` for a budget no such ``d`` spends (at most
+    ``epsilon_start``, or above ``epsilon_start * episodes``).
 
     Example:
         >>> def decay_for_budget(budget, episodes, epsilon_start=1.0):

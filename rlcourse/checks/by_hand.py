@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _call, _close, _fail, _real, _run_check
+from rlcourse.checks._framework import Case, Verdict, _close, _real, _run_check
 from rlcourse.planning import value_iteration
 from rlcourse.update import q_update
 
@@ -100,24 +100,20 @@ def check_q_star_by_hand(fn: Callable) -> Verdict:
         ✓ q_star_by_hand passes all 1 checks
     """
     expected = value_iteration(TWO_STATES, TWO_STATES_GAMMA)
-    name, case = "q_star_by_hand", "the two-state MDP"
+    name = "q_star_by_hand"
+    case = Case(name, "the two-state MDP", "fn()")
 
     def judge():
-        got = _call(name, case, fn)
+        got = case.call(fn)
         try:
             table = np.asarray(got, dtype=np.float64)
         except (TypeError, ValueError):
             table = None
         if table is None or table.shape != (2, 2):
-            _fail(
-                name, case, "fn()", "a 2 x 2 table [[qA0, qA1], [qB0, qB1]]", repr(got)
-            )
+            case.fail("a 2 x 2 table [[qA0, qA1], [qB0, qB1]]", repr(got))
         for (s, a), value in np.ndenumerate(table):
             if abs(value - expected[s, a]) > 5e-4:
-                _fail(
-                    name,
-                    case,
-                    "fn()",
+                case.fail(
                     f"q*({'AB'[s]}, {a}) is not {value:g}",
                     f"{value:g}",
                     "work out B first (is staying forever worth more than ending "
@@ -148,17 +144,16 @@ def check_max_by_hand(fn: Callable) -> Verdict:
 
 
 def _number_check(name: str, fn: Callable, right: float, slips: dict, what: str):
+    case = Case(name, "your number", "fn()")
+
     def judge():
-        got = _call(name, "your number", fn)
+        got = case.call(fn)
         value = _real(got)
         if value is None:
-            _fail(name, "your number", "fn()", f"{what}, one number", repr(got))
+            case.fail(f"{what}, one number", repr(got))
         if abs(value - right) > 5e-4:  # typed to three decimals is enough
             hint = next((h for v, h in slips.items() if _close(v, value)), "")
-            _fail(
-                name,
-                "your number",
-                "fn()",
+            case.fail(
                 f"{what} (not {value:g})",
                 f"{value:g}",
                 hint or "work it out again step by step",

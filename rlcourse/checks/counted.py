@@ -6,16 +6,10 @@ one change: the ``n``-th update of a pair ``(s, a)`` uses the step
 each pair keeps its own count (Sutton & Barto 2nd ed., §2.5).
 
 A loop draws its random numbers in any order, so the check does not predict
-its actions: the scripted worlds record every transition the loop makes, and
-the expected table is those transitions replayed through the package's
-counted update, in the same order. Whatever the loop chose, only the right
-counter gives that table. The classic bugs, each replayed and named:
-
-* a constant ``alpha`` (the counter unused);
-* one count for the whole run, not one per pair;
-* one count per state, shared by its actions;
-* ``omega`` ignored (``alpha / n``), or ``alpha`` ignored (``1 / n**omega``);
-* the count raised after the step (the first step divides by 0).
+its actions: it records every transition the loop makes and replays them
+through the package's counted update; only the right counter gives that
+table. The classic bugs (:data:`BUG_HINTS`, and the count raised after the
+step) are replayed and named.
 """
 
 from __future__ import annotations
@@ -26,7 +20,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _call, _fail, _run_check
+from rlcourse.checks._framework import Case, Verdict, _run_check
 from rlcourse.checks._scripted import ContextEnv, TableEnv
 from rlcourse.config import QLearningConfig
 from rlcourse.training import train_one_episode
@@ -85,16 +79,7 @@ def _replay(transitions, shape, config: QLearningConfig, bug=None) -> np.ndarray
 def check_counted_q_learning(fn: Callable) -> Verdict:
     """Check the student's ``counted_q_learning(env, config, rng) -> q``.
 
-    Args:
-        fn: The student's loop.
-
-    Returns:
-        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
-        one if ``fn`` raises ``NotImplementedError``.
-
-    Raises:
-        ExerciseError: On the first wrong table, naming the bug where it
-            recognises one; and on :func:`rlcourse.training.train_one_episode`.
+    Returns and raises as every check (see :mod:`rlcourse.checks`).
 
     Example:
         >>> check_counted_q_learning(train_one_episode)  # doctest: +ELLIPSIS
@@ -124,15 +109,15 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
     )
 
 
-def _case(fn, case: str, make: Callable, config: QLearningConfig) -> None:
-    env = _Recorder(make(case))
+def _case(fn, name: str, make: Callable, config: QLearningConfig) -> None:
+    env = _Recorder(make(name))
     shape = (env.observation_space.n, env.action_space.n)  # type: ignore[attr-defined]
-    got = _call(NAME, case, fn, env, config, np.random.default_rng(2024))
-    given = f"{case}: {config}"
+    case = Case(NAME, name, f"{name}: {config}")
+    got = case.call(fn, env, config, np.random.default_rng(2024))
     expected = _replay(env.transitions, shape, config)
     got = np.asarray(got, dtype=np.float64) if got is not None else None
     if got is None or got.shape != shape:
-        _fail(NAME, case, given, f"a table of shape {shape}", repr(got))
+        case.fail(f"a table of shape {shape}", repr(got))
     if np.allclose(got, expected, rtol=1e-9, atol=1e-12):
         return
     hint = "raise counts[state, action] by 1, then step config.alpha / n ** omega"
@@ -143,10 +128,7 @@ def _case(fn, case: str, make: Callable, config: QLearningConfig) -> None:
         if np.allclose(got, replayed) and not np.allclose(replayed, expected):
             hint = bug_hint
             break
-    _fail(
-        NAME,
-        case,
-        given,
+    case.fail(
         f"from your {len(env.transitions)} transitions: {expected.round(4).tolist()}",
         got.round(4).tolist(),
         hint,

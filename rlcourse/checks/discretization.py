@@ -1,8 +1,6 @@
 """The check of notebook 05's exercise: discretizing MountainCar, ``discretize_mc``.
 
-This is the tutorial's Exercise 2. The expected rows come from
-:class:`rlcourse.Discretizer` with the constants below: 40 bins for each of
-position and velocity.
+The tutorial's Exercise 2; the answers come from :class:`rlcourse.Discretizer`.
 """
 
 from __future__ import annotations
@@ -85,21 +83,12 @@ MISTAKES = [
 def check_mountaincar_discretize(fn: Callable[..., Any]) -> Verdict:
     """Check ``discretize_mc(obs) -> int`` for MountainCar-v0.
 
-    ``obs`` is ``[position, velocity]`` (a float32 array from the
-    environment, or any sequence of two floats). The student's function cuts
-    position ``[-1.2, 0.6]`` and velocity ``[-0.07, 0.07]`` into 40 equal bins
-    each and returns ONE int, the row of a ``(40 * 40, 3)`` Q-table:
-    ``position_bin * 40 + velocity_bin``. Bin ``i`` of a dimension holds
-    ``low + i * width <= x < low + (i + 1) * width`` with ``width = (high -
-    low) / 40``; ``low`` is in bin 0, ``high`` in bin 39, and values outside
-    the range go to the nearest edge bin (never -1 or 40). This is what
-    ``rlcourse.Discretizer((-1.2, -0.07), (0.6, 0.07), bins=40)`` computes.
-    The cases (:data:`CASES`) never put a point exactly on an interior edge,
-    where rounding may go either way; the last plays a seeded episode.
-
-    Args:
-        fn: The student's ``discretize_mc``; a :class:`rlcourse.Discretizer`
-            (or a function that uses one) is refused.
+    ``obs`` is ``[position, velocity]``. The function cuts position
+    ``[-1.2, 0.6]`` and velocity ``[-0.07, 0.07]`` into 40 equal bins each
+    (``high`` in bin 39, values outside in the nearest edge bin) and returns
+    ONE int, ``position_bin * 40 + velocity_bin``, as
+    ``rlcourse.Discretizer((-1.2, -0.07), (0.6, 0.07), bins=40)`` does. No
+    point lies exactly on an interior edge.
 
     Example:
         >>> def discretize_mc(obs):

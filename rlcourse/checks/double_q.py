@@ -1,14 +1,8 @@
 """The checks of notebook 06's exercise: Double Q-learning's update and action.
 
-:func:`check_double_q_update` accepts either coin outcome (update ``q1`` or
-``q2``) and compares the changed table with what
-:func:`rlcourse.double_q.double_q_update` makes of that table (its coin fixed
-by a stand-in generator); each classic mistake gets its own hint.
-:func:`check_double_q_action` checks the epsilon-greedy choice on ``q1 + q2``.
-
-The cases are built so that every mistake gives a different number: in the
-next state, ``q1``'s best action, ``q2``'s best action and the best action of
-``q1 + q2`` all differ, and so do their values in either table.
+The update's answers come from :func:`rlcourse.double_q.double_q_update`, its
+coin fixed by a stand-in generator. In the next state, ``q1``'s, ``q2``'s and
+``q1 + q2``'s best actions all differ, so every mistake gives its own number.
 """
 
 from __future__ import annotations
@@ -31,12 +25,10 @@ from rlcourse.double_q import double_q_update
 
 NAME = "double_q_update"
 
-#: Coin flips tried per case: a fair coin updates q1 between 35% and 65% of
-#: the time (a band more than 4 standard deviations wide each side).
+#: Coin flips tried: a fair coin updates q1 35-65% of the time (> 4 std each side).
 COIN_FLIPS = 200
 
-# The next state's rows: q1 picks action 1, q2 picks action 0, q1 + q2
-# picks action 2, and every candidate target differs.
+# In the next state q1 picks action 1, q2 action 0, q1 + q2 action 2.
 Q1 = [[0.0, 0.0, 0.0], [1.0, 3.0, 2.5], [0.0, 0.0, 0.0]]
 Q2 = [[0.0, 0.0, 0.0], [5.0, 0.5, 4.0], [0.0, 0.0, 0.0]]
 
@@ -57,7 +49,7 @@ UPDATE_CASES: list[tuple[Any, ...]] = [
 ]  # fmt: skip
 
 #: The classic mistakes: the value bootstrapped from the next state's rows of
-#: the updated table (``own``) and the other one, with their hints.
+#: the updated table and the other one, with their hints.
 MISTAKES = [
     (lambda own, other: own.max(),
      "the target bootstraps from the updated table's own max, which is plain "
@@ -79,8 +71,7 @@ MISTAKES = [
 
 
 class _Coin:
-    """A stand-in generator whose one ``random()`` draw is fixed: 0.0 makes
-    :func:`rlcourse.double_q.double_q_update` update ``q1``, 0.99 ``q2``."""
+    """A stand-in generator whose ``random()`` is fixed: 0.0 updates q1, 0.99 q2."""
 
     def __init__(self, draw: float):
         self._draw = draw
@@ -93,18 +84,12 @@ def check_double_q_update(fn: Callable[..., Any]) -> Verdict:
     """Check the student's ``double_q_update``, one table updated per call.
 
     ``double_q_update(q1, q2, state, action, reward, next_state, terminated,
-    alpha, gamma, rng)``, the signature of
-    :func:`rlcourse.double_q.double_q_update`, must flip a fair coin drawn
-    from ``rng`` and update exactly *one* table in place, at
-    ``[state, action]``: the chosen table's argmax over the next state picks
-    the action, and the *other* table's value of that action is bootstrapped
-    (nothing when ``terminated``). It returns the TD error of the updated
-    table, from the value before the update. Either coin outcome is accepted
-    on a single call; over :data:`COIN_FLIPS` calls both tables must be
-    updated about equally often, and two generators seeded alike must agree.
-
-    Args:
-        fn: The student's ``double_q_update``; the package's is refused.
+    alpha, gamma, rng)`` must flip a fair coin from ``rng`` and update *one*
+    table in place at ``[state, action]``: its argmax over the next state picks
+    the action, the *other* table's value of it is bootstrapped (nothing when
+    ``terminated``); it returns that table's TD error. Over :data:`COIN_FLIPS`
+    calls both tables must be updated about equally often, and two generators
+    seeded alike must agree.
 
     Example:
         >>> def double_q_update(q1, q2, state, action, reward, next_state,
@@ -242,8 +227,8 @@ def _seeded_case(fn: Callable[..., Any]) -> None:
     )
 
 
-# Row 1: q1 prefers action 0, q2 action 1, max(q1, q2) action 1 too; the sum
-# prefers action 2. (case, q1, q2, state, epsilon, expected share of each action)
+# Row 1: q1 prefers action 0, q2 (and the larger of the two) 1, the sum 2.
+# (case, q1, q2, state, epsilon, expected share of each action)
 Q1_A = [[0.0] * 4, [4.0, 0.0, 3.0, -1.0]]
 Q2_A = [[0.0] * 4, [-3.0, 5.0, 3.0, 0.0]]
 ACTION_CASES: list[tuple[Any, ...]] = [
@@ -260,13 +245,8 @@ def check_double_q_action(fn: Callable[..., Any]) -> Verdict:
     """Check ``double_q_action(q1, q2, state, epsilon, rng) -> int``.
 
     Double Q-learning acts epsilon-greedily on the *sum* of its tables,
-    ``q1[state] + q2[state]``: with probability ``epsilon`` a uniformly
-    random action, otherwise the best action of the sum, ties broken at
-    random (``rlcourse.epsilon_greedy(q1[state] + q2[state], epsilon, rng)``
-    does all of it). The tables must not change.
-
-    Args:
-        fn: The student's ``double_q_action``.
+    ``q1[state] + q2[state]``, ties broken at random; the tables must not
+    change.
 
     Example:
         >>> from rlcourse import epsilon_greedy

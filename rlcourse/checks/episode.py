@@ -1,10 +1,7 @@
 """The check of notebook 01's exercise: the episode loop, ``run_episode``.
 
-The cases play scripted environments (:class:`_ScriptedEnv`: rewards that
-are not all 1, a time limit, both end flags at once, a long episode, a seed
-that must reach ``reset``) and one real CartPole-v1 episode, whose expected
-result comes from the package's own loop,
-:func:`rlcourse.evaluation.play_episode`.
+The cases play scripted environments (:data:`CASES`) and one real CartPole-v1
+episode, whose answer comes from :func:`rlcourse.evaluation.play_episode`.
 """
 
 from __future__ import annotations
@@ -49,14 +46,8 @@ _HINTS = {
 
 
 class _ScriptedEnv(gym.Env):
-    """A tiny environment that plays a fixed script of rewards and endings.
-
-    The observation is the step number ``t`` (an int array of one element).
-    Step ``t`` pays ``rewards[t]``; the last step of the script reports
-    ``terminated`` and ``truncated`` as given. The env records the seed of
-    each reset and every action, and stops the check if it is stepped after
-    the episode has ended or reset more than :attr:`max_resets` times.
-    """
+    """Plays a fixed script: observation ``[t]``, reward ``rewards[t]``, the
+    given end flags on the last step; records resets' seeds and actions."""
 
     observation_space = gym.spaces.Box(0, 10_000, shape=(1,), dtype=np.int64)
     action_space = gym.spaces.Discrete(2)
@@ -115,20 +106,10 @@ def _cartpole_policy(obs: Any) -> int:
 def check_episode_return(fn: Callable[..., Any]) -> Verdict:
     """Check ``run_episode(env, policy, seed) -> (episode_return, steps, terminated)``.
 
-    The student's function must
-
-    1. start the episode with ``obs, info = env.reset(seed=seed)``;
-    2. repeat ``action = policy(obs)`` and
-       ``obs, reward, terminated, truncated, info = env.step(action)``, always
-       giving the policy the newest observation;
-    3. stop as soon as ``terminated or truncated`` is True;
-    4. return a tuple ``(episode_return, steps, terminated)``: the sum of all
-       rewards (as a number), the number of steps taken, and whether the
-       episode ended by *termination* (the pole fell) rather than only by the
-       time limit: the flag of the last step, not ``terminated or truncated``.
-
-    Args:
-        fn: The student's ``run_episode``; the package's loops are refused.
+    The student's function resets with ``env.reset(seed=seed)``, steps with
+    ``policy(obs)`` of the newest observation until ``terminated or
+    truncated``, and returns the sum of the rewards, the number of steps, and
+    the last step's ``terminated`` flag (a time limit is not a termination).
 
     Example:
         >>> def run_episode(env, policy, seed):

@@ -1,9 +1,8 @@
 """The check of notebook 04's exercise: greedy evaluation, ``evaluate_agent``.
 
-This is the tutorial's Exercise 1. The student's function plays real
-environments (CartPole-v1, FrozenLake-v1, CliffWalking-v1) with hand-made
-tables; the expected mean and std come from
-:func:`rlcourse.evaluation.evaluate_tables` on the same tables.
+The tutorial's Exercise 1: the student's function plays real environments
+with hand-made tables; the answers come from
+:func:`rlcourse.evaluation.evaluate_tables`.
 """
 
 from __future__ import annotations
@@ -44,23 +43,10 @@ CASES = [
 def check_evaluate_agent(fn: Callable[..., Any]) -> Verdict:
     """Check ``evaluate_agent(q_table, env, encode, n_episodes=100, seed=10_000)``.
 
-    The check calls ``fn(q_table, env, encode, n_episodes=..., seed=...)``
-    with a 2-D ``q_table`` ``(n_states, n_actions)``, an ``env`` made with
-    :func:`rlcourse.environments.make_env`, and ``encode(obs) -> int``, the
-    row of an observation (a :class:`~rlcourse.Discretizer` for CartPole;
-    ``int`` for a discrete space). The student's function must play
-    ``n_episodes`` greedy episodes (``action = int(np.argmax(q_table[
-    encode(obs)]))``, ties to the lowest action), resetting with
-    ``env.reset(seed=seed)`` for the first episode and plain ``env.reset()``
-    for the later ones, so that they continue one seeded stream; each
-    episode ends when ``terminated or truncated``. It returns ``(mean,
-    std)`` of the episode returns (``np.mean``, ``np.std``), as
-    :func:`rlcourse.evaluation.evaluate_tables` computes them for the table.
-    Printing a summary as well is fine.
-
-    Args:
-        fn: The student's ``evaluate_agent``; one that calls
-            :func:`rlcourse.evaluate` (or its helpers) is refused.
+    ``encode(obs) -> int`` gives an observation's row of the 2-D ``q_table``.
+    The function plays ``n_episodes`` greedy episodes (``int(np.argmax(q_table[
+    encode(obs)]))``), seeding only the first reset so the later ones continue
+    its stream, and returns ``(np.mean, np.std)`` of their returns.
 
     Example:
         >>> def evaluate_agent(q_table, env, encode, n_episodes=100, seed=10_000):

@@ -2,10 +2,9 @@
 
 Expected Sarsa (Sutton & Barto, section 6.6) bootstraps from the value of the
 next state *averaged over the epsilon-greedy policy*: ``epsilon / n`` on every
-action plus ``1 - epsilon`` shared among the best ones. The expected answers
-come from :func:`rlcourse.update.expected_sarsa_update`; each case is built so
-that every classic mistake gives its own number, and the check names the
-mistake whose number it got.
+action plus ``1 - epsilon`` shared among the best ones. The answers come from
+:func:`rlcourse.update.expected_sarsa_update`; in each case every classic
+mistake gives its own number, which names it.
 """
 
 from __future__ import annotations
@@ -15,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _call, _fail, _run_check, _td_error
+from rlcourse.checks._framework import Case, Verdict, _run_check
 from rlcourse.update import expected_sarsa_update
 
 NAME = "expected_sarsa_update"
@@ -37,7 +36,7 @@ MISTAKE_HINTS = {
     "terminal bootstrap": (
         "a terminal transition has no future: the target is just the reward"
     ),
-    "no alpha": ("move only alpha of the way: q[state, action] += alpha * td_error"),
+    "no alpha": "move only alpha of the way: q[state, action] += alpha * td_error",
 }
 
 #: The next value under each mistake, from the next row and epsilon.
@@ -85,20 +84,8 @@ def check_expected_sarsa_update(fn: Callable) -> Verdict:
     gamma * sum_a' pi(a' | next_state) * q[next_state, a']`` for the
     epsilon-greedy ``pi`` (just ``reward`` when ``terminated``), and return
     the TD error (the value before the update). No other entry may change.
-    It names these mistakes: Q-learning's max, a plain average, ``1 -
-    epsilon`` on the best and ``epsilon / (n - 1)`` on the others,
-    bootstrapping on termination, and a missing ``alpha``.
-
-    Args:
-        fn: The student's ``expected_sarsa_update``.
-
-    Returns:
-        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
-        one if ``fn`` raises ``NotImplementedError``.
-
-    Raises:
-        ExerciseError: On the first wrong answer, naming the case and, where
-            it recognises one, the mistake; and on the package's own answer.
+    It names the mistakes of :data:`MISTAKE_HINTS`. Returns and raises as
+    every check (see :mod:`rlcourse.checks`).
 
     Example:
         >>> def with_max(q, s, a, r, s2, terminated, alpha, gamma, epsilon):
@@ -115,13 +102,8 @@ def check_expected_sarsa_update(fn: Callable) -> Verdict:
     cases: list[Callable[[], None]] = [
         functools.partial(_case, fn, *script) for script in _SCRIPTS
     ]
-    return _run_check(
-        NAME,
-        fn,
-        cases,
-        check="check_expected_sarsa_update",
-        answers=[expected_sarsa_update],
-    )
+    check, answers = "check_expected_sarsa_update", [expected_sarsa_update]
+    return _run_check(NAME, fn, cases, check=check, answers=answers)
 
 
 def _replay(start, state, action, reward, next_state, terminated, alpha, gamma,
@@ -136,7 +118,7 @@ def _replay(start, state, action, reward, next_state, terminated, alpha, gamma,
     return q
 
 
-def _case(fn, case, rows, *transition):
+def _case(fn, name, rows, *transition):
     start = np.array(rows, dtype=np.float64)
     expected_q = start.copy()
     expected_td = expected_sarsa_update(expected_q, *transition)
@@ -145,8 +127,8 @@ def _case(fn, case, rows, *transition):
     given = f"q={start.tolist()}, " + ", ".join(
         f"{n}={v}" for n, v in zip(names, transition, strict=True)
     )
-    q = start.copy()
-    td = _call(NAME, case, fn, q, *transition)
+    case, q = Case(NAME, name, given), start.copy()
+    td = case.call(fn, q, *transition)
     if not np.allclose(q, expected_q, rtol=1e-9, atol=1e-12):
         hints = [h for m, h in MISTAKE_HINTS.items()
                  if np.allclose(q, _replay(start, *transition, m))]  # fmt: skip
@@ -157,6 +139,5 @@ def _case(fn, case, rows, *transition):
             "target = reward + gamma * (epsilon * mean(q[next_state]) + "
             "(1 - epsilon) * max(q[next_state])), or just reward when terminated"
         )
-        _fail(NAME, case, given, f"q == {expected_q.tolist()}", f"q == {q.tolist()}",
-              hints[0])  # fmt: skip
-    _td_error(NAME, case, given, td, expected_td)
+        case.fail(f"q == {expected_q.tolist()}", f"q == {q.tolist()}", hints[0])
+    case.td_error(td, expected_td)

@@ -32,17 +32,9 @@ CASES: list[tuple[Any, ...]] = [
 def check_epsilon_greedy(fn: Callable[..., Any]) -> Verdict:
     """Check ``epsilon_greedy(q_values, epsilon, rng) -> int``.
 
-    With probability ``epsilon`` the student's function returns a uniformly
-    random action (any of them, the greedy one included); otherwise an action
-    with the largest Q-value, choosing *at random among ties*. All randomness
-    comes from ``rng`` (a :class:`numpy.random.Generator`), never from
-    ``np.random`` or ``random``, and the result is an int. The cases count
-    the actions chosen over 4,000 seeded calls (bounds five standard
-    deviations wide), so the check itself is deterministic.
-
-    Args:
-        fn: The student's ``epsilon_greedy``; :func:`rlcourse.epsilon_greedy`
-            is refused.
+    With probability ``epsilon`` a uniformly random action (the greedy one
+    included), otherwise a best action, ties broken *at random*; all
+    randomness from ``rng``. The cases count the actions of 4,000 seeded calls.
 
     Example:
         >>> def epsilon_greedy(q_values, epsilon, rng):
@@ -54,13 +46,8 @@ def check_epsilon_greedy(fn: Callable[..., Any]) -> Verdict:
     """
     cases = [functools.partial(_case, fn, i, *row) for i, row in enumerate(CASES)]
     cases += [functools.partial(_rng_case, fn), functools.partial(_unchanged_case, fn)]
-    return _run_check(
-        "epsilon_greedy",
-        fn,
-        cases,
-        check="check_epsilon_greedy",
-        answers=[epsilon_greedy],
-    )
+    check, answers = "check_epsilon_greedy", [epsilon_greedy]
+    return _run_check("epsilon_greedy", fn, cases, check=check, answers=answers)
 
 
 def _case(
@@ -110,8 +97,7 @@ def _rng_case(fn: Callable[..., Any]) -> None:
         rng = np.random.default_rng(seed)
         return [int(case.call(fn, np.zeros(3), 0.5, rng)) for _ in range(60)]
 
-    # Global generators move on between the two runs, so drawing from them
-    # (instead of from `rng`) makes the runs differ.
+    # Drawing from a global generator instead of `rng` makes the runs differ.
     first, second, other = actions(7), actions(7), actions(8)
     case.require(
         first == second,

@@ -4,18 +4,12 @@
 epsilon-greedy Q-learning on ``env`` from a zero table, with epsilon from the
 per-episode schedule :func:`rlcourse.exploration.epsilon_schedule`.
 
-A loop may draw its random numbers in any order (``rng.random() < epsilon``
-then ``rng.integers``, or ``rng.choice``, random or first-index ties), so the
-check never compares random streams. It runs the loop on the scripted worlds
-of :mod:`rlcourse.checks._scripted`, whose answers do not depend on that
-order: one-action worlds, where the table is known exactly (a chain that
-terminates, a loop cut by a time limit); every action of every state tried
-(epsilon 1, alpha 1), where the table is the reward table; a corridor
-explored at random with alpha 1, where the table reaches q*
-(:func:`rlcourse.planning.value_iteration`); and a bandit whose share of
-random actions, episode by episode, must follow the schedule. A wrong table
-is compared with the classic bugs (:data:`MISTAKES`), replayed on the same
-world, to name the one it matches.
+A loop may draw its random numbers in any order, so the check never compares
+random streams: it runs the loop on scripted worlds (:mod:`._scripted`) whose
+answers do not depend on that order (one action, so the table is known; every
+pair tried with alpha 1; a corridor that reaches q*; a bandit whose share of
+random actions must follow the schedule). A wrong table is named by the
+classic bug (:data:`MISTAKES`) whose replay gives it.
 """
 
 from __future__ import annotations
@@ -41,17 +35,7 @@ NAME = "q_learning"
 STUDENT_SEED = 12345
 
 
-def _right(
-    q: np.ndarray,
-    s: int,
-    a: int,
-    r: float,
-    s2: int,
-    terminated: bool,
-    truncated: bool,
-    alpha: float,
-    gamma: float,
-) -> float:
+def _right(q, s, a, r, s2, terminated, truncated, alpha, gamma) -> float:
     """The update of one step, as the exercise asks for it."""
     return q_update(q, s, a, r, s2, terminated, alpha, gamma)
 
@@ -88,15 +72,10 @@ def check_q_learning(fn: Callable[..., Any]) -> Verdict:
     every step (bootstrapping unless ``terminated``); and return the table,
     shape ``(n_states, n_actions)``, started from zeros.
 
-    Args:
-        fn: The student's ``q_learning``; :func:`reference_q_learning` and a
-            loop of :func:`rlcourse.training.train_one_episode` are refused.
+    :func:`reference_q_learning` and :func:`~rlcourse.training.train_one_episode`
+    are refused.
 
     Example:
-        >>> check_q_learning(reference_q_learning)  # doctest: +ELLIPSIS
-        Traceback (most recent call last):
-        ...
-        rlcourse.checks.ExerciseError: q_learning: this is rlcourse's own ...
         >>> def fixed_epsilon(env, config, rng):
         ...     q = np.zeros((env.observation_space.n, env.action_space.n))
         ...     for _ in range(config.episodes):
@@ -132,10 +111,6 @@ def reference_q_learning(
 ) -> np.ndarray:
     """Q-learning as the exercise asks for it; ``update`` may replay a bug.
 
-    ``update(q, state, action, reward, next_state, terminated, truncated,
-    alpha, gamma)`` is one of :data:`MISTAKES`, which the check uses to
-    recognise a wrong table.
-
     Example:
         >>> _, next_states, rewards, ends, limit, config = ONE_ACTION[0]
         >>> env = TableEnv(NAME, "0 -> 1 -> 2 -> end", next_states, rewards, ends)
@@ -158,8 +133,7 @@ def reference_q_learning(
 
 
 # One action, so nothing to choose: (case, next states, rewards, terminal,
-# time limit, config). The chain's time limit is never reached, for loops
-# that read env.spec.
+# time limit, config).
 ONE_ACTION: list[tuple[Any, ...]] = [
     ("a chain that terminates (one action)", [[1], [2], [0]], [[1.0], [2.0], [3.0]],
      [[0], [0], [1]], 50, QLearningConfig(episodes=3, alpha=0.5, gamma=0.5,
@@ -191,8 +165,7 @@ def _exact_case(fn: Callable[..., Any], name: str, *world: Any) -> None:
 def _every_pair_case(fn: Callable[..., Any]) -> None:
     """Epsilon 1 and alpha 1 on one-step episodes: q becomes the reward table."""
     name = "every action of every state tried (epsilon 1, alpha 1)"
-    # 80 visits of each state: some action is never tried with probability
-    # below 3 * 4 * 0.75**80, about 1e-9.
+    # 80 visits of each state: some action is left untried with p < 1e-9.
     config = QLearningConfig(episodes=240, alpha=1.0, gamma=0.9, epsilon_decay=1.0)
     case, q = _run(fn, name, ContextEnv(NAME, name, 3, 4), config)
     case.given += "; action a in state s pays 10 * s + a and ends"
@@ -210,8 +183,6 @@ def _every_pair_case(fn: Callable[..., Any]) -> None:
 def _corridor_case(fn: Callable[..., Any]) -> None:
     """A corridor explored at random with alpha 1: the table reaches q*."""
     name = "a corridor explored at random (epsilon 1, alpha 1): q*"
-    # Cells 0..4, actions 0 left and 1 right; stepping right from cell 3
-    # reaches cell 4 with reward 1 and ends the episode. Time limit 20 steps.
     env = TableEnv(
         NAME,
         name,
@@ -256,9 +227,7 @@ def _epsilon_case(fn: Callable[..., Any]) -> None:
     )
     env = BanditEnv(NAME, name, n_actions, length, max_total_steps=6 * length + 1)
     case, _ = _run(fn, name, env, config)
-    # Action 0 is the greedy one from the first time it is tried (it pays 1,
-    # the others 0), so any other action is a random one: a random action is
-    # not action 0 with probability (n_actions - 1) / n_actions.
+    # Action 0 (paying 1) is greedy once tried, so any other is random.
     share = (n_actions - 1) / n_actions
     measured = np.array([np.count_nonzero(a) / (len(a) * share) for a in env.actions])
     wanted = epsilon_schedule(config)

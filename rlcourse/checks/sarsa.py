@@ -8,9 +8,8 @@ from the action the behaviour really chose next, not from the best one.
     Q(s, a) \\leftarrow Q(s, a) + \\alpha \\bigl[r + \\gamma Q(s', a')
     \\cdot (1 - \\text{terminated}) - Q(s, a)\\bigr]
 
-The expected answers come from :func:`rlcourse.update.sarsa_update`. The
-cases are built so that each classic mistake (:data:`MISTAKES`) gives a
-different table, and the check names the mistake whose table it got.
+The answers come from :func:`rlcourse.update.sarsa_update`; each classic
+mistake (:data:`MISTAKES`) gives its own table, which names it.
 """
 
 from __future__ import annotations
@@ -80,9 +79,6 @@ def check_sarsa_update(fn: Callable[..., Any]) -> Verdict:
     ``reward + gamma * q[next_state, next_action]`` (just ``reward`` when
     ``terminated``), and return the TD error ``target - Q`` (the value
     before the update). No other entry of ``q`` may change.
-
-    Args:
-        fn: The student's ``sarsa_update``; the package's is refused.
 
     Example:
         >>> def q_learning_target(q, state, action, reward, next_state,

@@ -23,7 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _call, _fail, _real, _run_check
+from rlcourse.checks._framework import Case, Verdict, _real, _run_check
 from rlcourse.config import QLearningConfig
 from rlcourse.evaluation import EVAL_SEED
 
@@ -83,7 +83,7 @@ def check_fair_sweep(fn: Callable) -> Verdict:
     return _run_check(NAME, fn, [functools.partial(_case, fn, *c) for c in cases])
 
 
-def _case(fn, case: str, configs: dict, seeds: tuple) -> None:
+def _case(fn, name: str, configs: dict, seeds: tuple) -> None:
     runs: list[_Run] = []
     scores: list[_Score] = []
 
@@ -99,12 +99,9 @@ def _case(fn, case: str, configs: dict, seeds: tuple) -> None:
         scores.append(_Score(result, episodes, seed, 1000.0 + runs.index(result)))
         return scores[-1]
 
-    def fail(expected, got, hint):
-        _fail(
-            NAME, case, f"configs {list(configs)}, seeds={seeds}", expected, got, hint
-        )
-
-    got = _call(NAME, case, fn, dict(configs), seeds, train, evaluate)
+    case = Case(NAME, name, f"configs {list(configs)}, seeds={seeds}")
+    fail = case.fail
+    got = case.call(fn, dict(configs), seeds, train, evaluate)
     if len(runs) != len(configs) or [r.config for r in runs] != list(configs.values()):
         fail(
             f"{len(configs)} trainings, one per configuration, each config as given",

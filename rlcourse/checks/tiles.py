@@ -1,10 +1,8 @@
-"""The checks of notebook 07's exercises: the tile indices, ``tile_indices``,
-and the semi-gradient update, ``semi_gradient_update``.
+"""The checks of notebook 07's exercises: ``tile_indices`` and ``semi_gradient_update``.
 
-The expected features come from :class:`rlcourse.tiles.TileCoder`, and the
-expected update is :func:`rlcourse.tiles.semi_gradient_q_update`'s; the
-student's functions may not call them: the point is to write them. Two
-exercises, so two checks in one module, with the mistakes each one names.
+The answers come from :class:`rlcourse.tiles.TileCoder` and
+:func:`rlcourse.tiles.semi_gradient_q_update`, which the student's functions
+may not call. (Over 300 lines: two exercises, each with the mistakes it names.)
 """
 
 from __future__ import annotations
@@ -30,9 +28,8 @@ from rlcourse.checks._framework import (
 )
 from rlcourse.tiles import TileCoder, semi_gradient_q_update
 
-#: How close (in tile widths) a test point may come to any tile edge: on an
-#: edge, ``floor`` and a search among ``linspace`` edges may round apart, and
-#: either answer is right.
+#: How close (in tile widths) a point may come to a tile edge, where ``floor``
+#: and a search among ``linspace`` edges may round apart.
 EDGE_MARGIN = 1e-6
 
 NAME = "tile_indices"
@@ -58,23 +55,17 @@ def check_tile_indices(fn: Callable[..., Any]) -> Verdict:
     int (tiles per dimension across the box) and ``tilings`` an int >= 2.
     With the tile width ``w = (high - low) / bins``:
 
-    * tiling ``t`` is shifted by ``offset_t = ((t * (1, 3, 5, ...)) mod
-      tilings) / tilings * w``, the asymmetric displacement of Sutton & Barto
-      section 9.5.4, and starts at ``low - offset_t``;
-    * it has ``bins + 1`` tiles per dimension, so that it still covers the
-      box; a value outside falls into the nearest edge tile (clip to
-      ``0 .. bins``);
-    * its tiles are numbered row-major (the last dimension fastest), after the
-      ``t * (bins + 1)**d`` features of the tilings before it.
+    * tiling ``t`` starts at ``low - offset_t``, with ``offset_t = ((t * (1, 3,
+      5, ...)) mod tilings) / tilings * w``, the asymmetric displacement of
+      Sutton & Barto section 9.5.4;
+    * it has ``bins + 1`` tiles per dimension, so it still covers the box; a
+      value outside falls into the nearest edge tile (clip to ``0 .. bins``);
+    * its tiles are numbered row-major, after the ``t * (bins + 1)**d``
+      features of the tilings before it.
 
-    The answer may be a list, tuple or array of ints, in tiling order. This
-    is :meth:`rlcourse.tiles.TileCoder.indices`, which the function may not
-    call (it is switched off while the check runs). No point of the cases
-    (:data:`CASES`) lies within :data:`EDGE_MARGIN` of a tile edge. A wrong
-    answer is compared with the usual mistakes (:data:`MISTAKES`).
-
-    Args:
-        fn: The student's ``tile_indices``.
+    The answer is a sequence of ints in tiling order, as
+    :meth:`rlcourse.tiles.TileCoder.indices` gives (switched off meanwhile);
+    no point lies within :data:`EDGE_MARGIN` of a tile edge.
 
     Example:
         >>> def tile_indices(obs, low, high, bins, tilings):
@@ -231,8 +222,7 @@ _NO_OFFSETS = (
     "tilings) / tilings of a tile width, or the tilings add nothing"
 )
 
-#: The usual mistakes, as buggy tile coders (:func:`_tiles` with a flag), with
-#: their hints.
+#: The usual mistakes, as flags of :func:`_tiles`, with their hints.
 _FLAGS: list[tuple[dict[str, Any], str]] = [
     ({"offsets": "none", "tiles": "bins"}, _NO_OFFSETS),
     ({"offsets": "none", "number": False}, _NO_OFFSETS),
@@ -254,11 +244,8 @@ MISTAKES = [(functools.partial(_tiles, **flags), hint) for flags, hint in _FLAGS
 
 
 def _hint(fn: Callable[..., Any], answer: list[int], obs: Any, *box: Any) -> str:
-    """Name the mistake: the one that gives every answer the function gives.
-
-    One point may not tell two mistakes apart, so the function is also asked
-    about a few more points (in and outside the box) of the same tilings.
-    """
+    """Name the mistake that gives the function's answers on this point and
+    on a few more (one point may not tell two mistakes apart)."""
     lo, hi = (np.asarray(v, dtype=np.float64) for v in box[:2])
     span = hi - lo
     rng = np.random.default_rng(11)
@@ -282,8 +269,8 @@ def _hint(fn: Callable[..., Any], answer: list[int], obs: Any, *box: Any) -> str
     return _diagnose(MISTAKES, every, first)
 
 
-# (case, features, action, reward, next_features, terminated, alpha, gamma); the
-# weights are 12 x 3, zeros in the first case and a seeded spread in the others.
+# (case, features, action, reward, next_features, terminated, alpha, gamma);
+# weights 12 x 3, zeros in the first case, a seeded spread in the others.
 UPDATE_CASES = [
     ("zero weights, 4 tilings", [0, 4, 7, 10], 1, -1.0, [1, 5, 8, 11], False, 0.5, 1.0),
     ("bootstrap from the best summed value of s'", [0, 3, 6, 9], 2, -1.0,
@@ -331,24 +318,14 @@ def check_semi_gradient_update(fn: Callable[..., Any]) -> Verdict:
     """Check ``semi_gradient_update(weights, features, action, reward,
     next_features, terminated, alpha, gamma) -> the TD error``.
 
-    Exercise 7.2 of notebook 07, with the signature of
-    :func:`rlcourse.tiles.semi_gradient_q_update` (which it may not call).
-    ``weights`` is ``(n_features, n_actions)`` and changes in place;
-    ``features`` and ``next_features`` list the active features of ``s`` and
-    ``s'``, one per tiling. With ``Q(s, a)`` the sum of ``weights[f, a]`` over
-    the active features ``f`` of ``s``:
-
-    * ``delta = reward + gamma * max_a' Q(s', a') - Q(s, a)``, or
-      ``reward - Q(s, a)`` when ``terminated``, computed before any weight
-      moves;
-    * each active weight of the action taken, ``weights[f, action]``, moves by
-      ``(alpha / len(features)) * delta``; no other weight moves;
-    * the function returns ``delta``.
-
-    A wrong answer is compared with the usual mistakes (:data:`UPDATE_MISTAKES`).
-
-    Args:
-        fn: The student's ``semi_gradient_update``.
+    Exercise 7.2, the signature of :func:`rlcourse.tiles.semi_gradient_q_update`
+    (which it may not call). ``weights`` ``(n_features, n_actions)`` changes in
+    place; ``features`` and ``next_features`` are the active features of ``s``
+    and ``s'``, and ``Q(s, a)`` the sum of their weights. ``delta = reward +
+    gamma * max_a' Q(s', a') - Q(s, a)`` (``reward - Q(s, a)`` when
+    ``terminated``), computed before any weight moves; each
+    ``weights[f, action]`` moves by ``(alpha / len(features)) * delta``; the
+    function returns ``delta``.
 
     Example:
         >>> def semi_gradient_update(weights, features, action, reward,

@@ -50,14 +50,6 @@ def check_q_update(fn: Callable[..., Any]) -> Verdict:
     ``reward`` when ``terminated`` is True, and return the TD error
     ``target - Q`` (the value before the update). No other entry may change.
 
-    The cases (:data:`CASES`) cover a zero table, bootstrapping from the
-    *maximum* of the next row, a terminal transition, a transition cut by a
-    time limit (``terminated=False``, so it bootstraps), negative values,
-    ``gamma=0``, a self-loop and ``alpha=1``.
-
-    Args:
-        fn: The student's ``q_update``; :func:`rlcourse.q_update` is refused.
-
     Example:
         >>> def q_update(q, state, action, reward, next_state, terminated,
         ...              alpha, gamma):

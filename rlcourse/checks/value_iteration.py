@@ -7,9 +7,9 @@ n_actions)``, from sweeps of the Bellman optimality backup (Sutton & Barto
 same ``q``, so both pass.
 
 The answers come from :func:`rlcourse.planning.value_iteration`. The worlds
-are small and hand-built so that each classic bug gives its own table (on
-FrozenLake a terminal row is worth 0 whatever the bug, which hides some):
-when the table is wrong the check replays each bug and names the one it got.
+are hand-built so that each classic bug gives its own table (FrozenLake's
+terminal rows, worth 0 whatever the bug, hide some); a wrong table is named by
+the bug whose replay gives it.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _call, _fail, _run_check
+from rlcourse.checks._framework import Case, Verdict, _run_check
 from rlcourse.planning import value_iteration as reference_value_iteration
 
 NAME = "value_iteration"
@@ -98,17 +98,7 @@ def check_value_iteration(fn: Callable) -> Verdict:
     ``1e-6``. It recognises: no max (the uniform policy's values), the first
     outcome taken as certain, bootstrapping past a terminating transition,
     ``gamma`` ignored, a single sweep, and ``V`` returned instead of ``Q``.
-
-    Args:
-        fn: The student's ``value_iteration``.
-
-    Returns:
-        A true :class:`~rlcourse.checks.Verdict` if every case passes; a false
-        one if ``fn`` raises ``NotImplementedError``.
-
-    Raises:
-        ExerciseError: On the first wrong table, naming the case and the bug
-            where it recognises one; and on the package's own function.
+    Returns and raises as every check (see :mod:`rlcourse.checks`).
 
     Example:
         >>> def one_sweep(P, gamma):
@@ -134,24 +124,23 @@ def check_value_iteration(fn: Callable) -> Verdict:
     return _run_check(NAME, fn, cases, check=CHECK, answers=[reference_value_iteration])
 
 
-def _case(fn, case: str, P, gamma: float) -> None:
+def _case(fn, name: str, P, gamma: float) -> None:
     expected = reference_value_iteration(P, gamma)
     given = f"P with {len(P)} states x {len(P[0])} actions, gamma={gamma}"
-    got = _call(NAME, case, fn, copy.deepcopy(P), gamma)
+    case = Case(NAME, name, given)
+    got = case.call(fn, copy.deepcopy(P), gamma)
     shape = expected.shape
     try:
         got = np.asarray(got, dtype=np.float64)
     except (TypeError, ValueError):
-        _fail(NAME, case, given, f"an array of shape {shape}", repr(got))
+        case.fail(f"an array of shape {shape}", repr(got))
     if got.shape != shape:
         hint = "return the whole table q, one row per state and one column per action"
         if got.shape == shape[:1]:
             hint = (
                 "that is V, one value per state: return Q, with q[s, a] for each action"
             )
-        _fail(
-            NAME, case, given, f"an array of shape {shape}", f"shape {got.shape}", hint
-        )
+        case.fail(f"an array of shape {shape}", f"shape {got.shape}", hint)
     if np.allclose(got, expected, rtol=0, atol=1e-6):
         return
     hint = "q[s, a] = sum over P[s][a] of prob * (reward + gamma * max(q[next_state]) "
@@ -165,10 +154,7 @@ def _case(fn, case: str, P, gamma: float) -> None:
             hint = bug_hint
             break
     worst = np.unravel_index(np.abs(got - expected).argmax(), shape)
-    _fail(
-        NAME,
-        case,
-        given,
+    case.fail(
         f"q[{worst[0]}, {worst[1]}] = {expected[worst]:.6g} (q* by value iteration)",
         f"{got[worst]:.6g}",
         hint,
