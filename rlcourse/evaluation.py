@@ -1,21 +1,16 @@
 """Measuring a trained agent: greedy play, refereed by the real environment.
 
-Training returns are a poor measure of what an agent learned: they include
-exploration. :func:`evaluate` plays the *greedy* policy (epsilon 0,
-``argmax`` of the Q-table) under the environment's official time limit, and
-compares the mean return with the spec's ``reward_threshold``.
+Training returns include exploration, so they are a poor measure of what an
+agent learned. :func:`evaluate` plays the *greedy* policy (``argmax`` of the
+Q-table) under the environment's time limit and compares the mean return with
+the spec's ``reward_threshold``.
 
-Who plays the episodes? Wherever the fast engine applies, it does: it is the
-same environment compiled with numba, tested bit for bit against Gymnasium,
-and a hundred times quicker. But it is never taken on trust. Every call
-also replays a sample (by default each table's first episode) on the real
-``gym.make`` environment, and raises :class:`CrossCheckError` if a single
-return, length or ending differs. The :class:`Evaluation` records who played
-and how much the referee replayed; ``engine="gymnasium"`` plays everything
-on the real environment.
-
-:func:`evaluate_tables` is the entry point for bare Q-tables;
-:func:`evaluate` is the same for a :class:`~rlcourse.training.TrainingResult`.
+Wherever the fast engine (the same environment compiled with numba, tested bit
+for bit against Gymnasium) applies, it plays; but every call also replays a
+sample on the real ``gym.make`` environment and raises
+:class:`CrossCheckError` if one return, length or ending differs.
+:func:`evaluate_tables` takes bare Q-tables, :func:`evaluate` a
+:class:`~rlcourse.training.TrainingResult`.
 
 (Over 300 lines: greedy play, the referee that replays the fast engine's
 episodes on ``gym.make``, and learning progress share one result type.)
@@ -40,8 +35,7 @@ from rlcourse.tiles import TileCoder, tile_values
 from rlcourse.training import TrainingResult
 from rlcourse.validation import check_int, check_seeds, table_shape
 
-#: Default seed of the evaluation episodes: far from the usual training
-#: seeds, and the same for every table, so all are tested on the same starts.
+#: Default seed of the evaluation episodes: far from the usual training seeds.
 EVAL_SEED = 10_000
 
 
@@ -55,17 +49,14 @@ class Evaluation:
 
     Attributes:
         returns: Return of each evaluation episode, ``(n_seeds, episodes)``.
-        lengths: Steps of each evaluation episode, same shape.
-        terminated: Whether each episode ended by termination (the pole fell,
-            the car reached the flag) rather than by the time limit.
+        lengths, terminated: Steps of each episode, and whether it ended by
+            termination rather than by the time limit; same shape.
         seeds: The training seeds, one per row.
         env_id: The environment evaluated on.
         threshold: The spec's ``reward_threshold``, None where it has none.
-        engine: Who played the episodes: ``"fast"`` (the compiled copy) or
-            ``"gymnasium"`` (the real environment).
-        referee_episodes: How many of each table's episodes (the first ones)
-            were played on the real ``gym.make`` environment and found
-            identical; all of them when ``engine == "gymnasium"``.
+        engine: Who played: ``"fast"`` or ``"gymnasium"``.
+        referee_episodes: How many of each table's first episodes were
+            replayed on ``gym.make`` and found identical.
     """
 
     returns: np.ndarray
@@ -84,12 +75,10 @@ class Evaluation:
 
     @property
     def standard_errors(self) -> np.ndarray:
-        """The standard error of each seed's mean greedy return.
+        """The standard error of each seed's mean greedy return (NaN for one episode).
 
-        ``returns.std(ddof=1, axis=1) / sqrt(episodes)``: how far a seed's
-        mean over these episodes may lie from that table's expected return
-        (about 95% of such means fall within 2 standard errors). With a single
-        episode per seed it cannot be estimated, and is NaN.
+        About 95% of such means fall within 2 standard errors of the table's
+        expected return.
 
         Example:
             >>> e = Evaluation(np.array([[1.0, 3.0], [2.0, 2.0]]),
@@ -122,11 +111,7 @@ class Evaluation:
 
     @property
     def referee(self) -> str:
-        """One phrase: who played, and what the real environment replayed.
-
-        For example ``"fast engine; 1 of 20 episodes per seed replayed on
-        gym.make: identical"``.
-        """
+        """One phrase: who played, and what the real environment replayed."""
         episodes = self.returns.shape[1]
         if self.engine == "gymnasium":
             return "all episodes played on gym.make"
@@ -154,14 +139,10 @@ def greedy_episode(
     """Play one episode with a fixed policy; return (return, steps, terminated).
 
     Args:
-        env: A Gymnasium environment with a time limit.
+        env: A Gymnasium environment with a time limit (which bounds the loop).
         encode: Maps an observation to a state number.
-        policy: The action to take in each state, e.g. the greedy
-            ``q.argmax(axis=1).tolist()``.
+        policy: The action in each state, e.g. ``q.argmax(axis=1).tolist()``.
         seed: Passed to ``env.reset`` (give it for the first episode only).
-
-    The loop is bounded by the environment's time limit, so it ends even if
-    the environment never truncates.
 
     Example:
         >>> from rlcourse.environments import make_env
@@ -178,8 +159,7 @@ def play_episode(
 ) -> tuple[float, int, bool]:
     """Play one episode, taking ``act(obs)``; return (return, steps, terminated).
 
-    :func:`greedy_episode` for any way of acting: a tile-coded agent acts on
-    summed weights, not on a row of a table. Bounded by the time limit.
+    :func:`greedy_episode` for any way of acting (a tile-coded agent's, say).
 
     Example:
         >>> from rlcourse.environments import make_env
@@ -203,11 +183,7 @@ def play_episode(
 
 
 def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int, bar=None):
-    """Each table's greedy episodes on the real environment ``env``.
-
-    ``encode`` numbers a state for a table, or is the ``TileCoder`` of
-    tile-coded weights.
-    """
+    """Each table's greedy episodes on ``env``; ``encode`` may be a TileCoder."""
     shape = (q.shape[0], episodes)
     returns = np.zeros(shape)
     lengths = np.zeros(shape, dtype=np.int64)
@@ -215,10 +191,7 @@ def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int, bar
     for i, table in enumerate(q):
         if isinstance(encode, TileCoder):  # the first best of the summed weights
             act = _tile_policy(table, encode)
-        else:
-            # np.argmax takes the first best action, like the fast engine's
-            # (over the allowed actions only, where the environment's mask is
-            # honoured).
+        else:  # the first best (allowed) action, like the fast engine's
             policy = greedy_actions(table, state_masks(env)).tolist()
             act = functools.partial(_look_up, policy, encode)
         for e in range(episodes):
@@ -240,11 +213,7 @@ def _tile_policy(weights: np.ndarray, coder: TileCoder) -> Callable[[Any], int]:
 
 
 def _referee(fast_run, real_run, episodes: int, env_id: str) -> None:
-    """Raise :class:`CrossCheckError` unless the replayed episodes are identical.
-
-    Identical means equal, with a NaN equal to a NaN: an environment whose
-    rewards are NaN gives the same NaN return on both engines.
-    """
+    """Raise :class:`CrossCheckError` unless the replays are identical (NaN == NaN)."""
     names = ("return", "length", "terminated")
     for name, fast_values, real_values in zip(names, fast_run, real_run, strict=True):
         fast_part = fast_values[:, :episodes]
@@ -277,40 +246,33 @@ def evaluate_tables(
     """Play each Q-table's greedy policy for ``episodes`` episodes.
 
     Episode 0 of every table resets with ``seed`` and the later ones continue
-    that stream, so every table meets the same starting states. Ties between
-    actions go to the first (``np.argmax``).
+    that stream, so every table meets the same starts. Ties go to the first
+    action (``np.argmax``).
 
     Args:
         q: The Q-tables, ``(n_tables, n_states, n_actions)``, or one 2-D table.
-        env_id: The Gymnasium id they were trained on (a retired id such as
-            ``Taxi-v3`` is read as its successor, with a warning, as
-            :func:`~rlcourse.training.train` does).
-        discretizer: The :class:`~rlcourse.discretization.Discretizer` that
-            numbers a continuous observation; None for a Discrete space; the
-            :class:`~rlcourse.tiles.TileCoder` for tile-coded weights (then
-            ``q`` is ``(n_tables, n_features, n_actions)`` and Q(s, a) the
-            sum of the active weights).
+        env_id: The Gymnasium id they were trained on (a retired one is read as
+            its successor, as :func:`~rlcourse.training.train` does).
+        discretizer: The :class:`~rlcourse.discretization.Discretizer`; None for
+            a Discrete space; the :class:`~rlcourse.tiles.TileCoder` of
+            tile-coded weights ``(n_tables, n_features, n_actions)``.
         env_kwargs: Extra keyword arguments for ``gym.make``.
         seeds: A label per table (the training seeds); default 0, 1, ...
         episodes: Evaluation episodes per table (an int >= 1).
         seed: Seed of the first evaluation reset (an int >= 0).
-        engine: ``"auto"`` (the fast engine where it applies, refereed),
-            ``"fast"`` (the same, or an error where it does not apply) or
-            ``"gymnasium"`` (every episode on the real environment).
+        engine: ``"auto"`` (the fast engine where it applies), ``"fast"`` (or
+            an error) or ``"gymnasium"`` (every episode on the real one).
         referee_episodes: With the fast engine, how many of each table's first
             episodes to replay on the real environment (an int >= 1).
-        progress: None shows a progress bar once the call has run for 2 s,
-            True at once, False never (:func:`~rlcourse.progress.progress_bar`).
+        progress: None shows a progress bar after 2 s, True at once, False never.
 
     Returns:
         An :class:`Evaluation`.
 
     Raises:
         CrossCheckError: If the fast engine's episodes differ from the replay.
-        KeyboardInterrupt: On Ctrl-C (or a kernel interrupt): the fast engine
-            plays in chunks of about 0.2 s and stops after the running one,
-            the real environment stops at once. Nothing is returned: a mean
-            over fewer episodes than asked would be a different measurement.
+        KeyboardInterrupt: On Ctrl-C, after the running chunk (about 0.2 s);
+            nothing is returned, as a mean over fewer episodes would mislead.
 
     Example:
         >>> import numpy as np
@@ -332,9 +294,9 @@ def _evaluate(
     seeds: Sequence[int] | None,
     episodes: int,
     seed: int,
-    engine: str,
-    referee_episodes: int,
-    progress: bool | None,
+    engine: str = "auto",
+    referee_episodes: int = 1,
+    progress: bool | None = None,
 ) -> Evaluation:
     """:func:`evaluate_tables` on an environment already resolved."""
     from rlcourse import fast  # numba loads only when used
@@ -382,17 +344,7 @@ def _evaluate(
         finally:
             if bar is not None:
                 bar.close()
-    returns, lengths, terminated = run
-    return Evaluation(
-        returns=returns,
-        lengths=lengths,
-        terminated=terminated,
-        seeds=seeds,
-        env_id=env_id,
-        threshold=setup.threshold,
-        engine=engine,
-        referee_episodes=referee_episodes,
-    )
+    return Evaluation(*run, seeds, env_id, setup.threshold, engine, referee_episodes)
 
 
 def evaluate(
@@ -401,14 +353,13 @@ def evaluate(
     seed: int = EVAL_SEED,
     *,
     engine: str = "auto",
-    referee_episodes: int = 1,
-    progress: bool | None = None,
+    **options: Any,
 ) -> Evaluation:
     """Play each seed's greedy policy for ``episodes`` episodes.
 
-    :func:`evaluate_tables` (which explains the arguments) for the tables of
-    ``result``, what :func:`~rlcourse.training.train` returned, on the
-    environment they were trained on.
+    :func:`evaluate_tables` for the tables of ``result``, what
+    :func:`~rlcourse.training.train` returned, on their environment; it also
+    explains the arguments (``options`` are ``referee_episodes``, ``progress``).
 
     Example:
         >>> from rlcourse.training import train
@@ -424,7 +375,7 @@ def evaluate(
         )
     env = result.resolved or resolve(result.env_id, result.env_kwargs, engine)
     return _evaluate(env, result.q, result.discretizer, result.seeds, episodes,
-                     seed, engine, referee_episodes, progress)  # fmt: skip
+                     seed, engine, **options)  # fmt: skip
 
 
 def _check_tables(q) -> np.ndarray:
@@ -450,8 +401,7 @@ class Progress:
     """Greedy returns measured along one training run, at chosen episodes.
 
     Attributes:
-        episodes: The numbers of training episodes at which each table was
-            judged, increasing.
+        episodes: The training episodes at which the tables were judged.
         seed_means: Each seed's mean greedy return, ``(len(episodes), n_seeds)``.
         seeds: The training seeds, one per column.
         evaluations: The :class:`Evaluation` at each of ``episodes``.
@@ -467,9 +417,7 @@ class Progress:
     coder: Discretizer | TileCoder | None = None
 
     def first_at(self, level: float) -> int | None:
-        """The first of ``episodes`` at which every seed's mean is >= ``level``.
-
-        None when no checkpoint reaches it.
+        """The first of ``episodes`` where every seed's mean is >= ``level``, or None.
 
         Example:
             >>> p = Progress((10, 20), np.array([[-120.0, -100.0], [-105.0, -101.0]]),
@@ -493,20 +441,15 @@ def learning_progress(
     """Train once on the fast engine and judge the greedy policy at checkpoints.
 
     The tables after ``n`` episodes of one long run are those a run of ``n``
-    episodes gives (episode ``k``'s epsilon does not depend on the episodes
-    after it), so a single run of ``max(checkpoints)`` episodes measures
-    every checkpoint. Each is judged by :func:`evaluate_tables`, refereed on
-    ``gym.make``.
+    episodes gives (episode ``k``'s epsilon does not depend on later ones), so
+    one run of ``max(checkpoints)`` episodes measures every checkpoint.
 
     Args:
-        env_id: An environment the fast engine supports, with default
-            arguments.
-        config: The :class:`~rlcourse.config.QLearningConfig`; its
-            ``episodes`` is replaced by ``max(checkpoints)``.
+        env_id: An environment the fast engine supports, default arguments.
+        config: Its ``episodes`` is replaced by ``max(checkpoints)``.
         seeds: The training seeds.
         checkpoints: Numbers of training episodes (ints >= 1).
-        episodes: Greedy episodes per table at each checkpoint.
-        seed: The evaluation seed.
+        episodes, seed: As in :func:`evaluate_tables`, at each checkpoint.
 
     Returns:
         A :class:`Progress`.
@@ -536,8 +479,7 @@ def learning_progress(
         raise KeyboardInterrupt
     snapshots = cast(dict[int, np.ndarray], run.snapshots)  # asked for: not None
     evaluations = tuple(
-        _evaluate(env, snapshots[n], coder, seeds, episodes, seed, "auto", 1, None)
-        for n in stops
+        _evaluate(env, snapshots[n], coder, seeds, episodes, seed) for n in stops
     )
     means = np.array([e.seed_means for e in evaluations])
     return Progress(tuple(stops), means, seeds, evaluations, run.q, coder)
