@@ -182,7 +182,9 @@ def play_episode(
     return total, limit, False
 
 
-def _play_on_gymnasium(env, encode, q: np.ndarray, episodes: int, seed: int, bar=None):
+def _play_on_gymnasium(
+    env, encode, q: np.ndarray, episodes: int, seed: int, bar=None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Each table's greedy episodes on ``env``; ``encode`` may be a TileCoder."""
     shape = (q.shape[0], episodes)
     returns = np.zeros(shape)
