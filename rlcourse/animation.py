@@ -1,10 +1,9 @@
 """Watching an agent: episodes recorded as frames, shown inline as a GIF.
 
-``render_mode="human"`` opens a window, which needs a display: it fails on
-servers, in CI and on Colab. Here environments render with
-``render_mode="rgb_array"``, which returns each frame as a NumPy image, and
-:func:`animate` turns the frames into a small animated GIF embedded in the
-notebook's HTML. No display, no ffmpeg.
+``render_mode="human"`` needs a display (it fails on servers, in CI and on
+Colab); here environments render ``rgb_array`` frames, NumPy images that
+:func:`animate` turns into a small GIF embedded in the notebook. No display,
+no ffmpeg.
 
 Example:
     >>> frames = record_episode("CartPole-v1", seed=0, max_steps=3)
@@ -12,9 +11,6 @@ Example:
     (4, (400, 600, 3))
     >>> animate(frames, fps=10).data.startswith("<img")
     True
-
-(Over 300 lines: recording, GIF encoding and the HTML wrapper belong together,
-and each refuses bad input with its own message.)
 """
 
 from __future__ import annotations
@@ -46,12 +42,8 @@ LOOPS = 3
 
 
 def greedy_policy(result: TrainingResult, seed_index: int = 0) -> Policy:
-    """The greedy policy of one trained table, as a function ``obs -> action``.
-
-    It maps the observation to its row with the result's discretizer (or
-    uses the observation itself for a discrete space) and takes ``argmax``,
-    with ties going to the lowest action, exactly as
-    :func:`~rlcourse.evaluation.evaluate` plays.
+    """The greedy policy of one trained table, ``obs -> action``, as
+    :func:`~rlcourse.evaluation.evaluate` plays it (ties to the lowest action).
 
     Args:
         result: A :class:`~rlcourse.training.TrainingResult`.
@@ -77,12 +69,9 @@ class Episode:
     """One played episode.
 
     Attributes:
-        observations: Every observation, from the reset to the last step:
-            ``steps + 1`` rows.
-        actions: The action of every step.
-        rewards: The reward of every step.
-        terminated: True if the episode ended by termination, False if it
-            was cut off (by the time limit or ``max_steps``).
+        observations: Every observation, from the reset on: ``steps + 1`` rows.
+        actions, rewards: Those of every step.
+        terminated: True if it ended by termination, False if it was cut off.
     """
 
     observations: np.ndarray
@@ -110,19 +99,15 @@ def play_episode(
 
     Args:
         env_id: A Gymnasium id.
-        policy: A function ``obs -> action``; None takes random actions from
-            the action space, seeded with ``seed``.
+        policy: A function ``obs -> action``; None takes random actions.
         seed: Seeds the reset (and the random actions).
         env_kwargs: Extra keyword arguments for ``gymnasium.make``.
         max_steps: Stop after this many steps (None: the env's time limit).
-        frame_every: Also render an ``rgb_array`` frame every this many
-            steps, starting with the reset and always ending with the last
-            step (rendering costs a few ms a frame); None renders nothing.
-        frame_scale: Shrink each frame by this factor, in (0, 1], as soon as
-            it is rendered. A full CartPole frame takes 720 kB, so the 251
-            frames of a 500-step episode at ``frame_every=2`` take 180 MB;
-            at 0.5 they take a quarter of that. Show them with
-            ``animate(frames, scale=1)``: the GIF is the same.
+        frame_every: Also render a frame every this many steps, from the reset
+            to the last step; None renders nothing.
+        frame_scale: Shrink each frame by this factor, in (0, 1], as it is
+            rendered (a full CartPole frame takes 720 kB); show them with
+            ``animate(frames, scale=1)``.
 
     Returns:
         ``(episode, frames)``; ``frames`` is empty when ``frame_every`` is None.
@@ -135,8 +120,7 @@ def play_episode(
     every = 0 if frame_every is None else check_int("frame_every", frame_every, 1)
     _check_scale("frame_scale", frame_scale)
     render = every > 0
-    if render:
-        # pygame draws off-screen; without a display SDL would print a warning.
+    if render:  # pygame draws off-screen, without SDL's no-display warning
         os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     extra = {"render_mode": "rgb_array"} if render else {}
     env = make_env(env_id, env_kwargs, **extra)
@@ -221,10 +205,8 @@ def frames_to_gif(
 ) -> bytes:
     """Encode frames as an animated GIF (bytes), small enough for a notebook.
 
-    Frames are downscaled by ``scale``; if there are more than ``max_frames``
-    an evenly spaced subset is kept (first and last included), so a long
-    episode plays faster rather than making a huge file. The GIF plays
-    ``loops`` times and then stays on its last frame: nothing moves forever.
+    Arguments as for :func:`animate`; beyond ``max_frames``, an evenly spaced
+    subset is kept, so a long episode plays faster rather than growing the file.
 
     Example:
         >>> frames = [np.full((40, 60, 3), v, dtype=np.uint8) for v in (0, 255)]
@@ -241,8 +223,7 @@ def frames_to_gif(
     if len(frames) > max_frames:
         keep = np.unique(np.linspace(0, len(frames) - 1, max_frames).round())
         frames = [frames[int(i)] for i in keep]
-    # Palette images, as a GIF stores them (a third of the memory of RGB
-    # ones), made one at a time as Pillow asks for them.
+    # Palette images, as a GIF stores them, made one at a time as Pillow asks.
     images = (
         _shrunk(frame, scale).convert("P", palette=Image.Palette.ADAPTIVE)
         for frame in frames
@@ -274,18 +255,15 @@ def animate(
     """Show frames inline in a notebook, as an animated GIF with alt text.
 
     Args:
-        frames: A list of ``(height, width, 3)`` uint8 images, e.g. from
-            :func:`record_episode`.
+        frames: ``(height, width, 3)`` uint8 images, e.g. from :func:`record_episode`.
         fps: Frames shown per second.
         scale: Downscaling factor, in (0, 1].
         max_frames: At most this many frames are kept (evenly spaced).
         loops: How many times it plays before it stops on its last frame.
-        alt: Its alt text; None describes it by its frames and timing. Either
-            way the text ends with how long it plays.
+        alt: Its alt text (None: its frames); either way it ends with its timing.
 
     Returns:
-        An ``IPython.display.HTML`` object; as a cell's last expression it
-        displays the animation.
+        An ``IPython.display.HTML`` that displays the animation.
     """
     gif = frames_to_gif(
         frames, fps=fps, scale=scale, max_frames=max_frames, loops=loops

@@ -1,8 +1,8 @@
 """Histograms for the course: of episode returns, and of visited states per dimension.
 
-Like every course plot (see :mod:`rlcourse.plots`, which re-exports these),
-they take ``ax=None``, return the Axes, tell overlaid sets apart by hatching
-and line style as well as colour, and record their alt text.
+Like every course plot (:mod:`rlcourse.plots` re-exports these), they take
+``ax=None``, return the Axes, tell overlaid sets apart by hatching as well as
+colour, and record their alt text.
 
 Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
     >>> import matplotlib
@@ -15,6 +15,7 @@ Example (``matplotlib.use("Agg")`` draws without a display, as in tests):
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -56,15 +57,7 @@ def plot_return_histogram(
     returns = np.asarray(returns, dtype=np.float64).reshape(-1)
     ax = new_axes(ax)
     n_before = len(ax.lines)  # one mean line per histogram drawn here
-    color = colour(n_before) if color is None else color
-    ax.hist(
-        returns,
-        bins=bins,
-        color=color,
-        alpha=0.6,
-        label=label,
-        hatch=HATCHES[n_before % len(HATCHES)],
-    )
+    color = _overlay(ax, returns, n_before, color, bins=bins, alpha=0.6, label=label)
     mean = float(returns.mean())
     ax.axvline(
         mean,
@@ -96,18 +89,15 @@ def plot_state_histograms(
 
     Args:
         observations: Visited observations, shape ``(N, d)``.
-        discretizer: If given, its bounds (black, solid) and interior bin
-            edges (grey, dotted) are drawn on each histogram.
+        discretizer: If given, its bounds (black) and interior bin edges
+            (grey, dotted) are drawn on each histogram.
         axes: ``d`` Axes to draw on; None makes a new figure with a row.
         names: A title for each dimension.
-        limits: Per dimension, a ``(low, high)`` pair drawn as dashed lines
-            (for example where the episode terminates), or None.
+        limits: Per dimension, a ``(low, high)`` pair drawn dashed, or None.
         bins: Histogram bins (only for drawing; not the discretizer's).
         color: Colour of the histograms.
-        label: Legend label of the histograms; call again on the same
-            ``axes`` to overlay another set of observations (densities are
-            drawn, so sets of different sizes compare); each set gets its
-            own colour and hatching.
+        label: Their legend label; call again on the same ``axes`` to overlay
+            another set (densities are drawn, so sets of any size compare).
 
     Returns:
         The array of Axes.
@@ -134,15 +124,8 @@ def plot_state_histograms(
         raise ValueError(f"`axes` must hold {d} Axes, got {len(axes)}")
     for i, ax in enumerate(axes):
         n_before = len(ax.containers)  # the sets drawn here before
-        ax.hist(
-            observations[:, i],
-            bins=bins,
-            density=True,
-            color=colour(n_before) if color is None else color,
-            alpha=0.55,
-            label=label,
-            hatch=HATCHES[n_before % len(HATCHES)],
-        )
+        hist = dict(bins=bins, density=True, alpha=0.55, label=label)
+        _overlay(ax, observations[:, i], n_before, color, **hist)
         if discretizer is not None:
             for bound in (discretizer.low[i], discretizer.high[i]):
                 ax.axvline(bound, color="black", linewidth=line_width(1.2))
@@ -173,3 +156,12 @@ def plot_state_histograms(
         describe(ax, text)
         legible(ax)
     return axes
+
+
+def _overlay(
+    ax: Axes, values: np.ndarray, n_before: int, color: ColorType | None, **hist: Any
+) -> ColorType:
+    """Draw the set after ``n_before`` others: its own colour and hatching."""
+    color = colour(n_before) if color is None else color
+    ax.hist(values, color=color, hatch=HATCHES[n_before % len(HATCHES)], **hist)
+    return color
