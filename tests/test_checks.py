@@ -230,6 +230,16 @@ def test_episode_return_rejects_counting_steps():
     )
 
 
+def test_episode_return_names_a_loop_that_never_resets_instead_of_crashing():
+    message = assert_rejected(
+        checks.check_episode_return,
+        lambda env, policy, seed: (0.0, 0, False),
+        "env.reset(seed=0) first",
+        "no env.reset call",
+    )
+    assert "call env.reset(seed=seed)" in message
+
+
 def test_episode_return_rejects_done_as_terminated():
     def returns_done(env, policy, seed):
         obs, _ = env.reset(seed=seed)

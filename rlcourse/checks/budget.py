@@ -66,19 +66,13 @@ def check_decay_for_budget(fn: Callable[..., Any]) -> Verdict:
     ``epsilon_start``, or above ``epsilon_start * episodes``).
 
     Example:
-        >>> def decay_for_budget(budget, episodes, epsilon_start=1.0):
-        ...     if not epsilon_start < budget <= epsilon_start * episodes:
-        ...         raise ValueError(f"no decay in (0, 1] spends {budget}")
-        ...     low, high = 0.0, 1.0
-        ...     for _ in range(200):
-        ...         middle = (low + high) / 2
-        ...         if schedule_budget(episodes, epsilon_start, middle) < budget:
-        ...             low = middle
-        ...         else:
-        ...             high = middle
-        ...     return high
-        >>> check_decay_for_budget(decay_for_budget)
-        ✓ decay_for_budget passes all 9 checks
+        >>> wrong = lambda budget, episodes, start=1.0: 1 - start / budget
+        >>> check_decay_for_budget(wrong)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: decay_for_budget, case '2000 episodes, a ...
+        ...
+          hint: 1 - epsilon_start / budget is the answer for infinitely many ...
     """
     rows = [(_case, *row) for row in CASES] + [(_impossible, *r) for r in IMPOSSIBLE]
     return _run_table(NAME, fn, _either, rows, check="check_decay_for_budget")

@@ -72,8 +72,12 @@ def check_td_by_hand(fn: Callable) -> Verdict:
     """Check the new ``q[0, 0]`` of :data:`TD_QUESTION`, typed as ``fn()``.
 
     Example:
-        >>> check_td_by_hand(lambda: 0.6)
-        ✓ td_by_hand passes all 1 checks
+        >>> check_td_by_hand(lambda: 1.0)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: td_by_hand, case 'your number':
+        ...
+          hint: the next row's max is discounted by gamma
     """
     right = _new_q()
     slips = {
@@ -96,8 +100,12 @@ def check_q_star_by_hand(fn: Callable) -> Verdict:
     """Check ``q*`` of :data:`TWO_STATES`, typed as ``fn()``: a 2 x 2 table.
 
     Example:
-        >>> check_q_star_by_hand(lambda: [[2.25, 2.5], [4.5, 5.0]])
-        ✓ q_star_by_hand passes all 1 checks
+        >>> check_q_star_by_hand(lambda: [[0, 0], [0, 0]])  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: q_star_by_hand, case 'the two-state MDP':
+        ...
+          hint: work out B first ...
     """
     expected = value_iteration(TWO_STATES, TWO_STATES_GAMMA)
     name = "q_star_by_hand"
@@ -128,8 +136,12 @@ def check_max_by_hand(fn: Callable) -> Verdict:
     """Check ``E[max of the estimates]`` of :data:`NOISY_ESTIMATES`, as ``fn()``.
 
     Example:
-        >>> check_max_by_hand(lambda: 0.875)
-        ✓ max_by_hand passes all 1 checks
+        >>> check_max_by_hand(lambda: 0.5)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: max_by_hand, case 'your number':
+        ...
+          hint: that is max E, the larger true value: ...
     """
     values, noise = NOISY_ESTIMATES["true_values"], NOISY_ESTIMATES["noise"]
     cases = itertools.product(*[(v - noise, v + noise) for v in values])

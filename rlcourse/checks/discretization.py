@@ -91,13 +91,12 @@ def check_mountaincar_discretize(fn: Callable[..., Any]) -> Verdict:
     point lies exactly on an interior edge.
 
     Example:
-        >>> def discretize_mc(obs):
-        ...     low, high, n = np.array([-1.2, -0.07]), np.array([0.6, 0.07]), 40
-        ...     i = np.floor((np.asarray(obs) - low) / (high - low) * n)
-        ...     p, v = np.clip(i, 0, n - 1).astype(int)
-        ...     return int(p * n + v)
-        >>> check_mountaincar_discretize(discretize_mc)
-        ✓ discretize_mc passes all 6 checks
+        >>> check_mountaincar_discretize(lambda obs: 0)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: discretize_mc, case 'bin centres':
+        ...
+          hint: each dimension's bin = floor((x - low) / width)
     """
     cases = [functools.partial(_case, fn, *row) for row in CASES]
     real = "real float32 observations of a seeded MountainCar-v0 episode"

@@ -92,16 +92,12 @@ def check_double_q_update(fn: Callable[..., Any]) -> Verdict:
     seeded alike must agree.
 
     Example:
-        >>> def double_q_update(q1, q2, state, action, reward, next_state,
-        ...                     terminated, alpha, gamma, rng):
-        ...     update, other = (q1, q2) if rng.random() < 0.5 else (q2, q1)
-        ...     best = np.argmax(update[next_state])
-        ...     target = reward + (not terminated) * gamma * other[next_state, best]
-        ...     td = target - update[state, action]
-        ...     update[state, action] += alpha * td
-        ...     return td
-        >>> check_double_q_update(double_q_update)
-        ✓ double_q_update passes all 7 checks
+        >>> check_double_q_update(lambda q1, q2, *transition: 0.0)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: double_q_update, case 'one update: the ...
+        ...
+          hint: write into the table you were given ...
     """
     cases = [functools.partial(_update_case, fn, *row) for row in UPDATE_CASES]
     cases.insert(4, functools.partial(_coin_case, fn))

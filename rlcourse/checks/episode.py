@@ -112,17 +112,13 @@ def check_episode_return(fn: Callable[..., Any]) -> Verdict:
     the last step's ``terminated`` flag (a time limit is not a termination).
 
     Example:
-        >>> def run_episode(env, policy, seed):
-        ...     obs, info = env.reset(seed=seed)
-        ...     episode_return, steps = 0.0, 0
-        ...     while True:
-        ...         obs, reward, terminated, truncated, info = env.step(policy(obs))
-        ...         episode_return += reward
-        ...         steps += 1
-        ...         if terminated or truncated:
-        ...             return episode_return, steps, terminated
-        >>> check_episode_return(run_episode)
-        ✓ run_episode passes all 7 checks
+        >>> wrong = lambda env, policy, seed: (0.0, 0, False)
+        >>> check_episode_return(wrong)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: run_episode, case 'three steps, then the ...
+        ...
+          hint: call env.reset(seed=seed) with the seed you were given
     """
     rows = [(_script_case, *row) for row in CASES] + [(_cartpole_case,)]
     answers = [play_episode, greedy_episode]
@@ -144,7 +140,9 @@ def _script_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     case.require(
         env.reset_seeds[:1] == [seed],
         f"env.reset(seed={seed}) first",
-        f"the first reset got seed={env.reset_seeds[0]!r}",
+        f"the first reset got seed={env.reset_seeds[0]!r}"
+        if env.reset_seeds
+        else "no env.reset call",
         "call env.reset(seed=seed) with the seed you were given",
     )
     case.require(

@@ -49,20 +49,13 @@ def check_evaluate_agent(fn: Callable[..., Any]) -> Verdict:
     its stream, and returns ``(np.mean, np.std)`` of their returns.
 
     Example:
-        >>> def evaluate_agent(q_table, env, encode, n_episodes=100, seed=10_000):
-        ...     returns = []
-        ...     for episode in range(n_episodes):
-        ...         obs, info = env.reset(seed=seed if episode == 0 else None)
-        ...         total, done = 0.0, False
-        ...         while not done:
-        ...             action = int(np.argmax(q_table[encode(obs)]))
-        ...             obs, reward, terminated, truncated, info = env.step(action)
-        ...             total += reward
-        ...             done = terminated or truncated
-        ...         returns.append(total)
-        ...     return np.mean(returns), np.std(returns)
-        >>> check_evaluate_agent(evaluate_agent)
-        ✓ evaluate_agent passes all 4 checks
+        >>> wrong = lambda q_table, env, encode, n_episodes, seed: (0, 0)
+        >>> check_evaluate_agent(wrong)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: evaluate_agent, case 'CartPole-v1, zero ...
+        ...
+          hint: play exactly n_episodes episodes
     """
     cases = [functools.partial(_case, fn, *row) for row in CASES]
     answers = [evaluate, evaluate_tables, greedy_episode]

@@ -37,12 +37,13 @@ def check_epsilon_greedy(fn: Callable[..., Any]) -> Verdict:
     randomness from ``rng``. The cases count the actions of 4,000 seeded calls.
 
     Example:
-        >>> def epsilon_greedy(q_values, epsilon, rng):
-        ...     if rng.random() < epsilon:
-        ...         return int(rng.integers(len(q_values)))
-        ...     return int(rng.choice(np.flatnonzero(q_values == q_values.max())))
-        >>> check_epsilon_greedy(epsilon_greedy)
-        ✓ epsilon_greedy passes all 8 checks
+        >>> wrong = lambda q_values, epsilon, rng: int(np.argmax(q_values))
+        >>> check_epsilon_greedy(wrong)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: epsilon_greedy, case 'epsilon 0, a tie ...
+        ...
+          hint: break ties at random among the best actions ...
     """
     cases = [functools.partial(_case, fn, i, *row) for i, row in enumerate(CASES)]
     cases += [functools.partial(_rng_case, fn), functools.partial(_unchanged_case, fn)]

@@ -76,25 +76,13 @@ def check_q_learning(fn: Callable[..., Any]) -> Verdict:
     are refused.
 
     Example:
-        >>> def fixed_epsilon(env, config, rng):
-        ...     q = np.zeros((env.observation_space.n, env.action_space.n))
-        ...     for _ in range(config.episodes):
-        ...         state, _ = env.reset()
-        ...         while True:
-        ...             action = epsilon_greedy(q[state], config.epsilon_start, rng)
-        ...             next_state, reward, terminated, truncated, _ = env.step(action)
-        ...             q_update(q, state, action, reward, next_state, terminated,
-        ...                      config.alpha, config.gamma)
-        ...             state = next_state
-        ...             if terminated or truncated:
-        ...                 break
-        ...     return q
-        >>> check_q_learning(fixed_epsilon)  # doctest: +ELLIPSIS
+        >>> wrong = lambda env, config, rng: np.zeros((3, 1))
+        >>> check_q_learning(wrong)  # doctest: +ELLIPSIS
         Traceback (most recent call last):
         ...
-        rlcourse.checks.ExerciseError: q_learning, case 'epsilon follows ...
+        rlcourse.checks.ExerciseError: q_learning, case 'a chain that terminates ...
         ...
-          hint: a fixed epsilon: ...
+          hint: loop `for episode in range(config.episodes)` and reset ...
     """
     cases = [functools.partial(_exact_case, fn, *row) for row in ONE_ACTION]
     cases += [functools.partial(c, fn) for c in (_every_pair_case, _corridor_case)]

@@ -81,18 +81,12 @@ def check_sarsa_update(fn: Callable[..., Any]) -> Verdict:
     before the update). No other entry of ``q`` may change.
 
     Example:
-        >>> def q_learning_target(q, state, action, reward, next_state,
-        ...                       next_action, terminated, alpha, gamma):
-        ...     target = reward if terminated else reward + gamma * q[next_state].max()
-        ...     td = target - q[state, action]
-        ...     q[state, action] += alpha * td
-        ...     return td
-        >>> check_sarsa_update(q_learning_target)  # doctest: +ELLIPSIS
+        >>> check_sarsa_update(lambda q, *transition: 0.0)  # doctest: +ELLIPSIS
         Traceback (most recent call last):
         ...
-        rlcourse.checks.ExerciseError: sarsa_update, case 'the next action is ...
+        rlcourse.checks.ExerciseError: sarsa_update, case 'zero table, one reward':
         ...
-          hint: that is Q-learning's target: ...
+          hint: write into the table you were given ...
     """
     check, answers = "check_sarsa_update", [sarsa_update]
     return _run_table("sarsa_update", fn, _case, CASES, check=check, answers=answers)

@@ -57,15 +57,6 @@ def check_fair_sweep(fn: Callable) -> Verdict:
         ...             for name, config in configs.items()}
         >>> check_fair_sweep(fair_sweep)
         ✓ fair_sweep passes all 2 checks
-        >>> def own_seeds(configs, seeds, train, evaluate):
-        ...     return {name: evaluate(train("CartPole-v1", config, seeds=[i]))
-        ...             for i, (name, config) in enumerate(configs.items())}
-        >>> check_fair_sweep(own_seeds)  # doctest: +ELLIPSIS
-        Traceback (most recent call last):
-        ...
-        rlcourse.checks.ExerciseError: fair_sweep, case 'two grids, seeds (0, 1, 2)':
-        ...
-          hint: every configuration must train on the same seeds...
     """
     base = QLearningConfig(episodes=500, alpha=0.1, gamma=0.99, bins=(1, 1, 6, 12))
     cases = [

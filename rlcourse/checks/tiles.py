@@ -68,22 +68,13 @@ def check_tile_indices(fn: Callable[..., Any]) -> Verdict:
     no point lies within :data:`EDGE_MARGIN` of a tile edge.
 
     Example:
-        >>> def tile_indices(obs, low, high, bins, tilings):
-        ...     obs, low, high = (np.asarray(v, dtype=float) for v in (obs, low, high))
-        ...     width = (high - low) / bins
-        ...     odd = 2 * np.arange(obs.size) + 1
-        ...     n = bins + 1  # tiles per dimension of one tiling
-        ...     features = []
-        ...     for t in range(tilings):
-        ...         start = low - (t * odd % tilings) / tilings * width
-        ...         tile = np.clip(np.floor((obs - start) / width), 0, bins).astype(int)
-        ...         flat = 0
-        ...         for i in tile:
-        ...             flat = flat * n + int(i)
-        ...         features.append(t * n**obs.size + flat)
-        ...     return features
-        >>> check_tile_indices(tile_indices)
-        ✓ tile_indices passes all 6 checks
+        >>> wrong = lambda obs, low, high, bins, tilings: [0] * tilings
+        >>> check_tile_indices(wrong)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: tile_indices, case 'one dimension, 4 tiles, ...
+        ...
+          hint: tile coordinate i = clip(floor((x - (low - offset_t)) / width), ...
     """
     rng = np.random.default_rng(7)
     answers = (TileCoder, TileCoder.index, TileCoder.indices)
@@ -328,17 +319,13 @@ def check_semi_gradient_update(fn: Callable[..., Any]) -> Verdict:
     function returns ``delta``.
 
     Example:
-        >>> def semi_gradient_update(weights, features, action, reward,
-        ...                          next_features, terminated, alpha, gamma):
-        ...     q = weights[features, action].sum()
-        ...     target = reward
-        ...     if not terminated:
-        ...         target += gamma * weights[next_features].sum(axis=0).max()
-        ...     delta = target - q
-        ...     weights[features, action] += alpha / len(features) * delta
-        ...     return delta
-        >>> check_semi_gradient_update(semi_gradient_update)
-        ✓ semi_gradient_update passes all 5 checks
+        >>> wrong = lambda weights, *transition: 0.0
+        >>> check_semi_gradient_update(wrong)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: semi_gradient_update, case 'zero weights, 4 ...
+        ...
+          hint: write into the table you were given ...
     """
     spread = np.random.default_rng(3).normal(size=(12, 3)).round(2)
     cases = [

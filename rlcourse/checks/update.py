@@ -51,24 +51,12 @@ def check_q_update(fn: Callable[..., Any]) -> Verdict:
     ``target - Q`` (the value before the update). No other entry may change.
 
     Example:
-        >>> def q_update(q, state, action, reward, next_state, terminated,
-        ...              alpha, gamma):
-        ...     target = reward + gamma * (not terminated) * q[next_state].max()
-        ...     td = target - q[state, action]
-        ...     q[state, action] += alpha * td
-        ...     return td
-        >>> check_q_update(q_update)
-        ✓ q_update passes all 8 checks
-        >>> def bootstraps_always(q, state, action, reward, next_state,
-        ...                       terminated, alpha, gamma):
-        ...     td = reward + gamma * q[next_state].max() - q[state, action]
-        ...     q[state, action] += alpha * td
-        ...     return td
-        >>> check_q_update(bootstraps_always)  # doctest: +ELLIPSIS
+        >>> check_q_update(lambda q, *transition: 0.0)  # doctest: +ELLIPSIS
         Traceback (most recent call last):
         ...
-        rlcourse.checks.ExerciseError: q_update, case 'terminal transition: ...
+        rlcourse.checks.ExerciseError: q_update, case 'zero table, one reward':
         ...
+          hint: write into the table you were given ...
     """
     answers = [reference_q_update]
     return _run_table(
