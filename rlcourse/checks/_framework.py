@@ -367,34 +367,6 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
 _CURRENT_CASE: dict[str, str] = {}
 
 
-def _call(
-    name: str, case: str, fn: Callable[..., Any], *args: Any, **kwargs: Any
-) -> Any:
-    """Call the student's ``fn``; report its crashes as the case that caused them."""
-    _CURRENT_CASE[name] = repr(case)
-    try:
-        return fn(*args, **kwargs)
-    except NotImplementedError:
-        raise _NotWritten() from None
-    except ExerciseError:
-        raise
-    except Exception as exc:
-        raise ExerciseError(
-            f"{name}, case {case!r}: your function raised "
-            f"{type(exc).__name__}: {exc}\n"
-            f"  called as: {_describe_call(name, args, kwargs)}\n"
-            f"  (the traceback above shows the line in your code)"
-        ) from exc
-
-
-def _fail(
-    name: str, case: str, given: str, expected: object, got: object, hint: str = ""
-) -> NoReturn:
-    message = f"{name}, case {case!r}:\n  input:    {given}\n"
-    message += f"  expected: {expected}\n  got:      {got}"
-    raise ExerciseError(message + (f"\n  hint: {hint}" if hint else ""))
-
-
 @dataclasses.dataclass
 class Case:
     """One case of a check: the exercise, the case's name and the input shown.
@@ -418,11 +390,27 @@ class Case:
 
     def call(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
         """``fn(*args, **kwargs)``, its crashes reported as this case's."""
-        return _call(self.exercise, self.name, fn, *args, **kwargs)
+        name, case = self.exercise, self.name
+        _CURRENT_CASE[name] = repr(case)
+        try:
+            return fn(*args, **kwargs)
+        except NotImplementedError:
+            raise _NotWritten() from None
+        except ExerciseError:
+            raise
+        except Exception as exc:
+            raise ExerciseError(
+                f"{name}, case {case!r}: your function raised "
+                f"{type(exc).__name__}: {exc}\n"
+                f"  called as: {_describe_call(name, args, kwargs)}\n"
+                f"  (the traceback above shows the line in your code)"
+            ) from exc
 
     def fail(self, expected: object, got: object, hint: str = "") -> NoReturn:
         """Raise the :class:`ExerciseError` for a wrong answer in this case."""
-        _fail(self.exercise, self.name, self.given, expected, got, hint)
+        message = f"{self.exercise}, case {self.name!r}:\n  input:    {self.given}\n"
+        message += f"  expected: {expected}\n  got:      {got}"
+        raise ExerciseError(message + (f"\n  hint: {hint}" if hint else ""))
 
     def require(self, ok: bool, expected: object, got: object, hint: str = "") -> None:
         """:meth:`fail` unless ``ok``."""

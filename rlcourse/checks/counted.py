@@ -20,7 +20,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _run_check
+from rlcourse.checks._framework import Case, Verdict, _run_table
 from rlcourse.checks._scripted import ContextEnv, TableEnv
 from rlcourse.config import QLearningConfig
 from rlcourse.training import train_one_episode
@@ -103,10 +103,8 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
             QLearningConfig(episodes=40, alpha=0.8, gamma=0.9, omega=0.8, **random),
         ),
     ]
-    cases = [lambda w=w: _case(fn, *w) for w in worlds]
-    return _run_check(
-        NAME, fn, cases, check="check_counted_q_learning", answers=[train_one_episode]
-    )
+    check, answers = "check_counted_q_learning", [train_one_episode]
+    return _run_table(NAME, fn, _case, worlds, check=check, answers=answers)
 
 
 def _case(fn, name: str, make: Callable, config: QLearningConfig) -> None:

@@ -20,6 +20,7 @@ from rlcourse.checks._framework import (
     _frequencies,
     _judge_table,
     _run_check,
+    _run_table,
 )
 from rlcourse.double_q import double_q_update
 
@@ -251,8 +252,8 @@ def check_double_q_action(fn: Callable[..., Any]) -> Verdict:
         >>> check_double_q_action(double_q_action)
         ✓ double_q_action passes all 5 checks
     """
-    cases = [functools.partial(_action_case, fn, *row) for row in ACTION_CASES]
-    return _run_check("double_q_action", fn, cases, check="check_double_q_action")
+    check = "check_double_q_action"
+    return _run_table("double_q_action", fn, _action_case, ACTION_CASES, check=check)
 
 
 def _action_case(fn: Callable[..., Any], name: str, *row: Any) -> None:

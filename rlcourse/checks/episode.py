@@ -6,6 +6,7 @@ episode, whose answer comes from :func:`rlcourse.evaluation.play_episode`.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any
 
@@ -17,7 +18,7 @@ from rlcourse.checks._framework import (
     Verdict,
     _close,
     _is_int,
-    _run_table,
+    _run_check,
     _WatchedEnv,
 )
 from rlcourse.evaluation import greedy_episode, play_episode
@@ -120,13 +121,10 @@ def check_episode_return(fn: Callable[..., Any]) -> Verdict:
         ...
           hint: call env.reset(seed=seed) with the seed you were given
     """
-    rows = [(_script_case, *row) for row in CASES] + [(_cartpole_case,)]
+    cases = [functools.partial(_script_case, fn, *row) for row in CASES]
+    cases.append(functools.partial(_cartpole_case, fn))
     answers = [play_episode, greedy_episode]
-    return _run_table(NAME, fn, _either, rows, check=CHECK, answers=answers)
-
-
-def _either(fn: Callable[..., Any], case: Callable[..., None], *row: Any) -> None:
-    case(fn, *row)
+    return _run_check(NAME, fn, cases, check=CHECK, answers=answers)
 
 
 def _script_case(fn: Callable[..., Any], name: str, *row: Any) -> None:

@@ -7,13 +7,12 @@ with hand-made tables; the answers come from
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _close, _run_check, _WatchedEnv
+from rlcourse.checks._framework import Case, Verdict, _close, _run_table, _WatchedEnv
 from rlcourse.discretization import Discretizer
 from rlcourse.environments import make_env
 from rlcourse.evaluation import evaluate, evaluate_tables, greedy_episode
@@ -57,11 +56,8 @@ def check_evaluate_agent(fn: Callable[..., Any]) -> Verdict:
         ...
           hint: play exactly n_episodes episodes
     """
-    cases = [functools.partial(_case, fn, *row) for row in CASES]
-    answers = [evaluate, evaluate_tables, greedy_episode]
-    return _run_check(
-        "evaluate_agent", fn, cases, check="check_evaluate_agent", answers=answers
-    )
+    check, answers = "check_evaluate_agent", [evaluate, evaluate_tables, greedy_episode]
+    return _run_table("evaluate_agent", fn, _case, CASES, check=check, answers=answers)
 
 
 def _case(

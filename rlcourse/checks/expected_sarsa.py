@@ -9,12 +9,11 @@ mistake gives its own number, which names it.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _run_check
+from rlcourse.checks._framework import Case, Verdict, _run_table
 from rlcourse.update import expected_sarsa_update
 
 NAME = "expected_sarsa_update"
@@ -99,11 +98,8 @@ def check_expected_sarsa_update(fn: Callable) -> Verdict:
         ...
           hint: that is Q-learning's target ...
     """
-    cases: list[Callable[[], None]] = [
-        functools.partial(_case, fn, *script) for script in _SCRIPTS
-    ]
     check, answers = "check_expected_sarsa_update", [expected_sarsa_update]
-    return _run_check(NAME, fn, cases, check=check, answers=answers)
+    return _run_table(NAME, fn, _case, _SCRIPTS, check=check, answers=answers)
 
 
 def _replay(start, state, action, reward, next_state, terminated, alpha, gamma,

@@ -18,12 +18,11 @@ and refuses an unfair comparison, each with its own hint:
 from __future__ import annotations
 
 import dataclasses
-import functools
 from collections.abc import Callable
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _real, _run_check
+from rlcourse.checks._framework import Case, Verdict, _real, _run_table
 from rlcourse.config import QLearningConfig
 from rlcourse.evaluation import EVAL_SEED
 
@@ -71,7 +70,7 @@ def check_fair_sweep(fn: Callable) -> Verdict:
             (5, 9),
         ),
     ]
-    return _run_check(NAME, fn, [functools.partial(_case, fn, *c) for c in cases])
+    return _run_table(NAME, fn, _case, cases)
 
 
 def _case(fn, name: str, configs: dict, seeds: tuple) -> None:

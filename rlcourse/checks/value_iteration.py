@@ -19,7 +19,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _run_check
+from rlcourse.checks._framework import Case, Verdict, _run_table
 from rlcourse.planning import value_iteration as reference_value_iteration
 
 NAME = "value_iteration"
@@ -120,8 +120,8 @@ def check_value_iteration(fn: Callable) -> Verdict:
         ("the corridor with gamma 0.5", _corridor(), 0.5),
         ("slippery FrozenLake 4 x 4", lake, 0.95),
     ]
-    cases = [lambda w=w: _case(fn, *w) for w in worlds]
-    return _run_check(NAME, fn, cases, check=CHECK, answers=[reference_value_iteration])
+    answers = [reference_value_iteration]
+    return _run_table(NAME, fn, _case, worlds, check=CHECK, answers=answers)
 
 
 def _case(fn, name: str, P, gamma: float) -> None:
