@@ -1,9 +1,8 @@
 """Watching an agent: episodes recorded as frames, shown inline as a GIF.
 
-``render_mode="human"`` needs a display (it fails on servers, in CI and on
-Colab); here environments render ``rgb_array`` frames, NumPy images that
-:func:`animate` turns into a small GIF embedded in the notebook. No display,
-no ffmpeg.
+``render_mode="human"`` needs a display (absent on servers, in CI, on Colab):
+here environments render ``rgb_array`` frames that :func:`animate` turns into a
+small GIF embedded in the notebook. No display, no ffmpeg.
 
 Example:
     >>> frames = record_episode("CartPole-v1", seed=0, max_steps=3)
@@ -182,11 +181,8 @@ def record_episode(
     """The ``rgb_array`` frames of one episode, from the reset to the end.
 
     Args:
-        env_id: A Gymnasium id that renders (classic control, toy text).
-        policy: A function ``obs -> action``; None takes seeded random actions.
+        env_id, policy, **options: As for :func:`play_episode` (an id that renders).
         every: Keep every ``every``-th frame (the last frame is always kept).
-        **options: ``seed``, ``env_kwargs``, ``max_steps`` and
-            ``frame_scale``, as for :func:`play_episode`.
 
     Returns:
         A list of ``(height, width, 3)`` uint8 images.

@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+import rlcourse.evaluation as evaluation_module
 from rlcourse import checks
 from rlcourse.checks import _framework
 from rlcourse.checks.evaluation import CASES as EVALUATION_CASES
@@ -228,6 +229,21 @@ def test_episode_return_rejects_counting_steps():
     assert_rejected(
         checks.check_episode_return, counts_steps, "rewards that are not all 1"
     )
+
+
+def test_evaluate_agent_check_never_shows_a_progress_bar_of_its_own(monkeypatch):
+    # The check's own evaluate_tables call could take over 2 s under load
+    # (numba compiling), and a bar would then appear in the check's output.
+    asked = []
+    real = evaluation_module.progress_bar
+
+    def spy(progress, *args, **kwargs):
+        asked.append(progress)
+        return real(progress, *args, **kwargs)
+
+    monkeypatch.setattr(evaluation_module, "progress_bar", spy)
+    checks.check_evaluate_agent(not_written)
+    assert asked and all(p is False for p in asked)
 
 
 def test_episode_return_names_a_loop_that_never_resets_instead_of_crashing():

@@ -53,12 +53,7 @@ def graded_by_nbgrader() -> bool:
 class Verdict:
     """What a check found: true when every case passed, false when not written.
 
-    Shown as printed text, not as a cell's value ``True`` (nbgrader warns about
-    that).
-
-    Attributes:
-        passed: Whether every case passed.
-        line: The verdict, one line.
+    Shown as printed text, not as a cell's value ``True`` (nbgrader warns then).
 
     Example:
         >>> verdict = Verdict(True, "✓ f passes all 3 checks")

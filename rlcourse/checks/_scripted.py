@@ -23,8 +23,7 @@ class ScriptedEnv(gym.Env):
 
     Attributes:
         actions: The actions taken, one list per episode (one per reset).
-        endings: How each finished episode ended: ``"terminated"`` or
-            ``"truncated"``.
+        endings: How each finished episode ended (``"terminated"``, ``"truncated"``).
     """
 
     observation_space: spaces.Discrete

@@ -1,18 +1,10 @@
 """The checks of the pen-and-paper steps: the student works a number out, and types it.
 
-Each exercise is a function of no arguments that returns the number (or
-table) worked out on paper, so that the stub of a student copy is "not
-written yet", as for the other exercises. The answers come from the package:
-
-* :func:`check_td_by_hand` -- one Q-learning update of :data:`TD_QUESTION`,
-  by :func:`rlcourse.update.q_update` (notebook 02);
-* :func:`check_q_star_by_hand` -- ``q*`` of the two-state MDP :data:`TWO_STATES`,
-  by :func:`rlcourse.planning.value_iteration` (notebook 02);
-* :func:`check_max_by_hand` -- ``E[max]`` of two noisy estimates
-  (:data:`NOISY_ESTIMATES`), by enumerating the four equally likely cases
-  (notebook 06).
-
-A wrong number that a usual slip gives is named with its hint.
+Each answer is a function of no arguments returning the number (or table),
+so that a student copy's stub is "not written yet" as elsewhere. The answers
+come from :func:`rlcourse.update.q_update` (notebook 02),
+:func:`rlcourse.planning.value_iteration` (02) and an enumeration of four
+equally likely cases (06); a usual slip's number is named with its hint.
 """
 
 from __future__ import annotations

@@ -69,7 +69,8 @@ def _case(
     n: int,
     seed: int,
 ) -> None:
-    returns = evaluate_tables(q, env_id, disc, episodes=n, seed=seed).returns[0]
+    evaluation = evaluate_tables(q, env_id, disc, episodes=n, seed=seed, progress=False)
+    returns = evaluation.returns[0]
     mean, std = float(np.mean(returns)), float(np.std(returns))
     env = _WatchedEnv(make_env(env_id), "evaluate_agent", name, max_steps=2000 * n)
     given = f"evaluate_agent(q_table, {env_id} env, encode, n_episodes={n}, seed="

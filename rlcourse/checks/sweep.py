@@ -1,18 +1,11 @@
 """The check of notebook 04's sweep exercise: a fair comparison of configurations.
 
 ``fair_sweep(configs, seeds, train, evaluate) -> {name: evaluation}`` trains
-every configuration of ``configs`` (a dict of name to
-:class:`~rlcourse.config.QLearningConfig`) with ``train(env_id, config,
-seeds=seeds)`` and judges each result with ``evaluate(result)``: the same
-seeds and the same budget for all, judged on fresh greedy episodes. The
-check hands in a recording ``train`` and ``evaluate`` that do no training,
-and refuses an unfair comparison, each with its own hint:
-
-* different training seeds for different configurations;
-* a budget changed (``config.episodes``, or any other field);
-* judged on the training returns, or on evaluation seeds that were trained on;
-* different numbers of evaluation episodes;
-* a configuration trained twice or left out, or the results mixed up.
+every configuration with ``train(env_id, config, seeds=seeds)`` and judges
+each result with ``evaluate(result)``: the same seeds and budget for all,
+judged on fresh greedy episodes. The check hands in a recording ``train`` and
+``evaluate`` that do no training, and names each unfairness (other seeds, a
+changed budget, judging on training returns or seeds, results mixed up).
 """
 
 from __future__ import annotations
