@@ -1,18 +1,10 @@
 """The checks of the pen-and-paper steps: the student works a number out, and types it.
 
-Each exercise is a function of no arguments that returns the number (or
-table) worked out on paper, so that the stub of a student copy is "not
-written yet", as for the other exercises. The answers come from the package:
-
-* :func:`check_td_by_hand` -- one Q-learning update of :data:`TD_QUESTION`,
-  by :func:`rlcourse.update.q_update` (notebook 02);
-* :func:`check_q_star_by_hand` -- ``q*`` of the two-state MDP :data:`TWO_STATES`,
-  by :func:`rlcourse.planning.value_iteration` (notebook 02);
-* :func:`check_max_by_hand` -- ``E[max]`` of two noisy estimates
-  (:data:`NOISY_ESTIMATES`), by enumerating the four equally likely cases
-  (notebook 06).
-
-A wrong number that a usual slip gives is named with its hint.
+Each answer is a function of no arguments returning the number (or table),
+so that a student copy's stub is "not written yet" as elsewhere. The answers
+come from :func:`rlcourse.update.q_update` (notebook 02),
+:func:`rlcourse.planning.value_iteration` (02) and an enumeration of four
+equally likely cases (06); a usual slip's number is named with its hint.
 """
 
 from __future__ import annotations
@@ -23,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _call, _close, _fail, _real, _run_check
+from rlcourse.checks._framework import Case, Verdict, _close, _real, _run_check
 from rlcourse.planning import value_iteration
 from rlcourse.update import q_update
 
@@ -72,8 +64,12 @@ def check_td_by_hand(fn: Callable) -> Verdict:
     """Check the new ``q[0, 0]`` of :data:`TD_QUESTION`, typed as ``fn()``.
 
     Example:
-        >>> check_td_by_hand(lambda: 0.6)
-        ✓ td_by_hand passes all 1 checks
+        >>> check_td_by_hand(lambda: 1.0)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: td_by_hand, case 'your number':
+        ...
+          hint: the next row's max is discounted by gamma
     """
     right = _new_q()
     slips = {
@@ -96,28 +92,28 @@ def check_q_star_by_hand(fn: Callable) -> Verdict:
     """Check ``q*`` of :data:`TWO_STATES`, typed as ``fn()``: a 2 x 2 table.
 
     Example:
-        >>> check_q_star_by_hand(lambda: [[2.25, 2.5], [4.5, 5.0]])
-        ✓ q_star_by_hand passes all 1 checks
+        >>> check_q_star_by_hand(lambda: [[0, 0], [0, 0]])  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: q_star_by_hand, case 'the two-state MDP':
+        ...
+          hint: work out B first ...
     """
     expected = value_iteration(TWO_STATES, TWO_STATES_GAMMA)
-    name, case = "q_star_by_hand", "the two-state MDP"
+    name = "q_star_by_hand"
+    case = Case(name, "the two-state MDP", "fn()")
 
     def judge():
-        got = _call(name, case, fn)
+        got = case.call(fn)
         try:
             table = np.asarray(got, dtype=np.float64)
         except (TypeError, ValueError):
             table = None
         if table is None or table.shape != (2, 2):
-            _fail(
-                name, case, "fn()", "a 2 x 2 table [[qA0, qA1], [qB0, qB1]]", repr(got)
-            )
+            case.fail("a 2 x 2 table [[qA0, qA1], [qB0, qB1]]", repr(got))
         for (s, a), value in np.ndenumerate(table):
             if abs(value - expected[s, a]) > 5e-4:
-                _fail(
-                    name,
-                    case,
-                    "fn()",
+                case.fail(
                     f"q*({'AB'[s]}, {a}) is not {value:g}",
                     f"{value:g}",
                     "work out B first (is staying forever worth more than ending "
@@ -132,8 +128,12 @@ def check_max_by_hand(fn: Callable) -> Verdict:
     """Check ``E[max of the estimates]`` of :data:`NOISY_ESTIMATES`, as ``fn()``.
 
     Example:
-        >>> check_max_by_hand(lambda: 0.875)
-        ✓ max_by_hand passes all 1 checks
+        >>> check_max_by_hand(lambda: 0.5)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: max_by_hand, case 'your number':
+        ...
+          hint: that is max E, the larger true value: ...
     """
     values, noise = NOISY_ESTIMATES["true_values"], NOISY_ESTIMATES["noise"]
     cases = itertools.product(*[(v - noise, v + noise) for v in values])
@@ -148,17 +148,16 @@ def check_max_by_hand(fn: Callable) -> Verdict:
 
 
 def _number_check(name: str, fn: Callable, right: float, slips: dict, what: str):
+    case = Case(name, "your number", "fn()")
+
     def judge():
-        got = _call(name, "your number", fn)
+        got = case.call(fn)
         value = _real(got)
         if value is None:
-            _fail(name, "your number", "fn()", f"{what}, one number", repr(got))
+            case.fail(f"{what}, one number", repr(got))
         if abs(value - right) > 5e-4:  # typed to three decimals is enough
             hint = next((h for v, h in slips.items() if _close(v, value)), "")
-            _fail(
-                name,
-                "your number",
-                "fn()",
+            case.fail(
                 f"{what} (not {value:g})",
                 f"{value:g}",
                 hint or "work it out again step by step",

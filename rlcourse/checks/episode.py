@@ -1,14 +1,12 @@
 """The check of notebook 01's exercise: the episode loop, ``run_episode``.
 
-The cases play scripted environments (:class:`_ScriptedEnv`: rewards that
-are not all 1, a time limit, both end flags at once, a long episode, a seed
-that must reach ``reset``) and one real CartPole-v1 episode, whose expected
-result comes from the package's own loop,
-:func:`rlcourse.evaluation.play_episode`.
+The cases play scripted environments (:data:`CASES`) and one real CartPole-v1
+episode, whose answer comes from :func:`rlcourse.evaluation.play_episode`.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any
 
@@ -20,7 +18,7 @@ from rlcourse.checks._framework import (
     Verdict,
     _close,
     _is_int,
-    _run_table,
+    _run_check,
     _WatchedEnv,
 )
 from rlcourse.evaluation import greedy_episode, play_episode
@@ -49,14 +47,8 @@ _HINTS = {
 
 
 class _ScriptedEnv(gym.Env):
-    """A tiny environment that plays a fixed script of rewards and endings.
-
-    The observation is the step number ``t`` (an int array of one element).
-    Step ``t`` pays ``rewards[t]``; the last step of the script reports
-    ``terminated`` and ``truncated`` as given. The env records the seed of
-    each reset and every action, and stops the check if it is stepped after
-    the episode has ended or reset more than :attr:`max_resets` times.
-    """
+    """Plays a fixed script: observation ``[t]``, reward ``rewards[t]``, the
+    given end flags on the last step; records resets' seeds and actions."""
 
     observation_space = gym.spaces.Box(0, 10_000, shape=(1,), dtype=np.int64)
     action_space = gym.spaces.Discrete(2)
@@ -115,41 +107,24 @@ def _cartpole_policy(obs: Any) -> int:
 def check_episode_return(fn: Callable[..., Any]) -> Verdict:
     """Check ``run_episode(env, policy, seed) -> (episode_return, steps, terminated)``.
 
-    The student's function must
-
-    1. start the episode with ``obs, info = env.reset(seed=seed)``;
-    2. repeat ``action = policy(obs)`` and
-       ``obs, reward, terminated, truncated, info = env.step(action)``, always
-       giving the policy the newest observation;
-    3. stop as soon as ``terminated or truncated`` is True;
-    4. return a tuple ``(episode_return, steps, terminated)``: the sum of all
-       rewards (as a number), the number of steps taken, and whether the
-       episode ended by *termination* (the pole fell) rather than only by the
-       time limit: the flag of the last step, not ``terminated or truncated``.
-
-    Args:
-        fn: The student's ``run_episode``; the package's loops are refused.
+    The student's function resets with ``env.reset(seed=seed)``, steps with
+    ``policy(obs)`` of the newest observation until ``terminated or
+    truncated``, and returns the sum of the rewards, the number of steps, and
+    the last step's ``terminated`` flag (a time limit is not a termination).
 
     Example:
-        >>> def run_episode(env, policy, seed):
-        ...     obs, info = env.reset(seed=seed)
-        ...     episode_return, steps = 0.0, 0
-        ...     while True:
-        ...         obs, reward, terminated, truncated, info = env.step(policy(obs))
-        ...         episode_return += reward
-        ...         steps += 1
-        ...         if terminated or truncated:
-        ...             return episode_return, steps, terminated
-        >>> check_episode_return(run_episode)
-        ✓ run_episode passes all 7 checks
+        >>> wrong = lambda env, policy, seed: (0.0, 0, False)
+        >>> check_episode_return(wrong)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: run_episode, case 'three steps, then the ...
+        ...
+          hint: call env.reset(seed=seed) with the seed you were given
     """
-    rows = [(_script_case, *row) for row in CASES] + [(_cartpole_case,)]
+    cases = [functools.partial(_script_case, fn, *row) for row in CASES]
+    cases.append(functools.partial(_cartpole_case, fn))
     answers = [play_episode, greedy_episode]
-    return _run_table(NAME, fn, _either, rows, check=CHECK, answers=answers)
-
-
-def _either(fn: Callable[..., Any], case: Callable[..., None], *row: Any) -> None:
-    case(fn, *row)
+    return _run_check(NAME, fn, cases, check=CHECK, answers=answers)
 
 
 def _script_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
@@ -163,7 +138,9 @@ def _script_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     case.require(
         env.reset_seeds[:1] == [seed],
         f"env.reset(seed={seed}) first",
-        f"the first reset got seed={env.reset_seeds[0]!r}",
+        f"the first reset got seed={env.reset_seeds[0]!r}"
+        if env.reset_seeds
+        else "no env.reset call",
         "call env.reset(seed=seed) with the seed you were given",
     )
     case.require(

@@ -1,20 +1,18 @@
 """The check of notebook 04's exercise: greedy evaluation, ``evaluate_agent``.
 
-This is the tutorial's Exercise 1. The student's function plays real
-environments (CartPole-v1, FrozenLake-v1, CliffWalking-v1) with hand-made
-tables; the expected mean and std come from
-:func:`rlcourse.evaluation.evaluate_tables` on the same tables.
+The tutorial's Exercise 1: the student's function plays real environments
+with hand-made tables; the answers come from
+:func:`rlcourse.evaluation.evaluate_tables`.
 """
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _close, _run_check, _WatchedEnv
+from rlcourse.checks._framework import Case, Verdict, _close, _run_table, _WatchedEnv
 from rlcourse.discretization import Discretizer
 from rlcourse.environments import make_env
 from rlcourse.evaluation import evaluate, evaluate_tables, greedy_episode
@@ -44,45 +42,22 @@ CASES = [
 def check_evaluate_agent(fn: Callable[..., Any]) -> Verdict:
     """Check ``evaluate_agent(q_table, env, encode, n_episodes=100, seed=10_000)``.
 
-    The check calls ``fn(q_table, env, encode, n_episodes=..., seed=...)``
-    with a 2-D ``q_table`` ``(n_states, n_actions)``, an ``env`` made with
-    :func:`rlcourse.environments.make_env`, and ``encode(obs) -> int``, the
-    row of an observation (a :class:`~rlcourse.Discretizer` for CartPole;
-    ``int`` for a discrete space). The student's function must play
-    ``n_episodes`` greedy episodes (``action = int(np.argmax(q_table[
-    encode(obs)]))``, ties to the lowest action), resetting with
-    ``env.reset(seed=seed)`` for the first episode and plain ``env.reset()``
-    for the later ones, so that they continue one seeded stream; each
-    episode ends when ``terminated or truncated``. It returns ``(mean,
-    std)`` of the episode returns (``np.mean``, ``np.std``), as
-    :func:`rlcourse.evaluation.evaluate_tables` computes them for the table.
-    Printing a summary as well is fine.
-
-    Args:
-        fn: The student's ``evaluate_agent``; one that calls
-            :func:`rlcourse.evaluate` (or its helpers) is refused.
+    ``encode(obs) -> int`` gives an observation's row of the 2-D ``q_table``.
+    The function plays ``n_episodes`` greedy episodes (``int(np.argmax(q_table[
+    encode(obs)]))``), seeding only the first reset so the later ones continue
+    its stream, and returns ``(np.mean, np.std)`` of their returns.
 
     Example:
-        >>> def evaluate_agent(q_table, env, encode, n_episodes=100, seed=10_000):
-        ...     returns = []
-        ...     for episode in range(n_episodes):
-        ...         obs, info = env.reset(seed=seed if episode == 0 else None)
-        ...         total, done = 0.0, False
-        ...         while not done:
-        ...             action = int(np.argmax(q_table[encode(obs)]))
-        ...             obs, reward, terminated, truncated, info = env.step(action)
-        ...             total += reward
-        ...             done = terminated or truncated
-        ...         returns.append(total)
-        ...     return np.mean(returns), np.std(returns)
-        >>> check_evaluate_agent(evaluate_agent)
-        ✓ evaluate_agent passes all 4 checks
+        >>> wrong = lambda q_table, env, encode, n_episodes, seed: (0, 0)
+        >>> check_evaluate_agent(wrong)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        rlcourse.checks.ExerciseError: evaluate_agent, case 'CartPole-v1, zero ...
+        ...
+          hint: play exactly n_episodes episodes
     """
-    cases = [functools.partial(_case, fn, *row) for row in CASES]
-    answers = [evaluate, evaluate_tables, greedy_episode]
-    return _run_check(
-        "evaluate_agent", fn, cases, check="check_evaluate_agent", answers=answers
-    )
+    check, answers = "check_evaluate_agent", [evaluate, evaluate_tables, greedy_episode]
+    return _run_table("evaluate_agent", fn, _case, CASES, check=check, answers=answers)
 
 
 def _case(
@@ -94,7 +69,8 @@ def _case(
     n: int,
     seed: int,
 ) -> None:
-    returns = evaluate_tables(q, env_id, disc, episodes=n, seed=seed).returns[0]
+    evaluation = evaluate_tables(q, env_id, disc, episodes=n, seed=seed, progress=False)
+    returns = evaluation.returns[0]
     mean, std = float(np.mean(returns)), float(np.std(returns))
     env = _WatchedEnv(make_env(env_id), "evaluate_agent", name, max_steps=2000 * n)
     given = f"evaluate_agent(q_table, {env_id} env, encode, n_episodes={n}, seed="

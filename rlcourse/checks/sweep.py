@@ -1,29 +1,21 @@
 """The check of notebook 04's sweep exercise: a fair comparison of configurations.
 
 ``fair_sweep(configs, seeds, train, evaluate) -> {name: evaluation}`` trains
-every configuration of ``configs`` (a dict of name to
-:class:`~rlcourse.config.QLearningConfig`) with ``train(env_id, config,
-seeds=seeds)`` and judges each result with ``evaluate(result)``: the same
-seeds and the same budget for all, judged on fresh greedy episodes. The
-check hands in a recording ``train`` and ``evaluate`` that do no training,
-and refuses an unfair comparison, each with its own hint:
-
-* different training seeds for different configurations;
-* a budget changed (``config.episodes``, or any other field);
-* judged on the training returns, or on evaluation seeds that were trained on;
-* different numbers of evaluation episodes;
-* a configuration trained twice or left out, or the results mixed up.
+every configuration with ``train(env_id, config, seeds=seeds)`` and judges
+each result with ``evaluate(result)``: the same seeds and budget for all,
+judged on fresh greedy episodes. The check hands in a recording ``train`` and
+``evaluate`` that do no training, and names each unfairness (other seeds, a
+changed budget, judging on training returns or seeds, results mixed up).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 from collections.abc import Callable
 
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _call, _fail, _real, _run_check
+from rlcourse.checks._framework import Case, Verdict, _real, _run_table
 from rlcourse.config import QLearningConfig
 from rlcourse.evaluation import EVAL_SEED
 
@@ -57,15 +49,6 @@ def check_fair_sweep(fn: Callable) -> Verdict:
         ...             for name, config in configs.items()}
         >>> check_fair_sweep(fair_sweep)
         ✓ fair_sweep passes all 2 checks
-        >>> def own_seeds(configs, seeds, train, evaluate):
-        ...     return {name: evaluate(train("CartPole-v1", config, seeds=[i]))
-        ...             for i, (name, config) in enumerate(configs.items())}
-        >>> check_fair_sweep(own_seeds)  # doctest: +ELLIPSIS
-        Traceback (most recent call last):
-        ...
-        rlcourse.checks.ExerciseError: fair_sweep, case 'two grids, seeds (0, 1, 2)':
-        ...
-          hint: every configuration must train on the same seeds...
     """
     base = QLearningConfig(episodes=500, alpha=0.1, gamma=0.99, bins=(1, 1, 6, 12))
     cases = [
@@ -80,10 +63,10 @@ def check_fair_sweep(fn: Callable) -> Verdict:
             (5, 9),
         ),
     ]
-    return _run_check(NAME, fn, [functools.partial(_case, fn, *c) for c in cases])
+    return _run_table(NAME, fn, _case, cases)
 
 
-def _case(fn, case: str, configs: dict, seeds: tuple) -> None:
+def _case(fn, name: str, configs: dict, seeds: tuple) -> None:
     runs: list[_Run] = []
     scores: list[_Score] = []
 
@@ -99,12 +82,9 @@ def _case(fn, case: str, configs: dict, seeds: tuple) -> None:
         scores.append(_Score(result, episodes, seed, 1000.0 + runs.index(result)))
         return scores[-1]
 
-    def fail(expected, got, hint):
-        _fail(
-            NAME, case, f"configs {list(configs)}, seeds={seeds}", expected, got, hint
-        )
-
-    got = _call(NAME, case, fn, dict(configs), seeds, train, evaluate)
+    case = Case(NAME, name, f"configs {list(configs)}, seeds={seeds}")
+    fail = case.fail
+    got = case.call(fn, dict(configs), seeds, train, evaluate)
     if len(runs) != len(configs) or [r.config for r in runs] != list(configs.values()):
         fail(
             f"{len(configs)} trainings, one per configuration, each config as given",
