@@ -355,13 +355,14 @@ def evaluate(
     seed: int = EVAL_SEED,
     *,
     engine: str = "auto",
-    **options: Any,
+    referee_episodes: int = 1,
+    progress: bool | None = None,
 ) -> Evaluation:
     """Play each seed's greedy policy for ``episodes`` episodes.
 
-    :func:`evaluate_tables` for the tables of ``result``, what
-    :func:`~rlcourse.training.train` returned, on their environment; it also
-    explains the arguments (``options`` are ``referee_episodes``, ``progress``).
+    :func:`evaluate_tables` (which explains the arguments) for the tables of
+    ``result``, what :func:`~rlcourse.training.train` returned, on their
+    environment.
 
     Example:
         >>> from rlcourse.training import train
@@ -377,7 +378,7 @@ def evaluate(
         )
     env = result.resolved or resolve(result.env_id, result.env_kwargs, engine)
     return _evaluate(env, result.q, result.discretizer, result.seeds, episodes,
-                     seed, engine, **options)  # fmt: skip
+                     seed, engine, referee_episodes, progress)  # fmt: skip
 
 
 def _check_tables(q) -> np.ndarray:
