@@ -10,15 +10,14 @@
 # .extraEnv, .lifecycleHooks, .startTimeout; cull). Authentication is left
 # to you (hub.config), as is storage (the chart's default: one volume per user).
 #
-# The sizes come from benchmarks/bench_classroom.py and issue 21's quiet run
-# on a 2-core machine (environment-notes.md, "A room's load (sizing)", has the
-# table and the machine's speed): a kernel holding notebook 04's explorer
-# peaked at about 220 MB and its server at about 130 MB; notebook 04 as a whole
-# peaks at 384 MB; one release of a slider costs about 0.4 CPU seconds. With
-# everyone releasing at once, 2 students on 2 cores waited 0.68 s at p95 and
-# 4 students 1.39 s (issue 21, quiet). A guarantee of 0.5 CPU packs two
-# students per core (about 1.4 s at p95 when all move together); set it to 1
-# for p95 <= 1 s, at twice the nodes. The limit of 1 CPU lets one student's
+# The sizes come from benchmarks/bench_classroom.py's quiet run on a 2-core
+# machine (environment-notes.md, "A room's load (sizing)", has the table and
+# the machine's speed): a kernel holding notebook 04's explorer peaked at
+# about 225 MB and its server at about 132 MB; notebook 04 as a whole peaks at
+# 394 MB; one new release of a slider costs about 0.3 CPU seconds. With
+# everyone releasing at once, 4 students on 2 cores waited 0.87 s at p95 and
+# 8 students 1.58 s. A guarantee of 0.5 CPU packs two students per core (p95
+# under 1 s when all move together). The limit of 1 CPU lets one student's
 # release use a whole core when the node has it free.
 singleuser:
   image:
