@@ -294,39 +294,6 @@ def maximization_bias_runs(
     return BiasRuns(method, left, q, seeds, config, env_kwargs)
 
 
-def left_fraction(
-    method: str,
-    runs: int = 1000,
-    episodes: int = 300,
-    seed: int = 0,
-    *,
-    config: QLearningConfig = BOOK_CONFIG,
-    q_init: float | np.ndarray | None = None,
-    env_kwargs: dict | None = None,
-) -> np.ndarray:
-    """Figure 6.5's curve: the share of ``runs`` runs that go left in each episode.
-
-    Run ``r`` uses seed ``seed + r`` and ``config`` with ``episodes``
-    episodes; a wrapper of :func:`maximization_bias_runs`.
-
-    Returns:
-        float64 ``(episodes,)``: the share of runs whose episode ``k + 1`` went left.
-
-    Example:
-        >>> share = left_fraction("q_learning", runs=200, episodes=50)
-        >>> share.shape, bool(share[:30].max() > 0.6)
-        ((50,), True)
-    """
-    runs = check_int("runs", runs, minimum=1)
-    episodes = check_int("episodes", episodes, minimum=1)
-    seed = check_int("seed", seed, minimum=0)
-    config = dataclasses.replace(config, episodes=episodes)
-    seeds = range(seed, seed + runs)
-    return maximization_bias_runs(
-        method, config, seeds, q_init=q_init, env_kwargs=env_kwargs
-    ).left_share
-
-
 def _starting_table(q_init, config: QLearningConfig, n_actions: int) -> np.ndarray:
     """The ``(2, n_actions)`` table every run starts from."""
     if q_init is None:

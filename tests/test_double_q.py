@@ -10,7 +10,6 @@ import rlcourse
 from rlcourse.double_q import (
     BOOK_CONFIG,
     double_q_update,
-    left_fraction,
     max_estimates,
     maximization_bias_runs,
     train_double_q,
@@ -190,22 +189,14 @@ def test_a_row_depends_only_on_its_seed_not_on_the_others():
     assert np.array_equal(together.q[1], alone.q[0])
 
 
-def test_left_fraction_is_the_share_of_runs_over_consecutive_seeds():
-    share = left_fraction("double_q", runs=30, episodes=40, seed=10)
-    runs = maximization_bias_runs(
-        "double_q", dataclasses.replace(BOOK_CONFIG, episodes=40), range(10, 40)
-    )
-    assert np.array_equal(share, runs.left.mean(axis=0))
-
-
 def test_figure_6_5_over_1000_runs():
     # Sutton & Barto, Figure 6.5; an independent reproduction with the book's
     # dynamics (1,000 runs) gave Q-learning 52% left at episode 1, a peak of
     # 95% near episode 25, 46% at 100 and 12% at 300; Double Q 50%, 12% at
     # 50 and 7% at 300. A share over 1,000 runs has a standard error of at
     # most 1.6 points; the bands below are 4 of them (6.5 points).
-    q = left_fraction("q_learning", runs=1000)
-    dq = left_fraction("double_q", runs=1000)
+    q = maximization_bias_runs("q_learning").left_share  # seeds 0-999
+    dq = maximization_bias_runs("double_q").left_share
     band = 0.065
     assert abs(q[0] - 0.52) < band and abs(dq[0] - 0.50) < band
     assert abs(q[10:40].max() - 0.95) < band and 15 <= q.argmax() + 1 <= 35
@@ -225,8 +216,6 @@ def test_bad_arguments_are_refused():
         maximization_bias_runs("double_q", seeds=1, q_init=np.zeros((2, 3)))
     with pytest.raises(ValueError, match="q_init"):
         maximization_bias_runs("double_q", seeds=1, q_init=float("nan"))
-    with pytest.raises(ValueError, match="runs"):
-        left_fraction("double_q", runs=0)
     with_schedule = dataclasses.replace(BOOK_CONFIG, omega=0.8)
     with pytest.raises(ValueError, match="omega"):
         maximization_bias_runs("q_learning", with_schedule)
