@@ -12,6 +12,7 @@ beside the bookkeeping of seeds, engines and interruption.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import time
 import warnings
@@ -269,7 +270,24 @@ def _train_reference(
     setup: Resolved, config: QLearningConfig, seeds: tuple[int, ...], coder, progress
 ) -> TrainingResult:
     start = time.perf_counter()
-    envs = [setup.make() for _ in seeds]
+    masked = masks_actions(setup.env_id)
+    if masked and config.algorithm == "expected_sarsa":
+        raise ValueError(
+            f"`algorithm`='expected_sarsa' averages over every action; "
+            f"{setup.env_id} masks actions: use 'q_learning' or 'sarsa'"
+        )
+    with contextlib.ExitStack() as opened:  # every env closed, whatever happens
+        envs = [opened.enter_context(setup.make()) for _ in seeds]
+        returns, lengths, q, done = _reference_episodes(
+            setup, config, seeds, coder, progress, envs, masked
+        )
+    steps = int(lengths[:, :done].sum())
+    return _result(setup, config, seeds, coder, returns[:, :done], lengths[:, :done],
+                   q, steps, start, "gymnasium")  # fmt: skip
+
+
+def _reference_episodes(setup, config, seeds, coder, progress, envs, masked) -> tuple:
+    """The reference loop's episodes: ``(returns, lengths, q, episodes done)``."""
     actions = check_action_space(setup.action_space)
     if config.tilings > 1:  # tile coding: rows are features
         n_states = coder.n_features
@@ -285,12 +303,6 @@ def _train_reference(
     for env, seed in zip(envs, seeds, strict=True):
         env.action_space.seed(seed)
     epsilons = epsilon_schedule(config)
-    masked = masks_actions(setup.env_id)
-    if masked and config.algorithm == "expected_sarsa":
-        raise ValueError(
-            f"`algorithm`='expected_sarsa' averages over every action; "
-            f"{setup.env_id} masks actions: use 'q_learning' or 'sarsa'"
-        )
     bar = progress_bar(
         progress, len(seeds) * config.episodes, f"Training {setup.env_id}"
     )
@@ -321,11 +333,7 @@ def _train_reference(
     finally:
         if bar is not None:
             bar.close()
-        for env in envs:
-            env.close()
-    steps = int(lengths[:, :done].sum())
-    return _result(setup, config, seeds, coder, returns[:, :done], lengths[:, :done],
-                   q, steps, start, "gymnasium")  # fmt: skip
+    return returns, lengths, q, done
 
 
 def _train_fast(

@@ -121,9 +121,14 @@ def test_on_the_cliff_sarsa_walks_safer_than_q_learning():
     assert online["q_learning"] < online["sarsa"] < online["expected_sarsa"], online
 
 
-def test_expected_sarsa_is_refused_where_actions_are_masked():
+def test_expected_sarsa_is_refused_where_actions_are_masked(monkeypatch):
     import rlcourse  # noqa: F401  (registers MaximizationBias-v0)
+    from rlcourse.environments import Resolved
 
+    def make(self):
+        raise AssertionError("an environment was made before the refusal")
+
+    monkeypatch.setattr(Resolved, "make", make)
     cfg = QLearningConfig(episodes=2, algorithm="expected_sarsa")
     with pytest.raises(ValueError, match="`algorithm`='expected_sarsa'"):
         train("rlcourse/MaximizationBias-v0", cfg, engine="gymnasium")

@@ -369,3 +369,29 @@ def test_train_one_episode_with_omega_needs_counts():
     with pytest.raises(ValueError, match="`omega` needs `counts`"):
         train_one_episode(make_env("CliffWalking-v1"), int, q, 0.1, 0.5, 1.0,
                           agent_rng(0), 0, omega=0.8)  # fmt: skip
+
+
+@pytest.mark.parametrize("failing", ["encoder", "train_one_episode"])
+def test_every_environment_the_reference_loop_makes_is_closed_when_it_fails(
+    monkeypatch, failing
+):
+    from rlcourse.environments import Resolved
+
+    made, closed, make = [], [], Resolved.make
+
+    def recorded(self):
+        env = make(self)
+        close = env.close
+        env.close = lambda: (closed.append(env), close())  # what __exit__ calls
+        made.append(env)
+        return env
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("a failing episode")
+
+    monkeypatch.setattr(Resolved, "make", recorded)
+    monkeypatch.setattr(training, failing, broken)  # before the loop, or in it
+    with pytest.raises(RuntimeError, match="a failing episode"):
+        train("FrozenLake-v1", QLearningConfig(episodes=3), seeds=(0, 1, 2),
+              engine="gymnasium")  # fmt: skip
+    assert len(made) == 3 and sorted(map(id, closed)) == sorted(map(id, made))
