@@ -86,7 +86,7 @@ class Announced:
     Attributes:
         experiment: Its training result and evaluation.
         png: Its explorer figure, drawn by :func:`precompute` on a new figure.
-        drawn_as: What else the picture depends on
+        drawn_as: What, besides the experiment, the picture depends on
             (:meth:`~rlcourse.experiment_figure.ExperimentFigure.drawn_as`):
             an explorer shows ``png`` only where its own figure's is equal.
     """

@@ -156,7 +156,7 @@ class ExperimentFigure:
         return self.figure
 
     def drawn_as(self, window: int) -> tuple:
-        """What else than the experiment a drawing with ``window`` depends on.
+        """What, besides the experiment, a drawing with ``window`` depends on.
 
         Two new figures with equal keys draw an experiment pixel for pixel
         alike (:mod:`rlcourse.announced` stores its pictures with their key).
