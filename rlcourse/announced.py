@@ -21,7 +21,8 @@ size, dpi and projector scale in ``index.json``): with a room of students
 moving together, the render was what they waited for. A
 student could plant a file for the others, so :func:`load_announced` refuses
 one that anybody but its owner may write, or whose owner is neither the
-current user nor root, and says why.
+current user nor root, and says why. (Over 300 lines: writing the file,
+reading every member back within a byte budget, and the command line.)
 
 Example:
     >>> import pathlib, tempfile

@@ -3,7 +3,9 @@
 A thin layer of ipywidgets over :mod:`rlcourse.controls` (what each control
 sets, and its range), :func:`~rlcourse.experiment.run_experiment` and
 :class:`~rlcourse.experiment_figure.ExperimentFigure`. Training re-runs when
-a slider is released, not at every pixel of a drag.
+a slider is released, not at every pixel of a drag. (About 400 lines: most
+are the explorer's one update path, which trains, or reuses a result kept in
+memory or announced by the instructor, and reports where its time went.)
 
 Example (a slider widens to hold a value outside its usual range):
     >>> slider = make_control("alpha", 0.001)
