@@ -244,9 +244,15 @@ class LocalHub:
             with contextlib.suppress(ProcessLookupError, PermissionError):
                 os.killpg(self.process.pid, signal.SIGKILL)
             self.process.wait(timeout=10)
-        for pid in self.leftovers():
-            with contextlib.suppress(ProcessLookupError, PermissionError):
-                os.kill(pid, signal.SIGKILL)
+
+        def all_ended() -> bool:  # a killed process takes a moment to go
+            left = self.leftovers()
+            for pid in left:
+                with contextlib.suppress(ProcessLookupError, PermissionError):
+                    os.kill(pid, signal.SIGKILL)
+            return not left
+
+        _wait("the end of the hub's servers and kernels", all_ended, 15)
 
     def leftovers(self) -> list[int]:
         """Processes still working in the test's folder (servers, kernels, proxy)."""
