@@ -674,6 +674,11 @@ def _current_env_kernel():
     return KernelManager(kernel_name="current-env", kernel_spec_manager=CurrentEnv())
 
 
+def _checks(name: str, source: str) -> bool:
+    """Whether ``source`` passes the function ``name`` to an exercise check."""
+    return re.search(rf"check_\w+\(\s*{re.escape(name)}\b", source) is not None
+
+
 def _stream_text(cell) -> str:
     return "".join(
         output.get("text", "")
@@ -723,7 +728,21 @@ def test_student_copy_runs_and_every_check_says_not_written_yet(notebook, tmp_pa
         for cell in nb.cells
         if cell.cell_type == "code" and calls.search(cell.source)
     ]
-    assert len(check_cells) >= n_exercises, (
+    # An ungraded exercise (04's my_grid) has no check: the cell that calls it
+    # must say it is not written yet.
+    code = [cell for cell in nb.cells if cell.cell_type == "code"]
+    unchecked = [n for n in names if not any(_checks(n, c.source) for c in code)]
+    for name in unchecked:
+        callers = [
+            c
+            for c in code
+            if re.search(rf"\b{name}\(", c.source) and f"def {name}(" not in c.source
+        ]
+        assert any(NOT_WRITTEN in _stream_text(c) for c in callers), (
+            f"{notebook.name}: {name} has no check, and no cell calling it says "
+            f"'{NOT_WRITTEN}'"
+        )
+    assert len(check_cells) >= n_exercises - len(unchecked), (
         f"{notebook.name}: {n_exercises} exercises but {len(check_cells)} check cells"
     )
     said = [_stream_text(cell) for cell in check_cells]
@@ -734,7 +753,7 @@ def test_student_copy_runs_and_every_check_says_not_written_yet(notebook, tmp_pa
         )
         assert "Traceback" not in text
     total = sum(text.count(NOT_WRITTEN) for text in said)
-    assert total >= n_exercises, (notebook.name, said)
+    assert total >= n_exercises - len(unchecked), (notebook.name, said)
 
 
 def _single(notebook: Path, folder: Path) -> Path:
