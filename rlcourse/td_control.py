@@ -30,7 +30,8 @@ LABELS = {
     "q_learning": "Q-learning",
 }
 
-#: The book's cliff walk has no time limit; this one is never reached.
+#: The book's cliff walk has no time limit; :func:`alpha_sweep` checks that no
+#: episode reaches this one.
 NO_LIMIT = {"max_episode_steps": 100_000}
 
 
@@ -51,6 +52,9 @@ def alpha_sweep(
 
     Returns:
         ``{algorithm: (len(alphas), runs) array}``.
+
+    Raises:
+        RuntimeError: If an episode reached :data:`NO_LIMIT`'s time limit.
     """
     seeds = range(first_seed, first_seed + runs)
     sweep = {}
@@ -61,7 +65,14 @@ def alpha_sweep(
                 episodes=episodes, alpha=alpha, gamma=1.0, epsilon_start=epsilon,
                 epsilon_end=epsilon, epsilon_decay=1.0, algorithm=algorithm,
             )  # fmt: skip
-            rows.append(train(env_id, config, seeds, env_kwargs=NO_LIMIT).returns)
+            result = train(env_id, config, seeds, env_kwargs=NO_LIMIT)
+            limit = NO_LIMIT["max_episode_steps"]
+            if result.lengths.max() >= limit:
+                raise RuntimeError(
+                    f"an episode of {algorithm} at alpha {alpha} reached the "
+                    f"{limit:,}-step time limit, which the book's cliff walk lacks"
+                )
+            rows.append(result.returns)
         sweep[algorithm] = np.array([r.mean(axis=1) for r in rows])
     return sweep
 

@@ -3,6 +3,7 @@
 import dataclasses
 
 import numpy as np
+import pytest
 
 from rlcourse import plots, td_control
 from rlcourse.descriptions import figure_description
@@ -18,6 +19,13 @@ def test_a_sweep_row_is_each_runs_mean_return_of_train():
     np.testing.assert_array_equal(sweep["sarsa"][1], direct.returns.mean(axis=1))
     assert sweep["sarsa"].shape == (2, 3)
     assert not np.array_equal(sweep["sarsa"], sweep["expected_sarsa"])
+
+
+def test_a_sweep_refuses_episodes_cut_by_the_time_limit(monkeypatch):
+    # An early episode on the cliff takes more than 5 steps; the book has no limit.
+    monkeypatch.setattr(td_control, "NO_LIMIT", {"max_episode_steps": 5})
+    with pytest.raises(RuntimeError, match="reached the 5-step time limit"):
+        td_control.alpha_sweep([0.5], episodes=3, runs=2, algorithms=("sarsa",))
 
 
 def test_mean_and_se():
