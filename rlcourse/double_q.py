@@ -34,7 +34,6 @@ from rlcourse.environments import config_or_preset, make_env, n_actions
 from rlcourse.exploration import (
     action_mask,
     agent_rng,
-    allowed_actions,
     epsilon_greedy,
     epsilon_schedule,
     masks_actions,
@@ -101,8 +100,11 @@ def double_q_update(
     if terminated:
         target = reward
     else:
-        actions = allowed_actions(update.shape[1], next_mask)
-        best = int(actions[np.argmax(update[next_state, actions])])
+        if next_mask is None:
+            actions = np.arange(update.shape[1])
+        else:
+            actions = np.flatnonzero(next_mask)
+        best = actions[np.argmax(update[next_state, actions])]
         target = reward + gamma * evaluate[next_state, best]
     td_error = target - update[state, action]
     update[state, action] += alpha * td_error

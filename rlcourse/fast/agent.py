@@ -6,6 +6,7 @@ arithmetic and random draws, so the engines agree bit for bit. An optional
 ``allowed`` table, ``(n_states, n_actions)`` with nonzero = allowed, holds the
 reference's action masks. Functions take the whole table and a row number:
 a view ``q[state]`` per step would cost more than the rest of the work.
+:func:`double_q_update` is :func:`rlcourse.double_q.double_q_update` itself.
 
 Example:
     >>> import numpy as np
@@ -29,6 +30,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from rlcourse import double_q
 from rlcourse.fast._jit import jit
 
 
@@ -222,34 +224,7 @@ def visit_step(
     return alpha / counts[state, action] ** omega
 
 
-@jit
-def double_q_update(
-    q1: np.ndarray,
-    q2: np.ndarray,
-    state: int,
-    action: int,
-    reward: float,
-    next_state: int,
-    terminated: bool,
-    alpha: float,
-    gamma: float,
-    rng: np.random.Generator,
-    allowed: np.ndarray | None = None,
-) -> float:
-    """:func:`rlcourse.double_q.double_q_update`, compiled: one table, by a coin.
-
-    ``rng.random() < 0.5`` updates ``q1`` (else ``q2``), valuing its best
-    next action by the other table; returns the TD error before the update.
-    """
-    if rng.random() < 0.5:
-        update, evaluate = q1, q2
-    else:
-        update, evaluate = q2, q1
-    if terminated:
-        target = reward
-    else:
-        best = greedy_action(update, next_state, allowed)
-        target = reward + gamma * evaluate[next_state, best]
-    td_error = target - update[state, action]
-    update[state, action] += alpha * td_error
-    return td_error
+#: Double Q-learning's update is the core's own function, compiled, not a twin.
+#: (Q-learning's twin above stays: compiling ``update.q_update``, whose
+#: ``q[s].max()`` numba runs 3x slower than this loop, made training 10% slower.)
+double_q_update = jit(double_q.double_q_update)

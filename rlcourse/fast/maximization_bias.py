@@ -72,7 +72,7 @@ def train_episodes(
             if double:
                 double_q_update(
                     q[0], q[1], s, action, reward, next_s, terminated, alpha,
-                    gamma, agent_rng, allowed,
+                    gamma, agent_rng, allowed[next_s],
                 )  # fmt: skip
             else:
                 q_update(
