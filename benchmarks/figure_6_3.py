@@ -27,8 +27,7 @@ from rlcourse import td_control
 from rlcourse._io import write_atomically
 
 ALPHAS = np.round(np.arange(0.1, 1.01, 0.1), 1)
-BATCH = 1_000  # interim runs trained at once: more seeds per call cost more in
-# thread-pool jobs (one per seed per chunk of episodes) than they save
+BATCH = 1_000  # interim runs trained per call (any size gives the same numbers)
 
 
 def main() -> None:

@@ -29,6 +29,7 @@ from rlcourse.config import TUTORIAL_CARTPOLE, QLearningConfig, config_for
 from rlcourse.discretization import Discretizer
 from rlcourse.evaluation import evaluate
 from rlcourse.exploration import epsilon_schedule
+from rlcourse.fast import parallel
 from rlcourse.training import train
 
 CARTPOLE = dataclasses.replace(config_for("CartPole-v1"), episodes=120)
@@ -144,6 +145,29 @@ def test_a_seed_does_not_depend_on_its_neighbours_threads_or_chunks():
         np.testing.assert_array_equal(other.lengths[row], alone.lengths[0])
     assert crowd.steps == crowd.lengths.sum()
     assert not np.array_equal(crowd.q[0], crowd.q[1])  # seeds do differ
+
+
+def test_seeds_run_in_turn_within_a_pool_task_train_as_they_would_alone(
+    monkeypatch,
+):
+    # 20 seeds on 2 threads: a chunk is 7 pool tasks of up to 3 seeds, not 20.
+    tasks = []
+    run_in_turn = parallel._run_in_turn
+    monkeypatch.setattr(
+        parallel,
+        "_run_in_turn",
+        lambda jobs: (tasks.append(len(jobs)), run_in_turn(jobs)),
+    )
+    seeds = list(range(20))
+    crowd = run_seeds(seeds, episodes=30, n_threads=2, chunk_seconds=1e-6)
+    chunks = len(tasks) // 7
+    assert tasks == [3, 3, 3, 3, 3, 3, 2] * chunks and chunks > 1
+    monkeypatch.undo()
+    for row in (0, 2, 3, 19):  # first and last of a task, a task's first, the end
+        alone = run_seeds([seeds[row]], episodes=30, n_threads=1)
+        np.testing.assert_array_equal(crowd.q[row], alone.q[0])
+        np.testing.assert_array_equal(crowd.returns[row], alone.returns[0])
+    assert crowd.returns.shape == (20, 30) and crowd.episodes_done == 30
 
 
 def test_on_chunk_counts_every_episode_of_every_seed():

@@ -2,8 +2,9 @@
 
 Each seed has its own two Generators and Q-table, and the compiled loops
 release the GIL, so seeds run side by side on a thread pool, each with the
-result it would have alone. Work goes in chunks of about 0.2 s so that a Ctrl-C
-takes effect within one. (Over 300 lines: binding each environment kind to its
+result it would have alone; a few pool tasks per thread each run a share of
+the seeds in turn. Work goes in chunks of about 0.2 s so that a Ctrl-C takes
+effect within one. (Over 300 lines: binding each environment kind to its
 kernels, interruptible chunked threads and snapshots are one job.)
 """
 
@@ -157,13 +158,27 @@ def _n_threads(n_threads: int | None, n_jobs: int) -> int:
     return max(1, min(check_int("n_threads", n_threads, minimum=1), n_jobs))
 
 
-def _run_all(pool: ThreadPoolExecutor, jobs: list[Callable[[], None]]) -> bool:
-    """Run ``jobs`` on ``pool``, wait for all; return whether a Ctrl-C came.
+#: Pool tasks per thread: each runs a share of the seeds' jobs in turn, so a
+#: chunk costs a few submits, not one per seed, and threads still even out.
+TASKS_PER_THREAD = 4
+
+
+def _run_in_turn(jobs: Sequence[Callable[[], None]]) -> None:
+    for job in jobs:
+        job()
+
+
+def _run_all(
+    pool: ThreadPoolExecutor, threads: int, jobs: list[Callable[[], None]]
+) -> bool:
+    """Run ``jobs`` on the pool's ``threads``; return whether a Ctrl-C came.
 
     A Ctrl-C does not abandon the jobs: compiled code cannot stop half way, and
     a half-finished chunk would leave a Q-table ahead of its returns.
     """
-    futures = [pool.submit(job) for job in jobs]
+    size = -(-len(jobs) // (TASKS_PER_THREAD * threads))  # ceiling division
+    tasks = [jobs[i : i + size] for i in range(0, len(jobs), size)]
+    futures = [pool.submit(_run_in_turn, task) for task in tasks]
     interrupted = False
     for future in futures:
         while True:
@@ -177,6 +192,7 @@ def _run_all(pool: ThreadPoolExecutor, jobs: list[Callable[[], None]]) -> bool:
 
 def _in_chunks(
     pool: ThreadPoolExecutor,
+    threads: int,
     total: int,
     jobs: Callable[[int, int], list[Callable[[], None]]],
     chunk_seconds: float,
@@ -193,7 +209,7 @@ def _in_chunks(
         while done < total:
             stop = min(total, done + chunk)
             started = time.perf_counter()
-            interrupted = _run_all(pool, jobs(done, stop))
+            interrupted = _run_all(pool, threads, jobs(done, stop))
             finished, done = stop - done, stop
             if interrupted:
                 return done, True
@@ -278,11 +294,13 @@ def train_seeds(
     stops = sorted({check_int("snapshots", k, 1, episodes) for k in snapshots})
     kept: dict[int, np.ndarray] = {}
     done = 0
-    with ThreadPoolExecutor(max_workers=_n_threads(n_threads, n)) as pool:
+    threads = _n_threads(n_threads, n)
+    with ThreadPoolExecutor(max_workers=threads) as pool:
         for stop in (*stops, episodes):  # one run, paused at each snapshot
             start = done
             finished, interrupted = _in_chunks(
                 pool,
+                threads,
                 stop - start,
                 functools.partial(chunk, start),
                 chunk_seconds,
@@ -364,9 +382,11 @@ def evaluate_greedy(
             for i in range(n)
         ]
 
-    with ThreadPoolExecutor(max_workers=_n_threads(n_threads, n)) as pool:
+    threads = _n_threads(n_threads, n)
+    with ThreadPoolExecutor(max_workers=threads) as pool:
         _, interrupted = _in_chunks(
             pool,
+            threads,
             episodes,
             jobs,
             chunk_seconds,
