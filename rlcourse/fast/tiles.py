@@ -24,7 +24,13 @@ from __future__ import annotations
 import numpy as np
 
 from rlcourse.fast._jit import jit
-from rlcourse.fast.agent import best_value, epsilon_greedy, greedy_action, pack_edges
+from rlcourse.fast.agent import (
+    best_value,
+    epsilon_greedy,
+    greedy_action,
+    pack_edges,
+    state_index,
+)
 from rlcourse.fast.engine import env_observe, env_reset, env_step
 from rlcourse.tiles import TileCoder
 
@@ -55,22 +61,11 @@ def tile_features(
 ) -> None:
     """Write each tiling's active feature into ``out`` (see :func:`pack_tilings`).
 
-    The tile is the number of edges ``<= obs[i]``, as in
-    :func:`~rlcourse.fast.agent.state_index`, found by binary search.
+    A tiling is a grid, so its tile is :func:`~rlcourse.fast.agent.state_index`
+    on its own edges, after the ``t * tiles_per_tiling`` features before it.
     """
     for t in range(edges.shape[0]):
-        tile = 0
-        for i in range(obs.size):
-            x = np.float64(obs[i])  # float32 -> float64 is exact
-            lo, hi = 0, n_edges[t, i]
-            while lo < hi:  # the first edge > x
-                mid = (lo + hi) // 2
-                if edges[t, i, mid] <= x:
-                    lo = mid + 1
-                else:
-                    hi = mid
-            tile += lo * strides[i]
-        out[t] = t * tiles_per_tiling + tile
+        out[t] = t * tiles_per_tiling + state_index(obs, edges[t], n_edges[t], strides)
 
 
 @jit
