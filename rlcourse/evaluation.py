@@ -151,19 +151,20 @@ def greedy_episode(
         >>> greedy_episode(env, int, always_right, seed=0)  # until the time limit
         (-100000.0, 1000, False)
     """
-    return play_episode(env, lambda obs: policy[encode(obs)], seed)
+    return run_policy(env, lambda obs: policy[encode(obs)], seed)
 
 
-def play_episode(
+def run_policy(
     env: gym.Env, act: Callable[[object], int], seed: int | None = None
 ) -> tuple[float, int, bool]:
     """Play one episode, taking ``act(obs)``; return (return, steps, terminated).
 
     :func:`greedy_episode` for any way of acting (a tile-coded agent's, say).
+    (:func:`rlcourse.animation.play_episode` also keeps what it saw, to show.)
 
     Example:
         >>> from rlcourse.environments import make_env
-        >>> play_episode(make_env("MountainCar-v0"), lambda obs: 1, seed=0)
+        >>> run_policy(make_env("MountainCar-v0"), lambda obs: 1, seed=0)
         (-200.0, 200, False)
     """
     limit = time_limit(env)
@@ -197,7 +198,7 @@ def _play_on_gymnasium(
             policy = greedy_actions(table, state_masks(env)).tolist()
             act = functools.partial(_look_up, policy, encode)
         for e in range(episodes):
-            returns[i, e], lengths[i, e], terminated[i, e] = play_episode(
+            returns[i, e], lengths[i, e], terminated[i, e] = run_policy(
                 env, act, seed=seed if e == 0 else None
             )
             if bar is not None:

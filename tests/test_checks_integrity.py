@@ -26,7 +26,7 @@ from rlcourse.checks.loop import reference_q_learning
 from rlcourse.checks.update import check_q_update
 from rlcourse.discretization import Discretizer
 from rlcourse.double_q import double_q_update
-from rlcourse.evaluation import greedy_episode, play_episode
+from rlcourse.evaluation import greedy_episode, run_policy
 from rlcourse.training import train_one_episode
 from rlcourse.update import sarsa_update
 
@@ -39,7 +39,7 @@ PACKAGE_ANSWERS = [
     (checks.check_epsilon_greedy, rlcourse.epsilon_greedy),
     (checks.check_double_q_update, double_q_update),
     (checks.check_q_learning, reference_q_learning),
-    (checks.check_episode_return, play_episode),
+    (checks.check_episode_return, run_policy),
     (checks.check_mountaincar_discretize, MC),
 ]
 IDS = [check.__name__ for check, _ in PACKAGE_ANSWERS]

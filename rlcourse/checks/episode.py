@@ -1,7 +1,7 @@
 """The check of notebook 01's exercise: the episode loop, ``run_episode``.
 
 The cases play scripted environments (:data:`CASES`) and one real CartPole-v1
-episode, whose answer comes from :func:`rlcourse.evaluation.play_episode`.
+episode, whose answer comes from :func:`rlcourse.evaluation.run_policy`.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from rlcourse.checks._framework import (
     _run_check,
     _WatchedEnv,
 )
-from rlcourse.evaluation import greedy_episode, play_episode
+from rlcourse.evaluation import greedy_episode, run_policy
 
 NAME, CHECK = "run_episode", "check_episode_return"
 
@@ -123,7 +123,7 @@ def check_episode_return(fn: Callable[..., Any]) -> Verdict:
     """
     cases = [functools.partial(_script_case, fn, *row) for row in CASES]
     cases.append(functools.partial(_cartpole_case, fn))
-    answers = [play_episode, greedy_episode]
+    answers = [run_policy, greedy_episode]
     return _run_check(NAME, fn, cases, check=CHECK, answers=answers)
 
 
@@ -168,7 +168,7 @@ def _cartpole_case(fn: Callable[..., Any]) -> None:
     reference_env = gym.make("CartPole-v1")
     try:
         result = case.call(fn, env, _cartpole_policy, 42)
-        expected = play_episode(reference_env, _cartpole_policy, 42)
+        expected = run_policy(reference_env, _cartpole_policy, 42)
     finally:
         env.close()
         reference_env.close()
