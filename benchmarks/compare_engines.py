@@ -1,10 +1,10 @@
 """Train the CartPole-v1 preset on both engines over many seeds and compare.
 
 The test suite proves the two engines equal on short runs; this script does
-it for the preset's whole 2,000 episodes over 32 seeds (about 6.5 minutes of
-reference-engine training on 2 cores), then evaluates every table on the real
-environment. It reports whether the Q-tables and training returns are
-bit-identical and how many seeds each engine solved.
+it for the preset's whole 2,000 episodes over 32 seeds (742 s of
+reference-engine training on one core, measured 2026-12-18), then evaluates
+every table on the real environment. It reports whether the Q-tables and
+training returns are bit-identical and how many seeds each engine solved.
 
 Run: ``python benchmarks/compare_engines.py [--seeds 32]``.
 """
