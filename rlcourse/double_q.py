@@ -100,6 +100,7 @@ def double_q_update(
     if terminated:
         target = reward
     else:
+        # exploration.allowed_actions, inline: the fast engine compiles this.
         if next_mask is None:
             actions = np.arange(update.shape[1])
         else:

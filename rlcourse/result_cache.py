@@ -27,8 +27,9 @@ from rlcourse.config import QLearningConfig
 from rlcourse.validation import check_int
 
 #: The memory an explorer's cache may hold: about 40 MountainCar results of
-#: 40 x 40 bins and 10,000 episodes, or 130 of the CartPole preset (4 seeds:
-#: arrays of 0.79 MB and 0.18 MB, and a PNG of 66-72 kB each; measured).
+#: 40 x 40 bins and 10,000 episodes, or 130 of the CartPole preset (4 seeds
+#: each; measured: arrays of 0.79 MB for MountainCar and 0.18 MB for CartPole,
+#: and a PNG of 66-72 kB).
 MAX_CACHE_BYTES = 32 * 2**20
 
 

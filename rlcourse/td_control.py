@@ -57,6 +57,7 @@ def alpha_sweep(
         RuntimeError: If an episode reached :data:`NO_LIMIT`'s time limit.
     """
     seeds = range(first_seed, first_seed + runs)
+    limit = NO_LIMIT["max_episode_steps"]
     sweep = {}
     for algorithm in algorithms:
         rows = []
@@ -66,7 +67,6 @@ def alpha_sweep(
                 epsilon_end=epsilon, epsilon_decay=1.0, algorithm=algorithm,
             )  # fmt: skip
             result = train(env_id, config, seeds, env_kwargs=NO_LIMIT)
-            limit = NO_LIMIT["max_episode_steps"]
             if result.lengths.max() >= limit:
                 raise RuntimeError(
                     f"an episode of {algorithm} at alpha {alpha} reached the "

@@ -226,5 +226,5 @@ def visit_step(
 
 #: Double Q-learning's update is the core's own function, compiled, not a twin.
 #: (Q-learning's twin above stays: compiling ``update.q_update``, whose
-#: ``q[s].max()`` numba runs 3x slower than this loop, made training 10% slower.)
+#: ``q[s].max()`` numba runs 3x slower than this loop, made training 8-13% slower.)
 double_q_update = jit(double_q.double_q_update)
