@@ -368,7 +368,7 @@ def test_code_that_cannot_be_stopped_is_told_to_restart_the_kernel(tmp_path):
             vars(_framework)["CASE_TIME_LIMIT_S"] = 0.1
             vars(_framework)["GIVE_UP_AFTER"] = 3
             # Stand in for code no retry can stop: the retries are disabled.
-            vars(_framework)["_is_the_checks"] = lambda frame: True
+            vars(_framework)["_is_checks_frame"] = lambda frame: True
 
             def q_update(*args):
                 while True:

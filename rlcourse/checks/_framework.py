@@ -26,7 +26,7 @@ from typing import Any, NoReturn
 import gymnasium as gym
 import numpy as np
 
-from rlcourse.checks._feedback import ExerciseError
+from rlcourse.checks._feedback import _PACKAGE_DIR, ExerciseError, _is_checks_frame
 
 
 class _NotWritten(Exception):
@@ -79,16 +79,23 @@ def _run_check(
 ) -> Verdict:
     """Run the cases in order, each under a time limit, refusing ``answers``.
 
-    A false :class:`Verdict` if ``fn`` is not written yet (under nbgrader, which
-    gives full marks to a cell that does not raise, an :class:`ExerciseError`).
+    ``check`` names the check to call (``check_<name>`` unless given). A false
+    :class:`Verdict` if ``fn`` is not written yet (under nbgrader, which gives
+    full marks to a cell that does not raise, an :class:`ExerciseError`).
     """
+    check = check or f"check_{name}"
     if not callable(fn):
-        call = f"{check}({name})" if check else f"the check with {name}"
         raise TypeError(
-            f"{check or 'this check'} needs your function itself: call {call}, "
+            f"{check} needs your function itself: call {check}({name}), "
             f"not {name}(...); got {type(fn).__name__}: {fn!r}"
         )
-    _refuse_package_answer(name, fn, answers)
+    found = _package_answer(fn, name, tuple(answers), _UNWRAP_DEPTH, set())
+    if found is not None:
+        raise ExerciseError(
+            f"{name}: this is rlcourse's own {found}, not your {name}: the "
+            f"exercise is to write it yourself (the package's version is "
+            f"there to compare with afterwards)"
+        )
     try:
         for number, case in enumerate(cases):
             _CURRENT_CASE.pop(name, None)
@@ -118,23 +125,7 @@ def _run_table(
     )
 
 
-#: The folder of the package: code from here is rlcourse's, not a student's.
-_PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 _UNWRAP_DEPTH = 4  # how deep _package_answer follows wrappers
-
-
-def _refuse_package_answer(
-    name: str, fn: Callable[..., Any], answers: Iterable[object]
-) -> None:
-    """Refuse a package function, a wrapper of one (partial, bound method, ...),
-    or a function that calls one of ``answers`` or a package ``name``."""
-    found = _package_answer(fn, name, tuple(answers), _UNWRAP_DEPTH, set())
-    if found is not None:
-        raise ExerciseError(
-            f"{name}: this is rlcourse's own {found}, not your {name}: the "
-            f"exercise is to write it yourself (the package's version is "
-            f"there to compare with afterwards)"
-        )
 
 
 def _package_answer(
@@ -241,14 +232,6 @@ _GIVE_UP_MESSAGE = (
 )
 
 
-#: Frames the time-out's trace function leaves alone: the checks' and ``with``'s.
-_UNTRACED = (os.path.dirname(os.path.abspath(__file__)), contextlib.__file__)
-
-
-def _is_the_checks(frame: types.FrameType) -> bool:
-    return frame.f_code.co_filename.startswith(_UNTRACED)
-
-
 @contextlib.contextmanager
 def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
     """Stop the block after ``seconds`` with an :class:`ExerciseError`.
@@ -271,7 +254,7 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
     traced = [False]
 
     def raise_on_next_line(frame: types.FrameType, event: str, arg: object) -> Any:
-        if not armed[0] or _is_the_checks(frame):
+        if not armed[0] or _is_checks_frame(frame):
             return None
         if event == "line":
             raise _TimedOut()
@@ -290,7 +273,7 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
                 signal.setitimer(signal.ITIMER_REAL, seconds, seconds)
             # Trace the frames between the check and this line, and new ones.
             while frame is not None and frame.f_code is not _run_check.__code__:
-                if not _is_the_checks(frame):
+                if not _is_checks_frame(frame):
                     frame.f_trace = raise_on_next_line
                     frame.f_trace_lines = True
                 frame = frame.f_back
@@ -351,8 +334,15 @@ class Case:
     name: str
     given: str = ""
 
-    def call(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
-        """``fn(*args, **kwargs)``, its crashes reported as this case's."""
+    def call(
+        self,
+        fn: Callable[..., Any],
+        *args: Any,
+        crash_hint: Callable[[Exception], str | None] | None = None,
+        **kwargs: Any,
+    ) -> Any:
+        """``fn(*args, **kwargs)``, its crashes reported as this case's, with the
+        hint ``crash_hint(exception)`` if that gives one."""
         name, case = self.exercise, self.name
         _CURRENT_CASE[name] = repr(case)
         try:
@@ -362,11 +352,13 @@ class Case:
         except ExerciseError:
             raise
         except Exception as exc:
+            hint = crash_hint(exc) if crash_hint else None
             raise ExerciseError(
                 f"{name}, case {case!r}: your function raised "
                 f"{type(exc).__name__}: {exc}\n"
                 f"  called as: {_describe_call(name, args, kwargs)}\n"
                 f"  (the traceback above shows the line in your code)"
+                + (f"\n  hint: {hint}" if hint else "")
             ) from exc
 
     def fail(self, expected: object, got: object, hint: str = "") -> NoReturn:
@@ -396,22 +388,6 @@ class Case:
             self.fail(expected, repr(value), hint)
         return got
 
-    def td_error(self, td: object, expected: float, table: str = "q") -> None:
-        """Judge the TD error an update returned: one real number, ``expected``."""
-        got = self.number(
-            td,
-            f"the TD error returned: {expected:g} (one number)",
-            f"end with `return td_error`, where td_error = target - "
-            f"{table}[state, action] computed before the update",
-        )
-        self.require(
-            _close(got, expected),
-            f"TD error {expected:g}"
-            + (f" (of {table}, which was updated)" * (table != "q")),
-            f"{got:g}",
-            f"return target - {table}[state, action], with the value BEFORE the update",
-        )
-
 
 #: A mistake: a small buggy version of the answer, and the hint for it.
 Mistake = tuple[Callable[..., Any], str]
@@ -430,57 +406,44 @@ def _diagnose(
     return default
 
 
-def _judge_update(
-    case: Case,
-    fn: Callable[..., Any],
-    reference: Callable[..., Any],
-    start: np.ndarray,
-    args: Sequence[Any],
-    mistakes: Iterable[Mistake],
-    default: str,
-    *,
-    entry: tuple[int, ...] | None = None,
-    label: str = "q",
-) -> None:
-    """Judge ``fn(table, *args)``, an update in place returning its TD error,
-    against the package's ``reference``; see :func:`_judge_table`."""
-    expected = start.copy()
-    answer = expected, reference(expected, *args)
-    table = start.copy()
-    td = case.call(fn, table, *args)
-
-    def same(buggy: Callable[..., Any]) -> bool:
-        replayed = start.copy()
-        buggy(replayed, *args)
-        return np.allclose(replayed, table, rtol=1e-9, atol=1e-12)
-
-    hint = functools.partial(_diagnose, mistakes, same)
-    _judge_table(
-        case, start, table, td, answer, hint, default, entry=entry, label=label
-    )
-
-
 def _run_update_check(
     fn: Callable[..., Any],
     rows: Iterable[Sequence[Any]],
     reference: Callable[..., Any],
     mistakes: Iterable[Mistake],
     rule: str,
+    *,
+    name: str = "",
+    label: str = "q",
+    one_entry: bool = True,
 ) -> Verdict:
-    """The check of an update of ``q[state, action]`` in place like ``reference``
-    (refused): a case a row ``(name, table, *args)``, its input named by the
-    reference's parameters, judged by :func:`_judge_update` (``rule`` its default)."""
-    name = reference.__name__
-    parameters = list(inspect.signature(reference).parameters)
+    """The check of an update of a table in place like ``reference`` (refused)
+    that returns its TD error: a case a row ``(title, table, *args)``, judged by
+    :func:`_judge_table` (only ``table[state, action]`` moving if ``one_entry``),
+    the hint that of the first mistake giving the same table, else ``rule``."""
+    name = name or reference.__name__
 
     def run(title: str, rows: Any, *args: Any) -> None:
         start = np.array(rows, dtype=np.float64)
-        shown = zip(parameters, [start.tolist(), *args], strict=False)
-        case = Case(name, title, ", ".join(f"{k}={v}" for k, v in shown))
-        _judge_update(case, fn, reference, start, args, mistakes, rule, entry=args[:2])
+        case = Case(name, title, _arguments(reference, start, *args))
+        expected = start.copy()
+        answer = expected, reference(expected, *args)
+        table = start.copy()
+        td = case.call(fn, table, *args)
+
+        def same(buggy: Callable[..., Any]) -> bool:
+            replayed = start.copy()
+            buggy(replayed, *args)
+            return np.allclose(replayed, table, rtol=1e-9, atol=1e-12)
+
+        hint = functools.partial(_diagnose, mistakes, same)
+        entry = tuple(args[:2]) if one_entry else None
+        _judge_table(
+            case, start, table, td, answer, hint, rule, entry=entry, label=label
+        )
 
     cases = [functools.partial(run, *row) for row in rows]
-    return _run_check(name, fn, cases, check=f"check_{name}", answers=[reference])
+    return _run_check(name, fn, cases, answers=[reference])
 
 
 def _judge_table(
@@ -526,7 +489,19 @@ def _judge_table(
             f"{shown} == {table[first]:g}",
             hint(default),
         )
-    case.td_error(td, expected_td, label)
+    got = case.number(
+        td,
+        f"the TD error returned: {expected_td:g} (one number)",
+        f"end with `return td_error`, where td_error = target - "
+        f"{label}[state, action] computed before the update",
+    )
+    case.require(
+        _close(got, expected_td),
+        f"TD error {expected_td:g}"
+        + (f" (of {label}, which was updated)" * (label != "q")),
+        f"{got:g}",
+        f"return target - {label}[state, action], with the value BEFORE the update",
+    )
 
 
 def _frequencies(
@@ -563,6 +538,12 @@ def _observations(env_id: str, seed: int, steps: int = 200) -> list[np.ndarray]:
     finally:
         env.close()
     return observations
+
+
+def _arguments(fn: Callable[..., Any], *values: Any) -> str:
+    """``name=value, ...``: ``values`` under the names of ``fn``'s parameters."""
+    names = inspect.signature(fn).parameters
+    return ", ".join(f"{k}={_short(v)}" for k, v in zip(names, values, strict=False))
 
 
 def _describe_call(name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> str:

@@ -151,6 +151,4 @@ def check_schedule_by_hand(fn: Callable[[], Any]) -> Verdict:
             "epsilon_start * (1 - d**K) / (1 - d); each one after it spends the floor",
         )
 
-    return _run_check(
-        NAME, fn, [judge_decay, judge_budget], check="check_schedule_by_hand"
-    )
+    return _run_check(NAME, fn, [judge_decay, judge_budget])

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, ExerciseError, Verdict, _run_table
+from rlcourse.checks._framework import Case, Verdict, _run_table
 from rlcourse.checks._scripted import ContextEnv, TableEnv
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.training import train_one_episode
@@ -52,13 +52,10 @@ def _replay(transitions, shape, config: QLearningConfig, bug=None) -> np.ndarray
     return q
 
 
-def _from_a_zero_count(crash: BaseException | None) -> bool:
-    """Whether a crash looks like a step alpha / 0 ** omega (names inf or NaN)."""
-    if isinstance(crash, ZeroDivisionError):
-        return True
-    return (
-        crash is not None and re.search(r"\b(inf|nan)\b", str(crash), re.I) is not None
-    )
+def _counted_after(crash: Exception) -> str | None:
+    """:data:`AFTER_HINT` for a crash like a step alpha / 0 ** omega's (inf, NaN)."""
+    zero = isinstance(crash, ZeroDivisionError)
+    return AFTER_HINT if zero or re.search(r"\b(inf|nan)\b", str(crash), re.I) else None
 
 
 def check_counted_q_learning(fn: Callable) -> Verdict:
@@ -85,20 +82,15 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
             QLearningConfig(episodes=40, alpha=0.8, gamma=0.9, omega=0.8, **random),
         ),
     ]
-    check, answers = "check_counted_q_learning", [train_one_episode]
-    return _run_table(NAME, fn, _case, worlds, check=check, answers=answers)
+    return _run_table(NAME, fn, _case, worlds, answers=[train_one_episode])
 
 
 def _case(fn, name: str, make: Callable, config: QLearningConfig) -> None:
     env = make(name)
     shape = (env.observation_space.n, env.action_space.n)
     case = Case(NAME, name, f"{name}: {config}")
-    try:
-        got = case.call(fn, env, config, np.random.default_rng(2024))
-    except ExerciseError as error:  # it crashed: on the inf that counting after gives?
-        if not _from_a_zero_count(error.__cause__):
-            raise
-        raise ExerciseError(f"{error}\n  hint: {AFTER_HINT}") from error.__cause__
+    rng = np.random.default_rng(2024)
+    got = case.call(fn, env, config, rng, crash_hint=_counted_after)
     expected = _replay(env.transitions, shape, config)
     got = np.asarray(got, dtype=np.float64) if got is not None else None
     if got is None or got.shape != shape:

@@ -97,8 +97,7 @@ def check_double_q_update(fn: Callable[..., Any]) -> Verdict:
     cases = [functools.partial(_update_case, fn, *row) for row in UPDATE_CASES]
     cases.insert(4, functools.partial(_coin_case, fn))
     cases.insert(5, functools.partial(_seeded_case, fn))
-    check, answers = "check_double_q_update", [double_q_update]
-    return _run_check(NAME, fn, cases, check=check, answers=answers)
+    return _run_check(NAME, fn, cases, answers=[double_q_update])
 
 
 def _update_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
@@ -229,8 +228,7 @@ def check_double_q_action(fn: Callable[..., Any]) -> Verdict:
         >>> check_double_q_action(double_q_action)
         ✓ double_q_action passes all 5 checks
     """
-    check = "check_double_q_action"
-    return _run_table("double_q_action", fn, _action_case, ACTION_CASES, check=check)
+    return _run_table("double_q_action", fn, _action_case, ACTION_CASES)
 
 
 def _action_case(fn: Callable[..., Any], name: str, *row: Any) -> None:

@@ -51,8 +51,8 @@ def check_evaluate_agent(fn: Callable[..., Any]) -> Verdict:
         ...
           hint: play exactly n_episodes episodes
     """
-    check, answers = "check_evaluate_agent", [evaluate, evaluate_tables, greedy_episode]
-    return _run_table("evaluate_agent", fn, _case, CASES, check=check, answers=answers)
+    answers = [evaluate, evaluate_tables, greedy_episode]
+    return _run_table("evaluate_agent", fn, _case, CASES, answers=answers)
 
 
 def _case(fn: Callable[..., Any], name: str, *row: Any) -> None:

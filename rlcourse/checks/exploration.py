@@ -38,8 +38,7 @@ def check_epsilon_greedy(fn: Callable[..., Any]) -> Verdict:
     """
     cases = [functools.partial(_case, fn, i, *row) for i, row in enumerate(CASES)]
     cases += [functools.partial(_rng_case, fn), functools.partial(_unchanged_case, fn)]
-    check, answers = "check_epsilon_greedy", [epsilon_greedy]
-    return _run_check("epsilon_greedy", fn, cases, check=check, answers=answers)
+    return _run_check("epsilon_greedy", fn, cases, answers=[epsilon_greedy])
 
 
 def _case(fn: Callable[..., Any], seed: int, name: str, *row: Any) -> None:

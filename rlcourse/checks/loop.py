@@ -78,7 +78,7 @@ def check_q_learning(fn: Callable[..., Any]) -> Verdict:
     more = (_every_pair_case, _corridor_case, _ties_case, _epsilon_case)
     cases += [functools.partial(c, fn) for c in more]
     answers = [reference_q_learning, train_one_episode]
-    return _run_check(NAME, fn, cases, check="check_q_learning", answers=answers)
+    return _run_check(NAME, fn, cases, answers=answers)
 
 
 def reference_q_learning(

@@ -101,7 +101,7 @@ def check_mdp_design(fn: Callable[[], Any]) -> Verdict:
           hint: lower gamma: ...
     """
     cases = [functools.partial(_case, fn, letter) for letter in ASKED]
-    return _run_check(NAME, fn, cases, check="check_mdp_design")
+    return _run_check(NAME, fn, cases)
 
 
 def _choice(case: Case, got: object, letter: str) -> tuple[Any, ...]:

@@ -17,8 +17,8 @@ import numpy as np
 
 from rlcourse.checks._framework import (
     Case,
-    ExerciseError,
     Verdict,
+    _arguments,
     _diagnose,
     _run_check,
 )
@@ -141,7 +141,6 @@ def check_dyna_q_step(fn: Callable[..., Any]) -> Verdict:
         NAME,
         fn,
         [functools.partial(c, fn) for c in cases],
-        check="check_dyna_q_step",
         answers=[reference_dyna_q_step, dyna.dyna_q_step],
     )
 
@@ -150,25 +149,20 @@ def _start(rows: list[list[float]], model: dict) -> tuple[np.ndarray, dict]:
     return np.array(rows, dtype=np.float64), copy.deepcopy(model)
 
 
-def _call(case: Case, fn, q, model, step, n, alpha, gamma, rng, crashes=()):
-    """Call ``fn``; a crash by an exception of ``crashes``, ``(type, hint)``
-    pairs, gets the hint of the bug it most likely is."""
-    try:
-        case.call(fn, q, model, *step, n, alpha, gamma, rng)
-    except ExerciseError as error:
-        cause = error.__cause__
-        for kind, hint in crashes:
-            if isinstance(cause, kind):
-                raise ExerciseError(f"{error}\n  hint: {hint}") from cause
-        raise
+def _prepared(title: str, rows: list[list[float]], model: dict, args: tuple) -> Any:
+    """The case, a fresh ``q`` and ``model`` for the call with ``args`` (state ..
+    gamma), and the reference's answer (its draws from seed 0)."""
+    q, model = _start(rows, model)
+    case = Case(NAME, title, _arguments(reference_dyna_q_step, q, model, *args))
+    case.given += ", rng"
+    expected, expected_model = _start(rows, model)
+    reference_dyna_q_step(expected, expected_model, *args, np.random.default_rng(0))
+    return case, q, model, expected, expected_model
 
 
-def _given(q: np.ndarray, model: dict, step: tuple, n: int, alpha: float,
-           gamma: float) -> str:  # fmt: skip
-    names = ("state", "action", "reward", "next_state", "terminated")
-    shown = ", ".join(f"{k}={v!r}" for k, v in zip(names, step, strict=True))
-    return (f"q={q.tolist()}, model={model!r}, {shown}, n={n}, alpha={alpha}, "
-            f"gamma={gamma}, rng")  # fmt: skip
+def _crashed(*hints: tuple[type[Exception], str]) -> Callable[[Exception], Any]:
+    """A crash's hint: that of the first ``(exception type, hint)`` it is."""
+    return lambda crash: next((h for kind, h in hints if isinstance(crash, kind)), None)
 
 
 def _judge_model(
@@ -221,12 +215,12 @@ def _judge_q(case: Case, q: np.ndarray, expected: np.ndarray, hint: str) -> None
                   hint)  # fmt: skip
 
 
-def _diagnosed(start_q, start_model, step, n, alpha, gamma, q, default) -> str:
+def _diagnosed(start_q, start_model, args, q, default) -> str:
     """The hint of the first mistake whose replay gives the student's ``q``."""
 
     def matches(buggy: Callable[..., None]) -> bool:
         replayed, model = _start(start_q.tolist(), start_model)
-        buggy(replayed, model, *step, n, alpha, gamma, np.random.default_rng(0))
+        buggy(replayed, model, *args, np.random.default_rng(0))
         return bool(np.allclose(replayed, q, rtol=1e-9, atol=1e-12))
 
     return _diagnose(MISTAKES, matches, default)
@@ -234,47 +228,49 @@ def _diagnosed(start_q, start_model, step, n, alpha, gamma, q, default) -> str:
 
 def _n_zero_case(fn: Callable[..., Any]) -> None:
     """n = 0: the Q-learning update, the model learns the step, nothing planned."""
-    q, model = _start([[0.0, 2.0], [1.0, -1.0], [3.0, 4.0]],
-                      {0: {1: (1.0, 2, False)}})  # fmt: skip
-    step, n, alpha, gamma = (1, 0, 0.5, 2, False), 0, 0.5, 0.9
-    case = Case(NAME, "n = 0: Q-learning, and the model learns the step",
-                _given(q, model, step, n, alpha, gamma))  # fmt: skip
-    expected = q.copy()
-    q_update(expected, *step, alpha, gamma)
+    args = (1, 0, 0.5, 2, False, 0, 0.5, 0.9)
+    case, q, model, expected, expected_model = _prepared(
+        "n = 0: Q-learning, and the model learns the step",
+        [[0.0, 2.0], [1.0, -1.0], [3.0, 4.0]],
+        {0: {1: (1.0, 2, False)}},
+        args,
+    )
     start = q.copy()
-    _call(case, fn, q, model, step, n, alpha, gamma, np.random.default_rng(0),
-          [(KeyError, "a state seen for the first time has no dict yet: "
-                      "model.setdefault(state, {})[action] = ...")])  # fmt: skip
+    new_state = "a state seen for the first time has no dict yet: "
+    new_state += "model.setdefault(state, {})[action] = ..."
+    rng = np.random.default_rng(0)
+    case.call(fn, q, model, *args, rng, crash_hint=_crashed((KeyError, new_state)))
     if np.array_equal(q, start):
         case.fail(f"q[1, 0] == {expected[1, 0]:g}", "q unchanged", HINTS["direct"])
     _judge_q(case, q, expected, HINTS["n = 0"])
-    _judge_model(case, model, {0: {1: (1.0, 2, False)}, 1: {0: (0.5, 2, False)}})
+    _judge_model(case, model, expected_model)
 
 
 def _last_outcome_case(fn: Callable[..., Any]) -> None:
     """A pair seen before, with a new outcome: the model keeps the new one."""
-    q, model = _start([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
-                      {0: {0: (0.0, 1, False)}, 1: {1: (0.0, 0, False)}})  # fmt: skip
-    step, n, alpha, gamma = (0, 0, 1.0, 2, True), 0, 0.5, 0.9
-    case = Case(NAME, "a pair tried before, now with another outcome (n = 0)",
-                _given(q, model, step, n, alpha, gamma))  # fmt: skip
-    _call(case, fn, q, model, step, n, alpha, gamma, np.random.default_rng(0))
-    _judge_model(case, model, {0: {0: (1.0, 2, True)}, 1: {1: (0.0, 0, False)}},
-                 repeated=frozenset({(0, 0)}))  # fmt: skip
+    args = (0, 0, 1.0, 2, True, 0, 0.5, 0.9)
+    case, q, model, _, expected_model = _prepared(
+        "a pair tried before, now with another outcome (n = 0)",
+        [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
+        {0: {0: (0.0, 1, False)}, 1: {1: (0.0, 0, False)}},
+        args,
+    )
+    case.call(fn, q, model, *args, np.random.default_rng(0))
+    _judge_model(case, model, expected_model, repeated=frozenset({(0, 0)}))
 
 
 def _empty_model_case(fn: Callable[..., Any]) -> None:
     """The first real step: the only pair to replay is the step itself."""
-    q, model = _start([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]], {})
-    step, n, alpha, gamma = (0, 1, 1.0, 2, True), 3, 0.5, 0.9
-    case = Case(NAME, "an empty model: the 3 planning updates replay the real step",
-                _given(q, model, step, n, alpha, gamma))  # fmt: skip
-    expected, expected_model = _start(q.tolist(), model)
-    reference_dyna_q_step(expected, expected_model, *step, n, alpha, gamma,
-                          np.random.default_rng(0))  # fmt: skip
+    args = (0, 1, 1.0, 2, True, 3, 0.5, 0.9)
+    case, q, model, expected, expected_model = _prepared(
+        "an empty model: the 3 planning updates replay the real step",
+        [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
+        {},
+        args,
+    )
     start = q.copy()
-    _call(case, fn, q, model, step, n, alpha, gamma, np.random.default_rng(0),
-          [(KeyError, HINTS["unseen"]), (Exception, HINTS["model after"])])  # fmt: skip
+    crash = _crashed((KeyError, HINTS["unseen"]), (Exception, HINTS["model after"]))
+    case.call(fn, q, model, *args, np.random.default_rng(0), crash_hint=crash)
     if np.array_equal(q, start):
         case.fail(f"q[0, 1] == {expected[0, 1]:g}", "q unchanged", HINTS["direct"])
     others = np.ones(q.shape, dtype=bool)
@@ -282,7 +278,7 @@ def _empty_model_case(fn: Callable[..., Any]) -> None:
     if not np.array_equal(q[others], start[others]):
         hint = HINTS["unseen"]
     else:
-        hint = _diagnosed(start, {}, step, n, alpha, gamma, q, HINTS["update"])
+        hint = _diagnosed(start, {}, args, q, HINTS["update"])
     _judge_q(case, q, expected, hint)
     _judge_model(case, model, expected_model)
 
@@ -291,13 +287,16 @@ def _seen_pairs_case(fn: Callable[..., Any]) -> None:
     """alpha = 1, every modelled step terminal: each seen pair's value becomes
     its modelled reward, however often drawn; the others keep their 7."""
     start_model = {0: {0: (1.0, 3, True), 2: (2.0, 3, True)}, 1: {1: (3.0, 3, True)}}
-    q, model = _start([[7.0] * 3] * 4, start_model)
     # 300 draws miss one of the 4 pairs with p < 4 * (5/6)**300 < 1e-22.
-    step, n, alpha, gamma = (2, 0, 4.0, 3, True), 300, 1.0, 0.9
-    case = Case(NAME, "planning on the pairs seen, each with its own outcome",
-                _given(q, model, step, n, alpha, gamma))  # fmt: skip
-    _call(case, fn, q, model, step, n, alpha, gamma, np.random.default_rng(5),
-          [(KeyError, HINTS["unseen"])])  # fmt: skip
+    args = (2, 0, 4.0, 3, True, 300, 1.0, 0.9)
+    case, q, model, _, _ = _prepared(
+        "planning on the pairs seen, each with its own outcome",
+        [[7.0] * 3] * 4,
+        start_model,
+        args,
+    )
+    unseen = _crashed((KeyError, HINTS["unseen"]))
+    case.call(fn, q, model, *args, np.random.default_rng(5), crash_hint=unseen)
     expected = np.full((4, 3), 7.0)
     for s, row in {**start_model, 2: {0: (4.0, 3, True)}}.items():
         for a, (r, _, _) in row.items():
@@ -307,7 +306,7 @@ def _seen_pairs_case(fn: Callable[..., Any]) -> None:
         hint = HINTS["unseen"]
     elif np.allclose(q[seen], 4.0):
         hint = HINTS["own outcome"]
-    elif np.allclose(q[seen], expected[seen] + gamma * 7.0):  # bootstrapped from 3
+    elif np.allclose(q[seen], expected[seen] + args[-1] * 7.0):  # gamma * q[3]
         hint = HINTS["terminal"]
     elif np.allclose(q[seen & (np.arange(4)[:, None] != 2)], 7.0):
         hint = HINTS["only the real"]
@@ -323,17 +322,17 @@ CHAIN = {0: {0: (0.0, 1, False)}, 1: {0: (0.0, 2, False)}, 2: {1: (1.0, 3, True)
 
 def _chain_case(fn: Callable[..., Any]) -> None:
     """alpha 1 and 400 planning updates reach the model's fixed point."""
-    q, model = _start([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [10.0, 10.0]], CHAIN)
-    step, n, alpha, gamma = (1, 1, 0.0, 0, False), 400, 1.0, 0.5
-    case = Case(NAME, "a chain with a terminal end: 400 updates reach its fixed point",
-                _given(q, model, step, n, alpha, gamma))  # fmt: skip
+    args = (1, 1, 0.0, 0, False, 400, 1.0, 0.5)
+    case, q, model, expected, _ = _prepared(
+        "a chain with a terminal end: 400 updates reach its fixed point",
+        [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [10.0, 10.0]],
+        CHAIN,
+        args,
+    )
     start = q.copy()
-    expected, expected_model = _start(q.tolist(), model)
-    reference_dyna_q_step(expected, expected_model, *step, n, alpha, gamma,
-                          np.random.default_rng(0))  # fmt: skip
-    _call(case, fn, q, model, step, n, alpha, gamma, np.random.default_rng(9),
-          [(KeyError, HINTS["unseen"])])  # fmt: skip
-    hint = _diagnosed(start, CHAIN, step, n, alpha, gamma, q, HINTS["update"])
+    unseen = _crashed((KeyError, HINTS["unseen"]))
+    case.call(fn, q, model, *args, np.random.default_rng(9), crash_hint=unseen)
+    hint = _diagnosed(start, CHAIN, args, q, HINTS["update"])
     _judge_q(case, q, expected, hint)
 
 
@@ -341,15 +340,17 @@ def _rng_case(fn: Callable[..., Any]) -> None:
     """Two runs with two identical generators agree, and draw from them."""
     start_model = {0: {0: (0.0, 1, False), 1: (1.0, 2, False)},
                    1: {0: (-1.0, 0, False)}, 2: {1: (2.0, 0, True)}}  # fmt: skip
-    step, n, alpha, gamma = (1, 1, 0.5, 2, False), 25, 0.5, 0.9
-    case = Case(NAME, "the planning draws come from rng: two equal generators, "
-                "one answer", _given(np.zeros((3, 2)), start_model, step, n,
-                                     alpha, gamma))  # fmt: skip
+    args = (1, 1, 0.5, 2, False, 25, 0.5, 0.9)
     tables = []
     for _ in range(2):
-        q, model = _start([[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]], start_model)
+        case, q, model, _, _ = _prepared(
+            "the planning draws come from rng: two equal generators, one answer",
+            [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
+            start_model,
+            args,
+        )
         rng = np.random.default_rng(2024)
-        _call(case, fn, q, model, step, n, alpha, gamma, rng)
+        case.call(fn, q, model, *args, rng)
         fresh = np.random.default_rng(2024).bit_generator.state
         case.require(rng.bit_generator.state != fresh,
                      "draws from the rng you were given", "rng never drawn from",

@@ -16,9 +16,9 @@ from rlcourse.checks._framework import (
     Verdict,
     _diagnose,
     _is_int,
-    _judge_update,
     _observations,
     _run_table,
+    _run_update_check,
 )
 from rlcourse.core.tiles import TileCoder, semi_gradient_q_update
 
@@ -59,9 +59,7 @@ def check_tile_indices(fn: Callable[..., Any]) -> Verdict:
     rng = np.random.default_rng(7)
     answers = (TileCoder, TileCoder.index, TileCoder.indices)
     rows = [(rng, *row) for row in CASES]
-    return _run_table(
-        NAME, fn, _case, rows, check="check_tile_indices", answers=answers
-    )
+    return _run_table(NAME, fn, _case, rows, answers=answers)
 
 
 def _points(rng: np.random.Generator, low: Any, high: Any, kind: str | None) -> Any:
@@ -299,24 +297,15 @@ def check_semi_gradient_update(fn: Callable[..., Any]) -> Verdict:
     spread = np.random.default_rng(3).normal(size=(12, 3)).round(2)
     rows = [(row[0], np.zeros((12, 3)), *row[1:]) for row in UPDATE_CASES[:1]]
     rows += [(row[0], spread, *row[1:]) for row in UPDATE_CASES[1:]]
-    check, answers = "check_semi_gradient_update", (semi_gradient_q_update,)
-    name = "semi_gradient_update"
-    return _run_table(name, fn, _update_case, rows, check=check, answers=answers)
-
-
-def _update_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
-    weights, *args = row
-    features, action, reward, next_features, terminated, alpha, gamma = args
-    case = Case(
-        "semi_gradient_update",
-        name,
-        f"semi_gradient_update(weights (12 x 3), features={features}, action={action}, "
-        f"reward={reward}, next_features={next_features}, terminated={terminated}, "
-        f"alpha={alpha}, gamma={gamma})",
-    )
     default = "only weights[f, action] of the active features f of s move, each by "
     default += "(alpha / len(features)) * delta"
-    mistakes, reference = UPDATE_MISTAKES, semi_gradient_q_update
-    _judge_update(
-        case, fn, reference, weights, args, mistakes, default, label="weights"
+    return _run_update_check(
+        fn,
+        rows,
+        semi_gradient_q_update,
+        UPDATE_MISTAKES,
+        default,
+        name="semi_gradient_update",
+        label="weights",
+        one_entry=False,
     )

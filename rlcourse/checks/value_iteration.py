@@ -16,7 +16,6 @@ from rlcourse.checks._framework import Case, Verdict, _run_table
 from rlcourse.core.planning import value_iteration as reference_value_iteration
 
 NAME = "value_iteration"
-CHECK = "check_value_iteration"
 
 #: The classic bugs, with their hints.
 BUG_HINTS = {
@@ -100,7 +99,7 @@ def check_value_iteration(fn: Callable) -> Verdict:
         ("slippery FrozenLake 4 x 4", lake, 0.95),
     ]
     answers = [reference_value_iteration]
-    return _run_table(NAME, fn, _case, worlds, check=CHECK, answers=answers)
+    return _run_table(NAME, fn, _case, worlds, answers=answers)
 
 
 def _case(fn, name: str, P, gamma: float) -> None:
