@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from rlcourse.checks import ExerciseError, check_expected_sarsa_update
-from rlcourse.checks.expected_sarsa import MISTAKE_HINTS
+from rlcourse.checks.update import EXPECTED_SARSA_HINTS as MISTAKE_HINTS
 from rlcourse.core.update import expected_sarsa_update, q_update
 
 

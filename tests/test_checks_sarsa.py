@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from rlcourse.checks import ExerciseError
-from rlcourse.checks.sarsa import MISTAKES, check_sarsa_update
+from rlcourse.checks.update import SARSA_MISTAKES as MISTAKES
+from rlcourse.checks.update import check_sarsa_update
 from rlcourse.core.update import sarsa_update
 
 KEYS = ["max", "same action", "terminal bootstrap", "next pair updated"]

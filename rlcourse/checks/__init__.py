@@ -11,9 +11,10 @@ while ``fn`` still raises ``NotImplementedError``, returns a false Verdict
 case runs under a 10 s time limit, and the modules refuse new values. A
 determined student can still cheat: read the submissions that surprise you.
 
-One module per exercise, their shared machinery in :mod:`._framework`. It may
-import the core, the fast engine and :mod:`rlcourse.engines`; never the
-pictures, the explorer or the teaching tools (``lint-imports``).
+One module per exercise (notebook 02's update rules share one), their shared
+machinery in :mod:`._framework`. It may import the core, the fast engine and
+:mod:`rlcourse.engines`; never the pictures, the explorer or the teaching
+tools (``lint-imports``).
 """
 
 import sys
@@ -35,15 +36,17 @@ from rlcourse.checks.discretization import (
 from rlcourse.checks.double_q import check_double_q_action, check_double_q_update
 from rlcourse.checks.episode import check_episode_return
 from rlcourse.checks.evaluation import check_evaluate_agent
-from rlcourse.checks.expected_sarsa import check_expected_sarsa_update
 from rlcourse.checks.exploration import check_epsilon_greedy
 from rlcourse.checks.loop import check_q_learning
 from rlcourse.checks.mdp_design import check_mdp_design
 from rlcourse.checks.planning_loop import check_dyna_q_step
-from rlcourse.checks.sarsa import check_sarsa_update
 from rlcourse.checks.sweep import check_fair_sweep
 from rlcourse.checks.tiles import check_semi_gradient_update, check_tile_indices
-from rlcourse.checks.update import check_q_update
+from rlcourse.checks.update import (
+    check_expected_sarsa_update,
+    check_q_update,
+    check_sarsa_update,
+)
 from rlcourse.checks.value_iteration import check_value_iteration
 
 __all__ = [

@@ -1,15 +1,26 @@
-"""The check of notebook 02's exercise: the update rule, ``q_update``."""
+"""The checks of notebook 02's update rules: ``q_update``, ``sarsa_update`` and
+``expected_sarsa_update``.
+
+Each case updates a small table in place and returns the TD error; a wrong
+table is named by the classic mistake (a buggy update) that gives it. SARSA
+(Sutton & Barto 2nd ed., §6.4) bootstraps from the action chosen next,
+``q[next_state, next_action]``; Expected Sarsa (§6.6) from the next state's
+value under the epsilon-greedy policy.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
+
 from rlcourse.checks._framework import Verdict, _run_update_check
+from rlcourse.core.update import expected_sarsa_update, sarsa_update
 from rlcourse.core.update import q_update as reference_q_update
 
 # (case, table rows, state, action, reward, next_state, terminated, alpha, gamma)
-CASES: list[tuple[Any, ...]] = [
+Q_CASES: list[tuple[Any, ...]] = [
     ("zero table, one reward", [[0, 0], [0, 0], [0, 0]], 0, 1, 1.0, 2, False, 0.5, 0.9),
     ("bootstrap from the max of the next state's row", [[0, 1], [0, 0], [5, 2]],
      0, 1, 1.0, 2, False, 0.5, 0.9),
@@ -34,7 +45,7 @@ def _adds_the_target(q, s, a, r, s2, terminated, alpha, gamma) -> None:
 
 
 #: The usual mistakes, as buggy versions of the package's update.
-MISTAKES = [
+Q_MISTAKES = [
     (lambda q, s, a, r, s2, terminated, alpha, gamma:
      reference_q_update(q, s, a, r, s2, False, alpha, gamma),
      "a terminal transition has no future: the target is just the reward (do not "
@@ -60,4 +71,157 @@ def check_q_update(fn: Callable[..., Any]) -> Verdict:
     rule = "target = reward + gamma * max(q[next_state]) (the largest value in the "
     rule += "next state's row); then q[state, action] += alpha * (target - q[state, "
     rule += "action])"
-    return _run_update_check(fn, CASES, reference_q_update, MISTAKES, rule)
+    return _run_update_check(fn, Q_CASES, reference_q_update, Q_MISTAKES, rule)
+
+
+# (case, table rows, state, action, reward, next_state, next_action, terminated,
+#  alpha, gamma)
+SARSA_CASES: list[tuple[Any, ...]] = [
+    ("zero table, one reward", [[0, 0], [0, 0]], 0, 1, 1.0, 1, 0, False, 0.5, 0.9),
+    ("the next action is not the greedy one", [[0, 1, 0], [8, 2, -4], [0, 0, 0]],
+     0, 1, 1.0, 1, 2, False, 0.5, 0.9),
+    ("the next action differs from this one", [[3, 0, 0], [6, 1, 9], [0, 0, 0]],
+     0, 0, -1.0, 1, 1, False, 0.5, 1.0),
+    ("terminal transition: no bootstrap", [[0, 2], [5, 7], [0, 0]],
+     0, 1, 1.0, 1, 0, True, 0.5, 0.9),
+    ("time-limit cut (truncated, so terminated=False): bootstrap",
+     [[1, 4], [10, 12], [0, 0]], 0, 0, 1.0, 1, 0, False, 0.1, 0.99),
+    ("self-loop: the next pair is the same pair", [[0, 0], [2, 3]],
+     1, 1, -1.0, 1, 1, False, 0.25, 0.9),
+    ("gamma = 0 and alpha = 1: jump to the reward", [[1, 1], [9, 9]],
+     0, 1, 2.0, 1, 0, False, 1.0, 0.0),
+]  # fmt: skip
+
+_ARGS = ("q", "state", "action", "reward", "next_state", "next_action",
+         "terminated", "alpha", "gamma")  # fmt: skip
+
+
+def _buggy(**swaps: Callable[[dict[str, Any]], Any]) -> Callable[..., float]:
+    """:func:`sarsa_update` with some arguments swapped for ones made from all."""
+
+    def update(*args: Any) -> float:
+        given = dict(zip(_ARGS, args, strict=True))
+        return sarsa_update(**given | {k: swap(given) for k, swap in swaps.items()})
+
+    return update
+
+
+#: The classic mistakes: buggy versions of the package's update, with their hints.
+SARSA_MISTAKES = [
+    (_buggy(next_action=lambda x: int(np.argmax(x["q"][x["next_state"]]))),
+     "that is Q-learning's target: SARSA bootstraps from the action chosen next, "
+     "q[next_state, next_action], not from max(q[next_state])"),
+    (_buggy(next_action=lambda x: x["action"]), "bootstrap from the NEXT action: "
+     "q[next_state, next_action], not q[next_state, action]"),
+    (_buggy(terminated=lambda x: False), "a terminal transition has no future: the "
+     "target is just the reward (no gamma * q[next_state, next_action])"),
+    (_buggy(state=lambda x: x["next_state"], action=lambda x: x["next_action"]),
+     "update the pair the reward came from, q[state, action], not "
+     "q[next_state, next_action]"),
+]  # fmt: skip
+
+
+def check_sarsa_update(fn: Callable[..., Any]) -> Verdict:
+    """Check ``sarsa_update(q, state, action, reward, next_state, next_action,
+    terminated, alpha, gamma)``: :func:`rlcourse.core.update.sarsa_update`'s answers.
+
+    Example:
+        >>> check_sarsa_update(lambda q, *transition: 0.0)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        rlcourse.checks.ExerciseError: sarsa_update, case 'zero table, one reward':
+        ...
+          hint: write into the table you were given ...
+    """
+    rule = "target = reward + gamma * q[next_state, next_action] (or just reward when "
+    rule += "terminated); then q[state, action] += alpha * (target - q[state, action])"
+    return _run_update_check(fn, SARSA_CASES, sarsa_update, SARSA_MISTAKES, rule)
+
+
+#: The classic mistakes of Expected Sarsa, with their hints.
+EXPECTED_SARSA_HINTS = {
+    "max": "that is Q-learning's target (a greedy policy): average q[next_state] over "
+    "the epsilon-greedy policy instead",
+    "uniform": "a plain average weighs every action 1/n, as if epsilon were 1: the "
+    "best action(s) also share 1 - epsilon",
+    "epsilon split among the others": "epsilon-greedy explores among ALL n "
+    "actions, the best included: each action gets epsilon / n, and the best share "
+    "1 - epsilon on top",
+    "terminal bootstrap": "a terminal transition has no future: the target is just "
+    "the reward",
+    "no alpha": "move only alpha of the way: q[state, action] += alpha * td_error",
+}
+
+#: The next value under each mistake, from the next row and epsilon.
+_WRONG_FUTURE = {
+    "max": lambda row, eps: row.max(),
+    "uniform": lambda row, eps: row.mean(),
+    "epsilon split among the others": lambda row, eps: (
+        (1 - eps) * row.max() + eps * (row.sum() - row.max()) / (row.size - 1)
+    ),
+}
+
+
+def _RIGHT_FUTURE(row, eps):
+    return eps * row.mean() + (1 - eps) * row.max()
+
+
+# (case, table rows, state, action, reward, next_state, terminated, alpha,
+#  gamma, epsilon)
+EXPECTED_SARSA_CASES = [
+    ("three actions, epsilon 0.3", [[0, 0, 0], [6, 0, 3]], 0, 1, -1.0, 1, False,
+     0.5, 0.9, 0.3),
+    ("two best actions tie", [[1, 2, 0], [4, 4, -2]], 0, 0, 0.0, 1, False, 0.5,
+     1.0, 0.2),
+    ("terminal transition: no bootstrap", [[0, 2], [5, 7]], 0, 1, 1.0, 1, True,
+     0.5, 0.9, 0.1),
+    ("time-limit cut (truncated, so terminated=False): bootstrap",
+     [[1, 4], [10, 12]], 0, 0, 1.0, 1, False, 0.1, 0.99, 0.1),
+    ("epsilon 0: Q-learning's target", [[0, 0, 0, 0], [1, -2, 5, 0]], 0, 3, 1.0,
+     1, False, 0.5, 1.0, 0.0),
+    ("epsilon 1: the plain average", [[0, 0, 0, 0], [1, -2, 5, 0]], 0, 2, 1.0, 1,
+     False, 0.5, 1.0, 1.0),
+    ("negative values, four actions", [[-1, -3, -2, -4], [-6, -2, -8, -4]], 0, 1,
+     -1.0, 1, False, 0.2, 1.0, 0.1),
+    ("self-loop: next_state == state", [[0, 0], [2, 3]], 1, 0, -1.0, 1, False,
+     0.25, 0.9, 0.5),
+]  # fmt: skip
+
+
+def check_expected_sarsa_update(fn: Callable) -> Verdict:
+    """Check ``expected_sarsa_update(q, state, action, reward, next_state,
+    terminated, alpha, gamma, epsilon) -> TD error``, target ``reward + gamma *
+    sum_a' pi(a' | next_state) q[next_state, a']`` for the epsilon-greedy ``pi``.
+
+    Example:
+        >>> def with_max(q, s, a, r, s2, terminated, alpha, gamma, epsilon):
+        ...     td = r + gamma * (not terminated) * q[s2].max() - q[s, a]
+        ...     q[s, a] += alpha * td
+        ...     return td
+        >>> check_expected_sarsa_update(with_max)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        rlcourse.checks.ExerciseError: expected_sarsa_update, case 'three actions...
+        ...
+          hint: that is Q-learning's target ...
+    """
+    rule = "target = reward + gamma * (epsilon * mean(q[next_state]) + (1 - epsilon) "
+    rule += "* max(q[next_state])), or just reward when terminated"
+    mistakes = [
+        (_with(mistake), hint) for mistake, hint in EXPECTED_SARSA_HINTS.items()
+    ]
+    return _run_update_check(
+        fn, EXPECTED_SARSA_CASES, expected_sarsa_update, mistakes, rule
+    )
+
+
+def _with(mistake: str) -> Callable[..., None]:
+    """The update, in place, with one classic ``mistake``."""
+
+    def update(q, state, action, reward, next_state, terminated, alpha, gamma,
+               epsilon) -> None:  # fmt: skip
+        future = _WRONG_FUTURE.get(mistake, _RIGHT_FUTURE)(q[next_state], epsilon)
+        if terminated and mistake != "terminal bootstrap":
+            future = 0.0
+        step = 1.0 if mistake == "no alpha" else alpha
+        q[state, action] += step * (reward + gamma * future - q[state, action])
+
+    return update
