@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from rlcourse import checks
-from rlcourse.checks.budget import (
+from rlcourse.checks.by_hand import (
     SCHEDULE_QUESTION,
-    answers,
     check_schedule_by_hand,
     schedule_budget,
 )
+from rlcourse.checks.by_hand import schedule_answers as answers
 from rlcourse.core.exploration import epsilon_schedule_values
 
 Q = SCHEDULE_QUESTION

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rlcourse.checks import ExerciseError
-from rlcourse.checks.sweep import check_fair_sweep
+from rlcourse.checks.evaluation import check_fair_sweep
 
 ENV = "CartPole-v1"
 

@@ -20,10 +20,10 @@ tools (``lint-imports``).
 import sys
 
 from rlcourse.checks._framework import ExerciseError, Verdict, _read_only
-from rlcourse.checks.budget import check_schedule_by_hand
 from rlcourse.checks.by_hand import (
     check_max_by_hand,
     check_q_star_by_hand,
+    check_schedule_by_hand,
     check_td_by_hand,
 )
 from rlcourse.checks.counted import check_counted_q_learning
@@ -35,12 +35,11 @@ from rlcourse.checks.discretization import (
 )
 from rlcourse.checks.double_q import check_double_q_action, check_double_q_update
 from rlcourse.checks.episode import check_episode_return
-from rlcourse.checks.evaluation import check_evaluate_agent
+from rlcourse.checks.evaluation import check_evaluate_agent, check_fair_sweep
 from rlcourse.checks.exploration import check_epsilon_greedy
 from rlcourse.checks.loop import check_q_learning
 from rlcourse.checks.mdp_design import check_mdp_design
 from rlcourse.checks.planning_loop import check_dyna_q_step
-from rlcourse.checks.sweep import check_fair_sweep
 from rlcourse.checks.tiles import check_semi_gradient_update, check_tile_indices
 from rlcourse.checks.update import (
     check_expected_sarsa_update,

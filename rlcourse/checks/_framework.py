@@ -589,27 +589,17 @@ def _real(value: object) -> float | None:
 class _WatchedEnv(gym.Wrapper):
     """Wraps a real environment: records resets, refuses steps after the end."""
 
-    def __init__(
-        self,
-        env: gym.Env,
-        name: str,
-        case: str,
-        max_steps: int = 100_000,
-        max_resets: int = 10_000,
-    ):
+    def __init__(self, env: gym.Env, name: str, case: str, max_steps: int):
         super().__init__(env)
         self._case = Case(name, case, f"{env.spec.id if env.spec else env}")
         self.reset_seeds: list[int | None] = []
         self._over = True
         self._steps = 0
         self._max_steps = max_steps
-        self._max_resets = max_resets
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
         hint = "the loop keeps starting new episodes"
-        self._case.within(
-            len(self.reset_seeds) + 1, self._max_resets, "env.reset calls", hint
-        )
+        self._case.within(len(self.reset_seeds) + 1, 10_000, "env.reset calls", hint)
         self.reset_seeds.append(seed)
         self._over = False
         return self.env.reset(seed=seed, options=options)
@@ -633,17 +623,15 @@ class _ReadOnlyModule(types.ModuleType):
     """A module whose names cannot be given new values (see :func:`_read_only`)."""
 
     def __setattr__(self, attribute: str, value: object) -> None:
-        raise _ReadOnlyError(self.__name__, attribute)
+        raise self._refused(attribute)
 
     def __delattr__(self, attribute: str) -> None:
-        raise _ReadOnlyError(self.__name__, attribute)
+        raise self._refused(attribute)
 
-
-class _ReadOnlyError(AttributeError):
-    def __init__(self, module: str, attribute: str):
-        super().__init__(
-            f"{module}.{attribute} cannot be replaced: the checks compare your "
-            f"functions with the package's own, and keep them as they were "
+    def _refused(self, attribute: str) -> AttributeError:
+        return AttributeError(
+            f"{self.__name__}.{attribute} cannot be replaced: the checks compare "
+            f"your functions with the package's own, and keep them as they were "
             f"imported. Define your own names in the notebook instead"
         )
 

@@ -229,11 +229,9 @@ def _diagnosed(start_q, start_model, args, q, default) -> str:
 def _n_zero_case(fn: Callable[..., Any]) -> None:
     """n = 0: the Q-learning update, the model learns the step, nothing planned."""
     args = (1, 0, 0.5, 2, False, 0, 0.5, 0.9)
+    title = "n = 0: Q-learning, and the model learns the step"
     case, q, model, expected, expected_model = _prepared(
-        "n = 0: Q-learning, and the model learns the step",
-        [[0.0, 2.0], [1.0, -1.0], [3.0, 4.0]],
-        {0: {1: (1.0, 2, False)}},
-        args,
+        title, [[0.0, 2.0], [1.0, -1.0], [3.0, 4.0]], {0: {1: (1.0, 2, False)}}, args
     )
     start = q.copy()
     new_state = "a state seen for the first time has no dict yet: "
@@ -249,9 +247,10 @@ def _n_zero_case(fn: Callable[..., Any]) -> None:
 def _last_outcome_case(fn: Callable[..., Any]) -> None:
     """A pair seen before, with a new outcome: the model keeps the new one."""
     args = (0, 0, 1.0, 2, True, 0, 0.5, 0.9)
+    title = "a pair tried before, now with another outcome (n = 0)"
     case, q, model, _, expected_model = _prepared(
-        "a pair tried before, now with another outcome (n = 0)",
-        [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
+        title,
+        [[0.0] * 2] * 3,
         {0: {0: (0.0, 1, False)}, 1: {1: (0.0, 0, False)}},
         args,
     )
@@ -262,11 +261,9 @@ def _last_outcome_case(fn: Callable[..., Any]) -> None:
 def _empty_model_case(fn: Callable[..., Any]) -> None:
     """The first real step: the only pair to replay is the step itself."""
     args = (0, 1, 1.0, 2, True, 3, 0.5, 0.9)
+    title = "an empty model: the 3 planning updates replay the real step"
     case, q, model, expected, expected_model = _prepared(
-        "an empty model: the 3 planning updates replay the real step",
-        [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
-        {},
-        args,
+        title, [[0.0] * 2] * 3, {}, args
     )
     start = q.copy()
     crash = _crashed((KeyError, HINTS["unseen"]), (Exception, HINTS["model after"]))
@@ -289,12 +286,8 @@ def _seen_pairs_case(fn: Callable[..., Any]) -> None:
     start_model = {0: {0: (1.0, 3, True), 2: (2.0, 3, True)}, 1: {1: (3.0, 3, True)}}
     # 300 draws miss one of the 4 pairs with p < 4 * (5/6)**300 < 1e-22.
     args = (2, 0, 4.0, 3, True, 300, 1.0, 0.9)
-    case, q, model, _, _ = _prepared(
-        "planning on the pairs seen, each with its own outcome",
-        [[7.0] * 3] * 4,
-        start_model,
-        args,
-    )
+    title = "planning on the pairs seen, each with its own outcome"
+    case, q, model, _, _ = _prepared(title, [[7.0] * 3] * 4, start_model, args)
     unseen = _crashed((KeyError, HINTS["unseen"]))
     case.call(fn, q, model, *args, np.random.default_rng(5), crash_hint=unseen)
     expected = np.full((4, 3), 7.0)
@@ -323,11 +316,9 @@ CHAIN = {0: {0: (0.0, 1, False)}, 1: {0: (0.0, 2, False)}, 2: {1: (1.0, 3, True)
 def _chain_case(fn: Callable[..., Any]) -> None:
     """alpha 1 and 400 planning updates reach the model's fixed point."""
     args = (1, 1, 0.0, 0, False, 400, 1.0, 0.5)
+    title = "a chain with a terminal end: 400 updates reach its fixed point"
     case, q, model, expected, _ = _prepared(
-        "a chain with a terminal end: 400 updates reach its fixed point",
-        [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [10.0, 10.0]],
-        CHAIN,
-        args,
+        title, [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [10.0, 10.0]], CHAIN, args
     )
     start = q.copy()
     unseen = _crashed((KeyError, HINTS["unseen"]))
@@ -343,12 +334,8 @@ def _rng_case(fn: Callable[..., Any]) -> None:
     args = (1, 1, 0.5, 2, False, 25, 0.5, 0.9)
     tables = []
     for _ in range(2):
-        case, q, model, _, _ = _prepared(
-            "the planning draws come from rng: two equal generators, one answer",
-            [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]],
-            start_model,
-            args,
-        )
+        title = "the planning draws come from rng: two equal generators, one answer"
+        case, q, model, _, _ = _prepared(title, [[0.0] * 2] * 3, start_model, args)
         rng = np.random.default_rng(2024)
         case.call(fn, q, model, *args, rng)
         fresh = np.random.default_rng(2024).bit_generator.state
