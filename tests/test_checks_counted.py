@@ -5,7 +5,8 @@ import pytest
 
 import rlcourse
 from rlcourse.checks import ExerciseError
-from rlcourse.checks.counted import BUG_HINTS, check_counted_q_learning
+from rlcourse.checks.loop import COUNTING_HINTS as BUG_HINTS
+from rlcourse.checks.loop import check_counted_q_learning
 
 
 def student(bug=None, greedy_ties_first=False):

@@ -26,7 +26,6 @@ from rlcourse.checks.by_hand import (
     check_schedule_by_hand,
     check_td_by_hand,
 )
-from rlcourse.checks.counted import check_counted_q_learning
 from rlcourse.checks.discretization import (
     MOUNTAINCAR_BINS,
     MOUNTAINCAR_HIGH,
@@ -37,7 +36,7 @@ from rlcourse.checks.double_q import check_double_q_action, check_double_q_updat
 from rlcourse.checks.episode import check_episode_return
 from rlcourse.checks.evaluation import check_evaluate_agent, check_fair_sweep
 from rlcourse.checks.exploration import check_epsilon_greedy
-from rlcourse.checks.loop import check_q_learning
+from rlcourse.checks.loop import check_counted_q_learning, check_q_learning
 from rlcourse.checks.mdp_design import check_mdp_design
 from rlcourse.checks.planning_loop import check_dyna_q_step
 from rlcourse.checks.tiles import check_semi_gradient_update, check_tile_indices

@@ -16,6 +16,7 @@ import numpy as np
 from rlcourse.checks._framework import (
     Case,
     Verdict,
+    _arguments,
     _close,
     _diagnose,
     _frequencies,
@@ -104,10 +105,8 @@ def _update_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     q1, q2, *transition = row
     state, action, reward, next_state, terminated, alpha, gamma = transition
     starts = (np.array(q1, dtype=float), np.array(q2, dtype=float))
-    given = f"q1={starts[0].tolist()}, q2={starts[1].tolist()}, state={state}, "
-    given += f"action={action}, reward={reward}, next_state={next_state}, "
-    given += f"terminated={terminated}, alpha={alpha}, gamma={gamma}, rng"
-    case = Case(NAME, name, given)
+    case = Case(NAME, name, _arguments(double_q_update, *starts, *transition))
+    case.given += ", rng"
     outcomes = []  # the package's (table, TD error) for either coin outcome
     for i, draw in enumerate((0.0, 0.99)):
         tables, coin = (starts[0].copy(), starts[1].copy()), cast(Any, _Coin(draw))
