@@ -149,7 +149,12 @@ def _start(rows: list[list[float]], model: dict) -> tuple[np.ndarray, dict]:
     return np.array(rows, dtype=np.float64), copy.deepcopy(model)
 
 
-def _prepared(title: str, rows: list[list[float]], model: dict, args: tuple) -> Any:
+#: A call's arguments after q and model: state, action, reward, next_state,
+#: terminated, n, alpha, gamma.
+_Args = tuple[int, int, float, int, bool, int, float, float]
+
+
+def _prepared(title: str, rows: list[list[float]], model: dict, args: _Args) -> Any:
     """The case, a fresh ``q`` and ``model`` for the call with ``args`` (state ..
     gamma), and the reference's answer (its draws from seed 0)."""
     q, model = _start(rows, model)
