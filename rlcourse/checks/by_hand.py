@@ -322,6 +322,9 @@ def _budget_slips(decay: float) -> list[tuple[float, str]]:
          f"{n - k:,} episodes, not {n:,}"),
         (start * k, "that counts every episode before the floor as epsilon_start; "
          "they shrink by d each: epsilon_start * (1 - d**K) / (1 - d)"),
+        (schedule_budget(n, 1.0, floor, 0.995), "that is the tutorial's schedule "
+         "(0.995, at the floor from episode 919), section 4's budget; yours reaches "
+         "the floor sooner"),
     ]  # fmt: skip
 
 
@@ -374,11 +377,6 @@ def check_schedule_by_hand(fn: Callable[[], Any]) -> Verdict:
         if close(right_budget):
             return
         slips = [h for v, h in _budget_slips(right_decay) if close(v)]
-        if close(schedule_budget(q["episodes"], 1.0, q["epsilon_end"], 0.995)):
-            slips.append(
-                "that is the tutorial's schedule (0.995, at the floor from episode "
-                "919), section 4's budget; yours reaches the floor sooner"
-            )
         case.fail(
             f"the budget B of that schedule over {q['episodes']:,} episodes",
             f"{budget:g}",
