@@ -166,7 +166,7 @@ def test_replacing_the_reference_is_refused_and_the_wrong_answer_still_fails():
         ("rlcourse.checks", "check_q_update"),
         ("rlcourse.checks._framework", "_close"),
         ("rlcourse.checks._framework", "graded_by_nbgrader"),
-        ("rlcourse.checks.sarsa", "sarsa_update"),
+        ("rlcourse.checks.update", "sarsa_update"),
         ("rlcourse.checks.loop", "reference_q_learning"),
         ("rlcourse.checks.loop", "q_update"),
         ("rlcourse.checks.discretization", "Discretizer"),
@@ -368,7 +368,7 @@ def test_code_that_cannot_be_stopped_is_told_to_restart_the_kernel(tmp_path):
             vars(_framework)["CASE_TIME_LIMIT_S"] = 0.1
             vars(_framework)["GIVE_UP_AFTER"] = 3
             # Stand in for code no retry can stop: the retries are disabled.
-            vars(_framework)["_is_the_checks"] = lambda frame: True
+            vars(_framework)["_is_checks_frame"] = lambda frame: True
 
             def q_update(*args):
                 while True:

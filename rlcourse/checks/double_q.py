@@ -16,6 +16,7 @@ import numpy as np
 from rlcourse.checks._framework import (
     Case,
     Verdict,
+    _arguments,
     _close,
     _diagnose,
     _frequencies,
@@ -97,18 +98,15 @@ def check_double_q_update(fn: Callable[..., Any]) -> Verdict:
     cases = [functools.partial(_update_case, fn, *row) for row in UPDATE_CASES]
     cases.insert(4, functools.partial(_coin_case, fn))
     cases.insert(5, functools.partial(_seeded_case, fn))
-    check, answers = "check_double_q_update", [double_q_update]
-    return _run_check(NAME, fn, cases, check=check, answers=answers)
+    return _run_check(NAME, fn, cases, answers=[double_q_update])
 
 
 def _update_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     q1, q2, *transition = row
     state, action, reward, next_state, terminated, alpha, gamma = transition
     starts = (np.array(q1, dtype=float), np.array(q2, dtype=float))
-    given = f"q1={starts[0].tolist()}, q2={starts[1].tolist()}, state={state}, "
-    given += f"action={action}, reward={reward}, next_state={next_state}, "
-    given += f"terminated={terminated}, alpha={alpha}, gamma={gamma}, rng"
-    case = Case(NAME, name, given)
+    case = Case(NAME, name, _arguments(double_q_update, *starts, *transition))
+    case.given += ", rng"
     outcomes = []  # the package's (table, TD error) for either coin outcome
     for i, draw in enumerate((0.0, 0.99)):
         tables, coin = (starts[0].copy(), starts[1].copy()), cast(Any, _Coin(draw))
@@ -229,8 +227,7 @@ def check_double_q_action(fn: Callable[..., Any]) -> Verdict:
         >>> check_double_q_action(double_q_action)
         ✓ double_q_action passes all 5 checks
     """
-    check = "check_double_q_action"
-    return _run_table("double_q_action", fn, _action_case, ACTION_CASES, check=check)
+    return _run_table("double_q_action", fn, _action_case, ACTION_CASES)
 
 
 def _action_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
