@@ -11,7 +11,6 @@ from rlcourse.core.environments import config_for
 from rlcourse.explorer.controls import (
     CONTROLS,
     apply,
-    bin_options,
     check_controls,
     starting_values,
 )
@@ -91,11 +90,6 @@ def test_apply_sets_config_fields_and_env_kwargs_apart():
     assert config.bins == (3, 3) and kwargs == {}
     with pytest.raises(ValueError, match="alpha"):
         apply({"alpha": 0.0}, LAKE)  # checked like every config
-
-
-def test_bin_options_add_the_starting_bins_only_when_missing():
-    assert bin_options((2, 2), {"a": [2, 2]}) == {"a": (2, 2)}
-    assert list(bin_options((3, 3), {"a": (2, 2)})) == ["default (3, 3)", "a"]
 
 
 def test_check_controls_takes_one_name_or_several():

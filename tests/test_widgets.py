@@ -212,26 +212,6 @@ def test_bins_get_one_slider_per_dimension():
     assert explorer.result.discretizer.bins == (1, 1, 4, 3)
 
 
-def test_bins_dropdown_of_named_choices():
-    explorer = widgets.explorer(
-        "CartPole-v1",
-        CARTPOLE,
-        seeds=(0,),
-        eval_episodes=1,
-        engine="gymnasium",
-        bin_choices={"coarse": (1, 1, 2, 2)},
-    )
-    dropdown = explorer.sliders["bins"]
-    assert [label for label, _ in dropdown.options] == [
-        "default (1, 1, 4, 6)",
-        "coarse",
-    ]
-    dropdown.value = (1, 1, 2, 2)
-    assert explorer.result.discretizer.bins == (1, 1, 2, 2)
-    explorer.reset()
-    assert explorer.config.bins == (1, 1, 4, 6)
-
-
 def _shown(column) -> list[str]:
     """The descriptions of a column's widgets, top to bottom."""
     return [w.description for w in column.children]

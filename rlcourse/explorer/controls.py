@@ -242,19 +242,6 @@ def apply(
     return dataclasses.replace(config, **changes), env
 
 
-def bin_options(bins: tuple[int, ...], choices: Mapping) -> dict[str, tuple]:
-    """A dropdown's label -> bins: the named ``choices``, and ``bins`` if missing.
-
-    Example:
-        >>> bin_options((3, 3), {"fine": (9, 9)})
-        {'default (3, 3)': (3, 3), 'fine': (9, 9)}
-    """
-    options = {label: tuple(choice) for label, choice in choices.items()}
-    if tuple(bins) not in options.values():
-        options = {f"default {tuple(bins)}": tuple(bins), **options}
-    return options
-
-
 def _env_default(env_id: str, name: str, env_kwargs: Mapping) -> Any:
     """``env_kwargs[name]``, else the default of ``gymnasium.make(env_id)``."""
     if name in env_kwargs:

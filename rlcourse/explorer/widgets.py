@@ -39,7 +39,6 @@ from rlcourse.explorer.controls import (
     DEFAULT_CONTROLS,
     apply,
     bin_labels,
-    bin_options,
     check_controls,
     starting_values,
 )
@@ -64,58 +63,40 @@ def make_control(name: str, value: Any, label: str | None = None) -> widgets.Wid
     """The widget of :data:`CONTROLS`' row ``name`` (or ``"bins[i]"``), at ``value``,
     labelled in words (``label``, else the row's), its tooltip the field it sets."""
     control = CONTROLS[name.split("[")[0]]  # "bins[2]" is a row of "bins"
-    tooltip = control.tooltip() + name[len(control.name) :]  # "...bins[2]"
-    common = _labels(label or control.label, tooltip)
-    if control.kind == "bool":
-        return _named(widgets.Checkbox(value, **common), name)
-    low, high, step, readout = control.fit(value)
-    slider = WIDGETS[control.kind](
-        value,
-        min=low,
-        max=high,
-        step=step,
-        readout_format=readout,
-        continuous_update=False,
-        layout={"width": "360px"},
-        **common,
-    )
-    return _named(slider, name)
-
-
-def _labels(label: str, tooltip: str) -> dict[str, Any]:
-    """A control's label in words and its tooltip, the label shown whole."""
-    return {
-        "description": label,
-        TOOLTIP: tooltip,
-        "style": {"description_width": "initial"},
+    common = {
+        "description": label or control.label,
+        TOOLTIP: control.tooltip() + name[len(control.name) :],  # "...bins[2]"
+        "style": {"description_width": "initial"},  # the label shown whole
     }
-
-
-def _named(widget: widgets.Widget, name: str) -> widgets.Widget:
-    """Add the CSS classes that a browser test finds the controls by."""
-    widget.add_class("rlcourse-control")
+    if control.kind == "bool":
+        widget = widgets.Checkbox(value, **common)
+    else:
+        low, high, step, readout = control.fit(value)
+        widget = WIDGETS[control.kind](
+            value,
+            min=low,
+            max=high,
+            step=step,
+            readout_format=readout,
+            continuous_update=False,
+            layout={"width": "360px"},
+            **common,
+        )
+    widget.add_class("rlcourse-control")  # what a browser test finds controls by
     widget.add_class("rlcourse-" + name.replace("[", "-").replace("]", ""))
     return widget
 
 
-def _make_controls(
-    values: dict, bin_choices: Mapping | None, env_id: str
-) -> dict[str, widgets.Widget]:
-    """One widget per value; bins a slider per dimension, or one dropdown."""
+def _make_controls(values: dict, env_id: str) -> dict[str, widgets.Widget]:
+    """One widget per value; bins a slider per dimension."""
     made = {}
     for name, value in values.items():
         if name != "bins":
             made[name] = make_control(name, value)
-        elif bin_choices is None:
-            labels = bin_labels(env_id, len(value))
-            for i, (n, label) in enumerate(zip(value, labels, strict=True)):
-                made[f"bins[{i}]"] = make_control(f"bins[{i}]", n, label)
-        else:
-            options = list(bin_options(value, bin_choices).items())
-            row = CONTROLS["bins"]
-            common = _labels(row.label, row.tooltip())
-            dropdown = widgets.Dropdown(options=options, value=value, **common)
-            made["bins"] = _named(dropdown, "bins")
+            continue
+        labels = bin_labels(env_id, len(value))
+        for i, (n, label) in enumerate(zip(value, labels, strict=True)):
+            made[f"bins[{i}]"] = make_control(f"bins[{i}]", n, label)
     return made
 
 
@@ -138,7 +119,6 @@ class Explorer(widgets.VBox):
     for slippery ice. An error is shown in its status line rather than raised.
 
     Args:
-        env_id: The Gymnasium environment.
         config: The starting (and "reset") values; None takes the preset.
         seeds: The seeds trained at every change: one int, or several.
         controls: Names from :data:`~rlcourse.explorer.controls.CONTROLS`: config
@@ -149,16 +129,13 @@ class Explorer(widgets.VBox):
         window: Episodes in the learning curves' rolling mean.
         env_kwargs: Keyword arguments for ``gymnasium.make`` (where the
             checkboxes start).
-        bin_choices: A dropdown of named bin tuples instead of one slider per
-            dimension, e.g. ``{"tutorial 20^4": (20, 20, 20, 20)}``.
-        figsize: The figure's width and height in inches.
         cache_bytes: The memory kept for settings already shown: going back to
             one shows it again from memory, with no training.
         announced: An announced-settings file (:mod:`rlcourse.teaching.announced`);
             None reads the one named by ``$RLCOURSE_ANNOUNCED``, if any.
 
     Attributes:
-        sliders: Control name -> widget (``"bins[0]"``, ..., or ``"bins"``).
+        sliders: Control name -> widget (``"bins[0]"``, ``"bins[1]"``, ...).
         config, env_kwargs: What the controls describe now.
         status, details: The student's summary or the error, in an ARIA live
             region; its tooltip, for instructors and tests.
@@ -183,7 +160,6 @@ class Explorer(widgets.VBox):
         engine: str = "auto",
         window: int = 100,
         env_kwargs: dict | None = None,
-        bin_choices: Mapping[str, tuple[int, ...]] | None = None,
         figsize: tuple[float, float] = FIGSIZE,
         cache_bytes: int = MAX_CACHE_BYTES,
         announced: str | os.PathLike | None = None,
@@ -211,7 +187,7 @@ class Explorer(widgets.VBox):
         try:  # an unknown environment is shown in the panel, like later errors
             env_id, config = config_or_preset(env_id, config)
             values = starting_values(controls, env_id, config, env_kwargs)
-            self.sliders = _make_controls(values, bin_choices, env_id)
+            self.sliders = _make_controls(values, env_id)
         except Exception as error:
             self._setup_error = error
         self.env_id, self.defaults = env_id, config

@@ -14,9 +14,7 @@ Example:
 
 from __future__ import annotations
 
-import base64
 import dataclasses
-import html
 import io
 import os
 from collections.abc import Callable, Sequence
@@ -28,7 +26,8 @@ from PIL import Image
 
 from rlcourse.core.environments import make_env
 from rlcourse.core.tiles import TileCoder, tile_values
-from rlcourse.core.validation import check_int
+from rlcourse.core.validation import check_int, check_range
+from rlcourse.pictures.descriptions import img_tag
 
 if TYPE_CHECKING:
     from rlcourse.core.training import TrainingResult
@@ -41,12 +40,8 @@ LOOPS = 3
 
 
 def greedy_policy(result: TrainingResult, seed_index: int = 0) -> Policy:
-    """The greedy policy ``obs -> action`` of one trained table (ties to the
-    lowest action).
-
-    Args:
-        result: A :class:`~rlcourse.core.training.TrainingResult`.
-        seed_index: Which seed's table (a row of ``result.q``).
+    """The greedy policy ``obs -> action`` of seed ``seed_index``'s table (a row
+    of ``result.q``), ties to the lowest action.
 
     Example:
         >>> from rlcourse import QLearningConfig, train
@@ -89,7 +84,7 @@ def play_episode(
     frame_every: int | None = None,
     frame_scale: float = 1.0,
 ) -> tuple[Episode, list[np.ndarray]]:
-    """Play one episode and return it, with its frames if ``frame_every`` is set.
+    """Play one episode; return ``(episode, frames)``, frames if ``frame_every`` is set.
 
     Args:
         env_id, env_kwargs: A Gymnasium id, and keyword arguments for it.
@@ -101,16 +96,13 @@ def play_episode(
         frame_scale: Shrink each frame by this factor, in (0, 1], as it is
             rendered; show them with ``animate(frames, scale=1)``.
 
-    Returns:
-        ``(episode, frames)``.
-
     Example:
         >>> episode, _ = play_episode("MountainCar-v0", policy=lambda obs: 2)
         >>> episode.observations.shape, episode.total_reward
         ((201, 2), -200.0)
     """
     every = 0 if frame_every is None else check_int("frame_every", frame_every, 1)
-    _check_scale("frame_scale", frame_scale)
+    check_range("frame_scale", frame_scale, 0, 1, low_open=True)
     render = every > 0
     if render:  # pygame draws off-screen
         os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
@@ -145,11 +137,6 @@ def play_episode(
     return episode, frames
 
 
-def _check_scale(name: str, scale: float) -> None:
-    if not 0 < scale <= 1:
-        raise ValueError(f"`{name}` must be in (0, 1], got {scale!r}")
-
-
 def _shrunk(frame: np.ndarray, scale: float) -> Image.Image:
     """A frame as an image, shrunk by ``scale`` (at least 1 x 1 pixel)."""
     image = Image.fromarray(np.asarray(frame, dtype=np.uint8))
@@ -171,15 +158,9 @@ def record_episode(
     every: int = 1,
     **options: Any,
 ) -> list[np.ndarray]:
-    """The ``rgb_array`` frames of one episode, from the reset to the end.
-
-    Args:
-        env_id, policy, **options: As for :func:`play_episode`.
-        every: Keep every ``every``-th frame (and the last).
-
-    Returns:
-        A list of ``(height, width, 3)`` uint8 images.
-    """
+    """The ``(height, width, 3)`` uint8 ``rgb_array`` frames of one episode,
+    from the reset to the end: every ``every``-th one, and the last (the other
+    arguments as for :func:`play_episode`)."""
     check_int("every", every, minimum=1)
     return play_episode(env_id, policy, frame_every=every, **options)[1]
 
@@ -204,7 +185,7 @@ def frames_to_gif(
     """
     if len(frames) == 0:
         raise ValueError("`frames` is empty: there is nothing to animate")
-    _check_scale("scale", scale)
+    check_range("scale", scale, 0, 1, low_open=True)
     check_int("max_frames", max_frames, minimum=2)
     if fps <= 0:
         raise ValueError(f"`fps` must be > 0, got {fps!r}")
@@ -241,7 +222,8 @@ def animate(
     max_frames: int = 200,
     loops: int = LOOPS,
 ) -> HTML:
-    """Show frames inline in a notebook, as an animated GIF with alt text.
+    """Show frames inline in a notebook: an animated GIF with alt text, as
+    ``IPython.display.HTML``.
 
     Args:
         frames: ``(height, width, 3)`` uint8 images, e.g. from :func:`record_episode`.
@@ -250,9 +232,6 @@ def animate(
         scale: Downscaling factor, in (0, 1].
         max_frames: At most this many frames are kept (evenly spaced).
         loops: How many times it plays before it stops on its last frame.
-
-    Returns:
-        An ``IPython.display.HTML`` that displays the animation.
     """
     gif = frames_to_gif(
         frames, fps=fps, scale=scale, max_frames=max_frames, loops=loops
@@ -267,6 +246,4 @@ def animate(
         f"{shown / fps:.1f} s at {fps:g} frames per second, played {loops} "
         f"time{'s' * (loops > 1)}, then it stops on the last frame"
     )
-    data = base64.b64encode(gif).decode("ascii")
-    text = html.escape(f"{what.rstrip('.')}; {timing}.")
-    return HTML(f'<img src="data:image/gif;base64,{data}" alt="{text}">')
+    return HTML(img_tag(gif, f"{what.rstrip('.')}; {timing}.", mime="image/gif"))

@@ -68,11 +68,13 @@ def figure_description(fig: Figure) -> str:
     return " ".join(text.split())  # labels may hold line breaks
 
 
-def img_tag(png: bytes, alt: str, **attributes: object) -> str:
-    """An ``<img>`` of PNG bytes, with ``alt`` and any other attributes."""
-    data = base64.b64encode(png).decode("ascii")
+def img_tag(
+    image: bytes, alt: str, mime: str = "image/png", **attributes: object
+) -> str:
+    """An ``<img>`` of ``image`` (bytes), with ``alt`` and any other attributes."""
+    data = base64.b64encode(image).decode("ascii")
     extra = "".join(f' {k}="{html.escape(str(v))}"' for k, v in attributes.items())
-    return f'<img src="data:image/png;base64,{data}" alt="{html.escape(alt)}"{extra}>'
+    return f'<img src="data:{mime};base64,{data}" alt="{html.escape(alt)}"{extra}>'
 
 
 def figure_bundle(fig: Figure) -> tuple[dict, dict] | None:

@@ -1,12 +1,6 @@
-"""The explorer's figure: learning curves beside each seed's greedy mean.
-
-An explorer redraws it at every slider change, so :class:`ExperimentFigure`
-is built once and then updated in place: it moves the data of its artists,
-changes the axes' limits only when the data need it
-(:mod:`rlcourse.pictures.limits`: two settings compare by eye) and renders
-only what changed. With a 2-D tile coder (or any 2-D grid, with
-``grid_maps``) it also draws the cost-to-go map. Its alt text is
-:attr:`ExperimentFigure.description`.
+"""The explorer's figure, built once and redrawn in place at each slider change,
+its axis limits kept while the data fit them (:mod:`rlcourse.pictures.limits`)
+so that two settings compare by eye.
 
 Example (it draws in memory, with no display):
     >>> from rlcourse.core.config import QLearningConfig
@@ -82,13 +76,13 @@ class ExperimentFigure:
 
     Left, the training returns, as :func:`plot_learning_curves` draws them.
     Right, each seed's greedy mean return, a circle where it reaches the
-    threshold and a cross where it does not. Above both, one legend. The
-    first :meth:`draw` builds the axes; later draws of a similar experiment
-    (same seeds, environment and projector scale) only move the data.
+    threshold and a cross where it does not. Above both, one legend. With a
+    2-D tile coder, far right, the cost-to-go map. The first :meth:`draw`
+    builds the axes; later draws of a similar experiment (same seeds,
+    environment and projector scale) only move the data.
 
     Args:
-        figsize: Width and height in inches.
-        dpi: Pixels per inch, of the figure and of :meth:`png`.
+        figsize, dpi: Width and height in inches; pixels per inch (of :meth:`png` too).
         grid_maps: Also draw the cost-to-go map of a plain 2-D grid of bins
             (a tile explorer at ``tilings=1``), not only of a 2-D tile coder.
 
@@ -119,11 +113,7 @@ class ExperimentFigure:
         self.values: Axes | None = None  # a value map, if drawn
 
     def draw(self, experiment: Experiment, *, window: int = 100) -> Figure:
-        """Show ``experiment`` (an :class:`~rlcourse.experiment.Experiment`).
-
-        Returns:
-            The Matplotlib figure.
-        """
+        """Show ``experiment``; return the Matplotlib figure."""
         result, evaluation = experiment.result, experiment.evaluation
         coder = _map_coder(result, self.grid_maps)
         on_scale = on_the_scale(
@@ -173,11 +163,9 @@ class ExperimentFigure:
     def png(self) -> bytes:
         """The figure as PNG bytes, at its dpi, as the explorer shows it.
 
-        Two savings make a redraw quick, and neither changes a pixel: the
-        constrained layout is computed again only when the tick labels change
-        width, and everything but the data is rendered once as a background
-        image, reused until the axes' limits change; a redraw draws the lines,
-        band and dots over it (Matplotlib's "blitting").
+        Quick to redraw, and no pixel different: the layout is computed again
+        only when the tick labels change width, and all but the data is kept as
+        a background image until the limits change ("blitting").
         """
         fig = self.figure
         widths = self._tick_label_widths()
@@ -267,7 +255,6 @@ class ExperimentFigure:
             legend.remove()  # one legend for the figure, above
         self.curves.set_xmargin(0)  # from the first episode to the last
         round_x_limits(self.curves)
-        legible(self.curves)
         # y=1.0, where they go anyway: a placed title is not placed at each draw.
         title: dict[str, Any] = {"fontsize": text_points(fig), "y": 1.0}
         self.curves.set_title(f"{result.env_id}: training returns", **title)
@@ -303,7 +290,6 @@ class ExperimentFigure:
         greedy.set_title(
             f"greedy mean\n{episodes} episode{'s' * (episodes > 1)} per seed", **title
         )
-        legible(greedy)
         _figure_legend(fig, handles)
         if self.values is not None and coder is not None:
             xs, ys, values = value_grid(result.q[0], coder, MAP_POINTS)
@@ -314,8 +300,8 @@ class ExperimentFigure:
             names = OBSERVATION_NAMES.get(result.env_id, ("x", "y"))
             self.values.set(xlabel=names[0], ylabel=names[1])
             self.values.set_title(f"cost to go, seed {result.seeds[0]}", **title)
-            legible(self.values)
-            legible(self._colorbar.ax)
+        for ax in fig.axes:  # the colour bar's too
+            legible(ax)
 
     def _update_curves(self, layers: CurveLayers) -> None:
         ax = self.curves

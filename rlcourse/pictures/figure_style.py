@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure, SubFigure
 
+from rlcourse.core.validation import check_range
 from rlcourse.pictures.descriptions import describe
 
 #: Category colours, colour-blind safe: Matplotlib's ``petroff10`` (Petroff 2021).
@@ -69,23 +70,11 @@ class presentation:  # noqa: N801 - used like a function: presentation(1.6)
         20.16
     """
 
-    _RC = (
-        "font.size",
-        "lines.linewidth",
-        "lines.markersize",
-        "axes.linewidth",
-        "xtick.major.width",
-        "ytick.major.width",
-        "xtick.major.size",
-        "ytick.major.size",
-    )
+    _RC = ("font.size", "lines.linewidth", "lines.markersize", "axes.linewidth")
+    _RC += tuple(f"{x}tick.major.{part}" for x in "xy" for part in ("width", "size"))
 
     def __init__(self, scale: float = 1.6) -> None:
-        if isinstance(scale, bool) or not isinstance(scale, (int, float)):
-            raise TypeError(f"`scale` must be a number in [0.5, 4], got {scale!r}")
-        if not 0.5 <= scale <= 4:
-            raise ValueError(f"`scale` must be a number in [0.5, 4], got {scale!r}")
-        self.scale, self._before = float(scale), _scale[0]
+        self.scale, self._before = check_range("scale", scale, 0.5, 4), _scale[0]
         rc: dict[str, Any] = plt.rcParams  # type: ignore[assignment]
         factor = self.scale / self._before
         self._rc_before = {key: rc[key] for key in self._RC}

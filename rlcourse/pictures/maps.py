@@ -15,6 +15,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import ListedColormap
+from matplotlib.image import AxesImage
 from matplotlib.patches import Patch
 from numpy.typing import ArrayLike
 
@@ -31,19 +32,39 @@ MAX_LETTERS = 400
 HATCHES = ("//", "..", "\\\\", "xx", "--", "++")
 
 
-def _grid(
-    values: np.ndarray, discretizer: Discretizer, dims: tuple[int, int]
-) -> tuple[np.ndarray, tuple[float, float, float, float]]:
-    """Per-state values on the grid of ``dims`` (others averaged), and its extent."""
+def _grid_image(
+    ax: Axes | None,
+    values: np.ndarray,
+    discretizer: Discretizer,
+    dims: Sequence[int],
+    names: Sequence[str] | None,
+    **style: Any,
+) -> tuple[Axes, np.ndarray, AxesImage, str]:
+    """Draw per-state ``values`` on the grid of ``dims`` (others averaged),
+    labelled; return the Axes, the grid, its image and the alt text's "a 3 by 2
+    grid of x (x) and y (y)"."""
+    i, j = int(dims[0]), int(dims[1])
     grid = values.reshape(discretizer.shape)
-    others = tuple(i for i in range(grid.ndim) if i not in dims)
+    others = tuple(k for k in range(grid.ndim) if k not in (i, j))
     if others:
         grid = grid.mean(axis=others)
-    if dims[0] > dims[1]:
+    if i > j:
         grid = grid.T
-    i, j = dims
     low, high = discretizer.low, discretizer.high
-    return grid, (float(low[i]), float(high[i]), float(low[j]), float(high[j]))
+    ax = new_axes(ax)
+    image = ax.imshow(
+        grid.T,
+        origin="lower",
+        aspect="auto",
+        extent=(float(low[i]), float(high[i]), float(low[j]), float(high[j])),
+        interpolation="nearest",
+        **style,
+    )
+    names = names or (f"dimension {i}", f"dimension {j}")
+    ax.set(xlabel=names[0], ylabel=names[1])
+    columns, rows = grid.shape
+    where = f"a {columns} by {rows} grid of {names[0]} (x) and {names[1]} (y)"
+    return ax, grid, image, where
 
 
 def _check_table(q: ArrayLike, n_states: int, states: str) -> np.ndarray:
@@ -54,14 +75,6 @@ def _check_table(q: ArrayLike, n_states: int, states: str) -> np.ndarray:
             f"`q` must have shape ({n_states}, n_actions) {states}, got {q.shape}"
         )
     return q
-
-
-def _label_axes(
-    ax: Axes, names: Sequence[str] | None, dims: tuple[int, int]
-) -> Sequence[str]:
-    names = names or (f"dimension {dims[0]}", f"dimension {dims[1]}")
-    ax.set(xlabel=names[0], ylabel=names[1])
-    return names
 
 
 def _colorbar(
@@ -91,28 +104,18 @@ def plot_value_map(
         (2, 3)
     """
     q = _check_table(q, discretizer.n_states, "for this discretizer")
-    dims = (int(dims[0]), int(dims[1]))
     value = q.max(axis=1)
     if len(discretizer.shape) == 2:
         value = np.where((q == 0).all(axis=1), np.nan, value)
-    grid, extent = _grid(value, discretizer, dims)
-    ax = new_axes(ax)
-    image = ax.imshow(
-        np.ma.masked_invalid(grid.T),
-        origin="lower",
-        aspect="auto",
-        extent=extent,
-        cmap="viridis",
-        interpolation="nearest",
+    ax, grid, image, where = _grid_image(
+        ax, value, discretizer, dims, names, cmap="viridis"
     )
     _colorbar(ax, image)
-    names = _label_axes(ax, names, dims)
     shown = grid[np.isfinite(grid)]
     span = f"from {shown.min():.3g} to {shown.max():.3g}" if shown.size else "empty"
     describe(
         ax,
-        f"value map: max over actions of Q on a {grid.shape[0]} by {grid.shape[1]} "
-        f"grid of {names[0]} (x) and {names[1]} (y), {span}; "
+        f"value map: max over actions of Q on {where}, {span}; "
         f"{int(np.isnan(grid).sum())} cells never updated",
     )
     return legible(ax)
@@ -138,7 +141,6 @@ def plot_policy_map(
         ['L', 'L', 'R']
     """
     q = _check_table(q, discretizer.n_states, "for this discretizer")
-    dims = (int(dims[0]), int(dims[1]))
     if len(discretizer.shape) != 2:
         raise ValueError(
             f"plot_policy_map needs a 2-D discretizer, got shape {discretizer.shape}"
@@ -148,56 +150,45 @@ def plot_policy_map(
     letters = _letters(action_names)
     greedy = q.argmax(axis=1).astype(np.float64)
     greedy[(q == 0).all(axis=1)] = n_actions  # the "unvisited" category
-    grid, extent = _grid(greedy, discretizer, dims)
-    colours = [colour(a) for a in range(n_actions)] + [UNVISITED]
-    ax = new_axes(ax)
-    ax.imshow(
-        grid.T,
-        origin="lower",
-        aspect="auto",
-        extent=extent,
-        cmap=ListedColormap(colours),
+    colours = ListedColormap([colour(a) for a in range(n_actions)] + [UNVISITED])
+    ax, grid, image, where = _grid_image(
+        ax,
+        greedy,
+        discretizer,
+        dims,
+        names,
+        cmap=colours,
         vmin=-0.5,
         vmax=n_actions + 0.5,
-        interpolation="nearest",
     )
+    left, right, bottom, top = image.get_extent()
     columns, rows = grid.shape
-    width, height = (extent[1] - extent[0]) / columns, (extent[3] - extent[2]) / rows
+    width, height = (right - left) / columns, (top - bottom) / rows
+    x = left + (np.arange(columns) + 0.5) * width  # the cells' centres
+    y = bottom + (np.arange(rows) + 0.5) * height
     hatched = columns * rows > MAX_LETTERS  # letters no longer fit their cells
     hatches = [HATCHES[a % len(HATCHES)] for a in range(n_actions)]
     if not hatched:
         for (i, j), action in np.ndenumerate(grid):
             if action < n_actions:
-                x, y = extent[0] + (i + 0.5) * width, extent[2] + (j + 0.5) * height
-                ax.text(x, y, letters[int(action)], ha="center", va="center")
+                ax.text(x[i], y[j], letters[int(action)], ha="center", va="center")
     else:  # a hatch pattern per action
-        x = np.linspace(extent[0] + width / 2, extent[1] - width / 2, columns)
-        y = np.linspace(extent[2] + height / 2, extent[3] - height / 2, rows)
-        ax.contourf(
-            x,
-            y,
-            grid.T,
-            levels=np.arange(n_actions + 2) - 0.5,
-            colors="none",
-            hatches=[*hatches, ""],
-        )
-    labels = [
-        name if hatched else f"{letter}: {name}"  # the patch shows the hatch
-        for letter, name in zip(letters, action_names, strict=True)
-    ]
+        levels = np.arange(n_actions + 2) - 0.5
+        ax.contourf(x, y, grid.T, levels, colors="none", hatches=[*hatches, ""])
     handles = [
-        Patch(facecolor=c, hatch=h if hatched else None, label=t)
-        for c, h, t in zip(
-            colours, [*hatches, None], [*labels, "unvisited (blank)"], strict=True
+        Patch(
+            facecolor=colour(a),
+            hatch=hatches[a] if hatched else None,  # the patch shows the hatch
+            label=name if hatched else f"{letters[a]}: {name}",
         )
+        for a, name in enumerate(action_names)
     ]
+    handles.append(Patch(facecolor=UNVISITED, label="unvisited (blank)"))
     ax.legend(handles=handles, loc="upper left", framealpha=0.8)
-    names = _label_axes(ax, names, dims)
     counts = [int((grid == a).sum()) for a in range(n_actions + 1)]
     describe(
         ax,
-        f"policy map: greedy action on a {columns} by {rows} grid of {names[0]} "
-        f"(x) and {names[1]} (y); cells per action: "
+        f"policy map: greedy action on {where}; cells per action: "
         + ", ".join(f"{n}: {c}" for n, c in zip(action_names, counts, strict=False))
         + f"; {counts[-1]} unvisited",
     )
