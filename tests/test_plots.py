@@ -67,24 +67,11 @@ def test_two_curves_on_one_axes_share_one_threshold_line():
     assert labels.count("threshold 475") == 1
 
 
-def test_learning_curves_std_band():
-    returns = np.array([[0.0, 0.0], [2.0, 2.0]])
-    ax = plots.plot_learning_curves(returns, window=1, band="std")
-    band = ax.collections[0].get_paths()[0].vertices[:, 1]
-    np.testing.assert_allclose([band.min(), band.max()], [0.0, 2.0])
-    with pytest.raises(ValueError, match="band"):
-        plots.plot_learning_curves(returns, band="iqr")
-
-
 def test_learning_curves_say_in_the_legend_what_the_band_is():
     ax = plots.plot_learning_curves(np.ones((3, 5)), window=2, label="slow")
     plots.plot_learning_curves(np.zeros((3, 5)), ax, window=2, label="fast")
     labels = [t.get_text() for t in ax.legend().get_texts()]
     assert labels == ["slow", "band: range over seeds", "fast"]  # named once
-    ax = plots.plot_learning_curves(np.ones((3, 5)), window=2, band="std")
-    assert "band: mean ± 1 std over seeds" in [
-        t.get_text() for t in ax.get_legend().get_texts()
-    ]
     one = plots.plot_learning_curves(np.ones((1, 5)), window=2)  # no band
     assert [t.get_text() for t in one.get_legend().get_texts()] == ["mean of 1 seed"]
 
@@ -252,8 +239,8 @@ def test_grid_values_need_the_action_order_for_arrows():
         plots.plot_grid_values(q, (2, 2))
     ax = plots.plot_grid_values(q, (2, 2), arrows=False)
     assert not ax.collections
-    ax = plots.plot_grid_values(q, (2, 2), action_deltas=[(0, 1)] * 4)
-    assert len(ax.collections[-1].U) == 4
+    with pytest.raises(ValueError, match="one column per action"):
+        plots.plot_grid_values(np.ones((4, 3)), (2, 2), env_id="FrozenLake-v1")
     with pytest.raises(ValueError, match="shape"):
         plots.plot_grid_values(q, (3, 3), env_id="FrozenLake-v1")
 

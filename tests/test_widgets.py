@@ -359,7 +359,10 @@ def test_every_row_of_the_controls_table_makes_its_widget():
             continue
         assert isinstance(widget, widgets.WIDGETS[control.kind])
         assert widget.min <= widget.value <= widget.max
-        assert widget.readout_format == control.format  # 0.95 is on every grid
+        # 0.95 is on every grid: a float's readout has its step's decimals.
+        decimals = str(control.step).partition(".")[2]
+        readout = "d" if control.kind == "int" else f".{len(decimals)}f"
+        assert widget.readout_format == readout
         assert widget.continuous_update is False
 
 

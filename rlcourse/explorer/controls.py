@@ -41,7 +41,7 @@ class Control:
         low, high, step: The slider's usual ends and step, each a number or a
             function of the starting value; a None end is the field's own
             (:data:`~rlcourse.core.config.CONSTRAINTS`, one step inside if open).
-        format: The readout's format, as in ``format(value, "d")``.
+            The readout shows a float to its step's decimals.
         sets: ``"config"`` (a config field) or ``"env"`` (``gymnasium.make``).
     """
 
@@ -50,7 +50,6 @@ class Control:
     low: Bound = None
     high: Bound = None
     step: Bound = None
-    format: str = "d"
     sets: str = "config"
     label: str = ""
 
@@ -80,13 +79,13 @@ class Control:
             if interval is None or interval.high is None:
                 raise ValueError(f"The `{self.name}` control needs an upper end")
             high = interval.high - step * interval.high_open
-        low, high, readout = min(low, value), max(high, value), self.format
+        low, high = min(low, value), max(high, value)
         if self.kind == "int":
             low = value - step * ((value - low) // step)  # the value is on the grid
-        elif _decimals(value) > _decimals(step) or not _on_grid(value, low, step):
-            decimals = max(_decimals(value), _decimals(step))
-            step, readout = 10.0**-decimals, f".{decimals}f"  # a grid with the value
-        return SliderRange(low, high, step, readout)
+            return SliderRange(low, high, step, "d")
+        if _decimals(value) > _decimals(step) or not _on_grid(value, low, step):
+            step = 10.0 ** -max(_decimals(value), _decimals(step))  # holds the value
+        return SliderRange(low, high, step, f".{_decimals(step)}f")
 
 
 def _doubled(floor: int) -> Callable[[float], float]:
@@ -98,26 +97,13 @@ def _doubled(floor: int) -> Callable[[float], float]:
 CONTROLS: dict[str, Control] = {
     c.name: c
     for c in (
+        Control("alpha", "float", low=0.01, step=0.01, label="learning rate α"),
+        Control("omega", "float", step=0.01, label="step-size exponent ω"),
+        Control("gamma", "float", low=0.5, step=0.001, label="discount γ"),
         Control(
-            "alpha", "float", low=0.01, step=0.01, format=".2f", label="learning rate α"
+            "epsilon_decay", "float", low=0.9, step=0.0005, label="ε decay per episode"
         ),
-        Control(
-            "omega", "float", step=0.01, format=".2f", label="step-size exponent ω"
-        ),
-        Control(
-            "gamma", "float", low=0.5, step=0.001, format=".3f", label="discount γ"
-        ),
-        Control(
-            "epsilon_decay",
-            "float",
-            low=0.9,
-            step=0.0005,
-            format=".4f",
-            label="ε decay per episode",
-        ),
-        Control(
-            "epsilon_end", "float", high=0.5, step=0.005, format=".3f", label="ε floor"
-        ),
+        Control("epsilon_end", "float", high=0.5, step=0.005, label="ε floor"),
         Control(
             "episodes",
             "int",

@@ -1,10 +1,8 @@
 """Results already computed, kept in memory to be shown again at once.
 
-Training and evaluation are seeded, so the same settings give the same
-result, bit for bit: going back to a setting needs no training.
-:class:`ResultCache` keeps the latest results under
-:func:`rlcourse.experiment.result_key`, within ``max_bytes``, and forgets
-the least recently used first (an LRU cache).
+Training is seeded, so the same settings give the same result, bit for bit:
+going back to a setting needs no training. Keys are
+:func:`rlcourse.experiment.result_key`'s.
 
 Example:
     >>> cache = ResultCache(max_bytes=100)
@@ -28,7 +26,8 @@ MAX_CACHE_BYTES = 32 * 2**20
 
 
 class ResultCache:
-    """At most ``max_bytes`` of values, the least recently used forgotten first.
+    """At most ``max_bytes`` of values, the least recently used forgotten first
+    (an LRU cache).
 
     Args:
         max_bytes: The bound on the sum of the values' stated sizes. A value

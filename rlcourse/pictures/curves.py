@@ -53,22 +53,17 @@ class CurveLayers(NamedTuple):
 
 
 def curve_layers(
-    returns: ArrayLike,
-    window: int,
-    *,
-    band: str = "minmax",
-    max_points: int = MAX_POINTS,
+    returns: ArrayLike, window: int, *, max_points: int = MAX_POINTS
 ) -> CurveLayers:
     """The layers of a learning-curve plot, thinned to ``max_points`` after the
-    rolling means (it changes what is drawn, never what is averaged).
+    rolling means (it changes what is drawn, never what is averaged); the band
+    is the range of the seeds' rolling means.
 
     Example:
         >>> layers = curve_layers([[0.0, 2.0], [2.0, 4.0]], window=1)
         >>> layers.mean[1].tolist(), layers.band[1].tolist()
         ([1.0, 3.0], [0.0, 2.0])
     """
-    if band not in ("minmax", "std"):
-        raise ValueError(f"`band` must be 'minmax' or 'std', got {band!r}")
     returns = np.atleast_2d(np.asarray(returns, dtype=np.float64))
     if returns.ndim != 2 or returns.shape[1] == 0:
         raise ValueError(
@@ -81,14 +76,9 @@ def curve_layers(
     faint_keep = thin(mean, max_points)
     mean_keep = thin(rolling_mean, max_points)
     spread = None
-    if n_seeds > 1:
+    if n_seeds > 1:  # the range of the seeds' rolling means
         rolling = smooth(returns, window)
-        if band == "minmax":
-            lower, upper = rolling.min(axis=0), rolling.max(axis=0)
-        else:
-            centre, deviation = rolling.mean(axis=0), rolling.std(axis=0)
-            lower, upper = centre - deviation, centre + deviation
-        spread = _envelope(x, lower, upper, max_points)
+        spread = _envelope(x, rolling.min(axis=0), rolling.max(axis=0), max_points)
     return CurveLayers(
         faint=(x[faint_keep], mean[faint_keep]),
         mean=(x[mean_keep], rolling_mean[mean_keep]),

@@ -116,7 +116,7 @@ class ExperimentFigure:
         """Show ``experiment``; return the Matplotlib figure."""
         result, evaluation = experiment.result, experiment.evaluation
         coder = _map_coder(result, self.grid_maps)
-        on_scale = on_the_scale(
+        on_scale = _on_the_scale(
             evaluation.threshold, result.returns, evaluation.seed_means
         )
         key = (
@@ -356,13 +356,8 @@ class ExperimentFigure:
         )
 
 
-def on_the_scale(threshold: float | None, *values: np.ndarray) -> bool:
-    """Is ``threshold`` within :data:`OFF_SCALE` times the largest of ``values``?
-
-    Example (no threshold is on any scale: nothing to leave out):
-        >>> on_the_scale(475.0, np.array([9.0, 500.0])), on_the_scale(-1e308)
-        (True, False)
-    """
+def _on_the_scale(threshold: float | None, *values: np.ndarray) -> bool:
+    """Is ``threshold`` None, or within :data:`OFF_SCALE` times the largest |value|?"""
     if threshold is None:
         return True
     largest = max([1.0, *(float(np.abs(v).max()) for v in values if np.size(v))])

@@ -78,7 +78,8 @@ def plot_state_histograms(
     color: ColorType | None = None,
     label: str | None = None,
 ) -> np.ndarray:
-    """One histogram per observation dimension, with the bin edges drawn over it.
+    """One histogram per observation dimension, with the bin edges drawn over it;
+    returns the array of Axes.
 
     Args:
         observations: Visited observations, shape ``(N, d)``.
@@ -90,9 +91,6 @@ def plot_state_histograms(
         bins: Histogram bins (only for drawing; not the discretizer's).
         color, label: The histograms' colour and legend label; call again on
             the same ``axes`` to overlay another set (densities are drawn).
-
-    Returns:
-        The array of Axes.
 
     Example:
         >>> obs = np.random.default_rng(0).normal(size=(200, 2))

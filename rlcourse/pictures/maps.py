@@ -67,12 +67,12 @@ def _grid_image(
     return ax, grid, image, where
 
 
-def _check_table(q: ArrayLike, n_states: int, states: str) -> np.ndarray:
-    """``q`` as a table of ``n_states`` rows; ``states`` says whose, if not."""
+def check_table(q: ArrayLike, n_states: int, whose: str, name: str = "q") -> np.ndarray:
+    """``q`` as a table of ``n_states`` rows, else a ValueError naming ``name``."""
     q = np.asarray(q, dtype=np.float64)
     if q.ndim != 2 or q.shape[0] != n_states:
         raise ValueError(
-            f"`q` must have shape ({n_states}, n_actions) {states}, got {q.shape}"
+            f"`{name}` must have shape ({n_states}, n_actions) {whose}, got {q.shape}"
         )
     return q
 
@@ -103,7 +103,7 @@ def plot_value_map(
         >>> ax.images[0].get_array().shape  # rows are y, columns are x
         (2, 3)
     """
-    q = _check_table(q, discretizer.n_states, "for this discretizer")
+    q = check_table(q, discretizer.n_states, "for this discretizer")
     value = q.max(axis=1)
     if len(discretizer.shape) == 2:
         value = np.where((q == 0).all(axis=1), np.nan, value)
@@ -140,7 +140,7 @@ def plot_policy_map(
         >>> sorted(t.get_text() for t in ax.texts)  # a letter per visited cell
         ['L', 'L', 'R']
     """
-    q = _check_table(q, discretizer.n_states, "for this discretizer")
+    q = check_table(q, discretizer.n_states, "for this discretizer")
     if len(discretizer.shape) != 2:
         raise ValueError(
             f"plot_policy_map needs a 2-D discretizer, got shape {discretizer.shape}"
@@ -242,7 +242,6 @@ def plot_grid_values(
     *,
     arrows: bool = True,
     env_id: str | None = None,
-    action_deltas: Sequence[tuple[int, int]] | None = None,
 ) -> Axes:
     """Values of a grid world as a heatmap, with the greedy action as arrows.
 
@@ -256,7 +255,6 @@ def plot_grid_values(
         grid_shape: ``(rows, cols)``, e.g. ``(4, 12)`` for CliffWalking.
         arrows: Draw the greedy action of every updated cell.
         env_id: Gives each action's move (FrozenLake and CliffWalking differ).
-        action_deltas: Instead of ``env_id``, each action's ``(d_row, d_col)``.
 
     Example:
         >>> q = np.zeros((4, 4))
@@ -266,7 +264,7 @@ def plot_grid_values(
         [1.0]
     """
     rows, cols = grid_shape
-    q = _check_table(q, rows * cols, f"for a {rows}x{cols} grid")
+    q = check_table(q, rows * cols, f"for a {rows}x{cols} grid")
     ax = new_axes(ax)
     values = q.max(axis=1)
     updated = (q != 0).any(axis=1)
@@ -279,7 +277,7 @@ def plot_grid_values(
     ax.set_yticks(range(rows))
     visited = np.flatnonzero(updated)
     if arrows:
-        moves = np.asarray(_deltas(q, env_id, action_deltas), dtype=np.float64)
+        moves = np.asarray(_deltas(q, env_id), dtype=np.float64)
         rows_, cols_ = np.divmod(visited, cols)
         moves = moves[q[visited].argmax(axis=1)]
         # angles="xy": arrows follow the data axes, whose rows grow downwards.
@@ -312,22 +310,16 @@ def plot_grid_values(
     return legible(ax)
 
 
-def _deltas(
-    q: np.ndarray,
-    env_id: str | None,
-    action_deltas: Sequence[tuple[int, int]] | None,
-) -> Sequence[tuple[int, int]]:
-    """Each action's ``(d_row, d_col)``, from ``action_deltas`` or ``env_id``."""
-    if action_deltas is None:
-        if env_id not in ACTION_DELTAS:
-            raise ValueError(
-                f"Arrows need each action's move: pass `env_id` (one of "
-                f"{sorted(ACTION_DELTAS)}) or `action_deltas`, got env_id={env_id!r}"
-            )
-        action_deltas = ACTION_DELTAS[env_id]
-    if len(action_deltas) != q.shape[1]:
+def _deltas(q: np.ndarray, env_id: str | None) -> Sequence[tuple[int, int]]:
+    """Each action's ``(d_row, d_col)`` in ``env_id``, one per column of ``q``."""
+    if env_id not in ACTION_DELTAS:
         raise ValueError(
-            f"`action_deltas` must have one move per action ({q.shape[1]}), "
-            f"got {len(action_deltas)}"
+            f"Arrows need each action's move: pass `env_id` (one of "
+            f"{sorted(ACTION_DELTAS)}), got env_id={env_id!r}"
         )
-    return action_deltas
+    if len(ACTION_DELTAS[env_id]) != q.shape[1]:
+        raise ValueError(
+            f"`q` must have one column per action of {env_id} "
+            f"({len(ACTION_DELTAS[env_id])}), got {q.shape[1]}"
+        )
+    return ACTION_DELTAS[env_id]

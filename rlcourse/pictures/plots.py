@@ -53,11 +53,8 @@ if TYPE_CHECKING:  # training imports nothing from here; only for the hints
 _MEAN = "rlcourse-mean"  # the gid of the mean lines, to pick the next style
 _BAND = "rlcourse-band"  # the gid of the bands: the first is named in the legend
 
-#: What a band shows, in the legend, for each ``band`` of :func:`plot_learning_curves`.
-BAND_LABELS = {
-    "minmax": "band: range over seeds",
-    "std": "band: mean ± 1 std over seeds",
-}
+#: What the band of :func:`plot_learning_curves` shows, in the legend.
+BAND_LABEL = "band: range over seeds"
 
 #: The most episode ticks on a learning curve's x axis (ten "200000" touch).
 MAX_EPISODE_TICKS = 6
@@ -84,7 +81,6 @@ def plot_learning_curves(
     label: str | None = None,
     color: ColorType | None = None,
     threshold: float | None = None,
-    band: str = "minmax",
     max_points: int = MAX_POINTS,
 ) -> Axes:
     """Training returns over episodes, summarised over seeds.
@@ -101,7 +97,6 @@ def plot_learning_curves(
         label, color: The mean line's legend label, and all layers' colour.
         window: Episodes in the rolling mean.
         threshold: Draws a dashed "solved" line at this return.
-        band: ``"minmax"`` or ``"std"`` (:data:`BAND_LABELS`).
 
     Example:
         >>> ax = plot_learning_curves([[0, 1, 2, 3], [2, 3, 4, 5]], window=2)
@@ -113,7 +108,7 @@ def plot_learning_curves(
             threshold = reward_threshold(returns.env_id)
         returns = returns.returns
     values = np.atleast_2d(np.asarray(returns, dtype=np.float64))
-    layers = curve_layers(values, window, band=band, max_points=max_points)
+    layers = curve_layers(values, window, max_points=max_points)
     ax = new_axes(ax)
     n_before = sum(line.get_gid() == _MEAN for line in ax.lines)
     color = colour(n_before) if color is None else color
@@ -138,7 +133,7 @@ def plot_learning_curves(
             color=color,
             alpha=0.2,
             linewidth=0,
-            label=None if named else BAND_LABELS[band],
+            label=None if named else BAND_LABEL,
             gid=_BAND,
         )
     threshold_line(ax, threshold)
@@ -156,7 +151,7 @@ def plot_learning_curves(
         last = rolling[:, -1]
         text += (
             f" (seeds {last.min():.3g} to {last.max():.3g}; shaded: "
-            f"{BAND_LABELS[band].removeprefix('band: ')})"
+            f"{BAND_LABEL.removeprefix('band: ')})"
         )
     if threshold is not None:
         text += f"; threshold {threshold:g}"

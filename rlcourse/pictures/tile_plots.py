@@ -20,6 +20,7 @@ from rlcourse.core.discretization import Discretizer
 from rlcourse.core.tiles import TileCoder
 from rlcourse.pictures.descriptions import describe
 from rlcourse.pictures.figure_style import new_axes
+from rlcourse.pictures.maps import check_table
 
 
 def _check_2d(coder: TileCoder | Discretizer, kinds: tuple = (TileCoder,)) -> None:
@@ -86,12 +87,8 @@ def value_grid(
     if isinstance(coder, TileCoder):
         values = coder.value(weights, grid).max(axis=-1)
     else:  # each point's row of the table
-        table = np.asarray(weights, dtype=np.float64)
-        if table.ndim != 2 or table.shape[0] != coder.n_states:
-            raise ValueError(
-                f"`weights` must be a Q-table of shape ({coder.n_states}, "
-                f"n_actions) for this grid of bins {coder.bins}, got {table.shape}"
-            )
+        whose = f"for this grid of bins {coder.bins}"
+        table = check_table(weights, coder.n_states, whose, name="weights")
         values = table[coder(grid)].max(axis=-1)
     return xs, ys, values.reshape(resolution, resolution)
 
