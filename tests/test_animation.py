@@ -132,10 +132,6 @@ def test_an_animation_stops_after_a_few_plays_and_says_so_in_its_alt_text():
     gif = Image.open(io.BytesIO(animation.frames_to_gif(frames)))
     assert gif.info.get("loop") == animation.LOOPS - 1  # repeats after the first
     assert animation.LOOPS == 3
-    once = Image.open(io.BytesIO(animation.frames_to_gif(frames, loops=1)))
-    assert "loop" not in once.info  # no loop extension: plays once
-    with pytest.raises(ValueError, match="loops"):
-        animation.frames_to_gif(frames, loops=0)
     shown = animation.animate(frames, fps=10).data
     alt = re.search(r'alt="([^"]*)"', shown).group(1)
     assert alt == (

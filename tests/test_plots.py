@@ -237,8 +237,6 @@ def test_grid_values_need_the_action_order_for_arrows():
     q = np.ones((4, 4))
     with pytest.raises(ValueError, match="env_id"):
         plots.plot_grid_values(q, (2, 2))
-    ax = plots.plot_grid_values(q, (2, 2), arrows=False)
-    assert not ax.collections
     with pytest.raises(ValueError, match="one column per action"):
         plots.plot_grid_values(np.ones((4, 3)), (2, 2), env_id="FrozenLake-v1")
     with pytest.raises(ValueError, match="shape"):

@@ -171,7 +171,6 @@ def frames_to_gif(
     fps: float = 30,
     scale: float = 0.5,
     max_frames: int = 200,
-    loops: int = LOOPS,
 ) -> bytes:
     """Encode frames as an animated GIF (bytes), small enough for a notebook.
 
@@ -189,7 +188,6 @@ def frames_to_gif(
     check_int("max_frames", max_frames, minimum=2)
     if fps <= 0:
         raise ValueError(f"`fps` must be > 0, got {fps!r}")
-    check_int("loops", loops, minimum=1)
     if len(frames) > max_frames:
         keep = np.unique(np.linspace(0, len(frames) - 1, max_frames).round())
         frames = [frames[int(i)] for i in keep]
@@ -199,8 +197,6 @@ def frames_to_gif(
         for frame in frames
     )
     buffer = io.BytesIO()
-    # A GIF's loop count is the repeats after the first play.
-    repeats = {"loop": loops - 1} if loops > 1 else {}
     next(images).save(
         buffer,
         format="GIF",
@@ -208,7 +204,7 @@ def frames_to_gif(
         append_images=images,
         duration=round(1000 / fps),
         optimize=True,
-        **repeats,
+        loop=LOOPS - 1,  # a GIF's loop count is the repeats after the first play
     )
     return buffer.getvalue()
 
@@ -220,7 +216,6 @@ def animate(
     fps: float = 30,
     scale: float = 0.5,
     max_frames: int = 200,
-    loops: int = LOOPS,
 ) -> HTML:
     """Show frames inline in a notebook: an animated GIF with alt text, as
     ``IPython.display.HTML``.
@@ -231,11 +226,8 @@ def animate(
         fps: Frames shown per second.
         scale: Downscaling factor, in (0, 1].
         max_frames: At most this many frames are kept (evenly spaced).
-        loops: How many times it plays before it stops on its last frame.
     """
-    gif = frames_to_gif(
-        frames, fps=fps, scale=scale, max_frames=max_frames, loops=loops
-    )
+    gif = frames_to_gif(frames, fps=fps, scale=scale, max_frames=max_frames)
     shown = min(len(frames), max_frames)
     height, width = np.asarray(frames[0]).shape[:2]
     what = alt or (
@@ -243,7 +235,7 @@ def animate(
         f"({shown} shown), {width} x {height} pixels before scaling"
     )
     timing = (
-        f"{shown / fps:.1f} s at {fps:g} frames per second, played {loops} "
-        f"time{'s' * (loops > 1)}, then it stops on the last frame"
+        f"{shown / fps:.1f} s at {fps:g} frames per second, played {LOOPS} "
+        "times, then it stops on the last frame"
     )
     return HTML(img_tag(gif, f"{what.rstrip('.')}; {timing}.", mime="image/gif"))

@@ -240,7 +240,6 @@ def plot_grid_values(
     grid_shape: tuple[int, int],
     ax: Axes | None = None,
     *,
-    arrows: bool = True,
     env_id: str | None = None,
 ) -> Axes:
     """Values of a grid world as a heatmap, with the greedy action as arrows.
@@ -253,7 +252,6 @@ def plot_grid_values(
     Args:
         q: ``(rows * cols, n_actions)``; state ``s`` is the cell ``divmod(s, cols)``.
         grid_shape: ``(rows, cols)``, e.g. ``(4, 12)`` for CliffWalking.
-        arrows: Draw the greedy action of every updated cell.
         env_id: Gives each action's move (FrozenLake and CliffWalking differ).
 
     Example:
@@ -276,24 +274,22 @@ def plot_grid_values(
     ax.set_xticks(range(cols))
     ax.set_yticks(range(rows))
     visited = np.flatnonzero(updated)
-    if arrows:
-        moves = np.asarray(_deltas(q, env_id), dtype=np.float64)
-        rows_, cols_ = np.divmod(visited, cols)
-        moves = moves[q[visited].argmax(axis=1)]
-        # angles="xy": arrows follow the data axes, whose rows grow downwards.
-        ax.quiver(
-            cols_,
-            rows_,
-            moves[:, 1],
-            moves[:, 0],
-            angles="xy",
-            scale_units="xy",
-            scale=1 / 0.6,
-            pivot="middle",
-            color="white",
-            edgecolor="black",
-            linewidth=0.5,
-        )
+    rows_, cols_ = np.divmod(visited, cols)
+    moves = _deltas(q, env_id)[q[visited].argmax(axis=1)]
+    # angles="xy": arrows follow the data axes, whose rows grow downwards.
+    ax.quiver(
+        cols_,
+        rows_,
+        moves[:, 1],
+        moves[:, 0],
+        angles="xy",
+        scale_units="xy",
+        scale=1 / 0.6,
+        pivot="middle",
+        color="white",
+        edgecolor="black",
+        linewidth=0.5,
+    )
     start = float(values[0]) if values.size else float("nan")
     span = (
         f"from {values[updated].min():.3g} to {values[updated].max():.3g}"
@@ -304,13 +300,13 @@ def plot_grid_values(
         ax,
         f"grid values of a {rows} by {cols} grid world: max over actions of Q "
         f"{span} (top-left cell {start:.3g}); {len(visited)} cells updated, "
-        f"{rows * cols - len(visited)} never updated (grey)"
-        + ("; arrows show the greedy move" if arrows else ""),
+        f"{rows * cols - len(visited)} never updated (grey); arrows show the "
+        "greedy move",
     )
     return legible(ax)
 
 
-def _deltas(q: np.ndarray, env_id: str | None) -> Sequence[tuple[int, int]]:
+def _deltas(q: np.ndarray, env_id: str | None) -> np.ndarray:
     """Each action's ``(d_row, d_col)`` in ``env_id``, one per column of ``q``."""
     if env_id not in ACTION_DELTAS:
         raise ValueError(
@@ -322,4 +318,4 @@ def _deltas(q: np.ndarray, env_id: str | None) -> Sequence[tuple[int, int]]:
             f"`q` must have one column per action of {env_id} "
             f"({len(ACTION_DELTAS[env_id])}), got {q.shape[1]}"
         )
-    return ACTION_DELTAS[env_id]
+    return np.asarray(ACTION_DELTAS[env_id], dtype=np.float64)
