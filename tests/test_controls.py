@@ -11,6 +11,7 @@ from rlcourse.core.environments import config_for
 from rlcourse.explorer.controls import (
     CONTROLS,
     apply,
+    bin_labels,
     check_controls,
     starting_values,
 )
@@ -120,3 +121,8 @@ def test_the_planning_steps_control_goes_from_no_planning_to_the_books_50():
         {"planning_steps": 0}, dataclasses.replace(CLIFF, planning_steps=5)
     )
     assert config == dataclasses.replace(CLIFF, planning_steps=0)
+
+
+def test_bins_sliders_unnamed_by_the_environment_are_numbered():
+    assert bin_labels("rlcourse/Unknown-v0", 1) == ["bins: dimension 0"]
+    assert bin_labels("MountainCar-v0", 3) == [f"bins: dimension {i}" for i in range(3)]

@@ -125,8 +125,6 @@ def bin_labels(env_id: str, n_dims: int) -> list[str]:
     Example:
         >>> bin_labels("MountainCar-v0", 2)
         ['bins: position', 'bins: velocity']
-        >>> bin_labels("rlcourse/Unknown-v0", 1)
-        ['bins: dimension 0']
     """
     names: Sequence[str] = OBSERVATION_NAMES.get(env_id, ())
     if len(names) != n_dims:

@@ -1,9 +1,7 @@
 """The explorer's status line: what a student reads, and what an instructor may.
 
-A student reads what was trained and how it scored (:func:`student_summary`);
-which engine played and where the time went are for instructors and tests
-(:func:`details_line`), in the status line's tooltip. Plain strings from an
-:class:`~rlcourse.experiment.Experiment`, no widgets.
+Plain strings from an :class:`~rlcourse.experiment.Experiment`, no widgets; the
+instructor's words (:func:`details_line`) go in the line's tooltip.
 """
 
 from __future__ import annotations

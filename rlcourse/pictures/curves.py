@@ -1,9 +1,6 @@
-"""The numbers behind a learning curve: rolling means, thinned for the screen.
-
-:func:`smooth` averages over a window, :func:`thin` keeps the points a line
-needs on screen (200,000 episodes are more points than a figure has pixels),
-and :func:`curve_layers` does both for
-:func:`~rlcourse.pictures.plots.plot_learning_curves`.
+"""The numbers behind a learning curve: rolling means (:func:`smooth`), thinned
+for the screen (:func:`thin`: 200,000 episodes are more points than a figure has
+pixels), both in :func:`curve_layers`.
 """
 
 from __future__ import annotations

@@ -181,13 +181,13 @@ class ExperimentFigure:
         for ax, artists in self._data_artists():
             for artist in artists:
                 ax.draw_artist(artist)
-        size = self._canvas.get_width_height()
-        image = Image.frombuffer("RGBA", size, self._canvas.buffer_rgba()).convert(
-            "RGB"
+        canvas = self._canvas
+        image = Image.frombuffer(
+            "RGBA", canvas.get_width_height(), canvas.buffer_rgba()
         )
         buffer = io.BytesIO()
         # Level 1: a few percent larger than the default level 6, and quicker.
-        image.save(buffer, format="png", compress_level=1)
+        image.convert("RGB").save(buffer, format="png", compress_level=1)
         return buffer.getvalue()
 
     def _data_artists(self) -> Iterator[tuple[Axes, list[Artist]]]:

@@ -44,9 +44,9 @@ def current_scale() -> float:
     return _scale[0]
 
 
-def text_points(fig: Figure | SubFigure, relative: float = 1.0) -> float:
-    """The font size in points of ``MIN_TEXT_PX`` at ``fig``'s dpi, by ``relative``."""
-    return MIN_TEXT_PX * 72 / fig.dpi * relative * current_scale()
+def text_points(fig: Figure | SubFigure) -> float:
+    """The font size in points of ``MIN_TEXT_PX`` at ``fig``'s dpi (and projector)."""
+    return MIN_TEXT_PX * 72 / fig.dpi * current_scale()
 
 
 def line_width(width: float) -> float:

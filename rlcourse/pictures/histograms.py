@@ -1,8 +1,6 @@
 """Histograms for the course: of episode returns, and of visited states per dimension.
 
-Like every course plot (:mod:`rlcourse.pictures.plots` re-exports these), they take
-``ax=None``, return the Axes, tell overlaid sets apart by hatching as well as
-colour, and record their alt text.
+Re-exported by :mod:`rlcourse.pictures.plots`; overlaid sets differ by hatching too.
 """
 
 from __future__ import annotations
@@ -111,37 +109,32 @@ def plot_state_histograms(
     axes = np.asarray(axes, dtype=object).reshape(-1)
     if len(axes) != d:
         raise ValueError(f"`axes` must hold {d} Axes, got {len(axes)}")
-    for i, ax in enumerate(axes):
+    for i, (ax, column) in enumerate(zip(axes, observations.T, strict=True)):
         n_before = len(ax.containers)  # the sets drawn here before
         hist = dict(bins=bins, density=True, alpha=0.55, label=label)
-        _overlay(ax, observations[:, i], n_before, color, **hist)
-        if discretizer is not None:
-            for bound in (discretizer.low[i], discretizer.high[i]):
-                ax.axvline(bound, color="black", linewidth=line_width(1.2))
-            for edge in discretizer.edges[i]:
-                ax.axvline(edge, color="grey", linestyle=":", linewidth=line_width(0.8))
-        pair = limits[i] if limits is not None else None
-        if pair is not None:
-            for limit in pair:
-                ax.axvline(
-                    limit, color=colour(5), linestyle="--", linewidth=line_width(1.2)
-                )
+        _overlay(ax, column, n_before, color, **hist)
         name = names[i] if names is not None else f"dimension {i}"
-        ax.set_title(name)
-        ax.set_yticks([])
-        column = observations[:, i]
         text = (
             f"histogram of {len(column):,} visited {name} values"
             f"{f' ({label})' if label else ''}: from {column.min():.3g} to "
             f"{column.max():.3g}, mean {column.mean():.3g}"
         )
         if discretizer is not None:
-            text += (
-                f"; {discretizer.bins[i]} bins between {discretizer.low[i]:.3g} "
-                f"and {discretizer.high[i]:.3g}"
-            )
+            low, high = discretizer.low[i], discretizer.high[i]
+            for bound in (low, high):
+                ax.axvline(bound, color="black", linewidth=line_width(1.2))
+            for edge in discretizer.edges[i]:
+                ax.axvline(edge, color="grey", linestyle=":", linewidth=line_width(0.8))
+            text += f"; {discretizer.bins[i]} bins between {low:.3g} and {high:.3g}"
+        pair = limits[i] if limits is not None else None
         if pair is not None:
+            for limit in pair:
+                ax.axvline(
+                    limit, color=colour(5), linestyle="--", linewidth=line_width(1.2)
+                )
             text += f"; dashed limits at {numbers(pair)}"
+        ax.set_title(name)
+        ax.set_yticks([])
         describe(ax, text)
         legible(ax)
     return axes

@@ -1,8 +1,7 @@
 """Maps of a learned table: values, greedy actions, and paths over the state space.
 
 Values are coloured on viridis, cells never updated in grey or blank;
-greedy actions are written as letters, so the map reads without colour. Each
-function takes ``ax=None``, returns the Axes and records alt text.
+greedy actions are written as letters, so the map reads without colour.
 """
 
 from __future__ import annotations

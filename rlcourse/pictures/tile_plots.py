@@ -1,8 +1,6 @@
 """Pictures of tile coding over a 2-D observation: the tilings, one update's
-reach, and the learnt value (notebook 07).
-
-The numbers behind them come from pure functions (:func:`shared_fraction`,
-:func:`value_grid`), checked without drawing.
+reach, and the learnt value (notebook 07), their numbers from pure functions
+(:func:`shared_fraction`, :func:`value_grid`).
 """
 
 from __future__ import annotations
@@ -79,9 +77,6 @@ def value_grid(
         >>> xs, ys, v = value_grid(np.ones((coder.n_features, 3)), coder, 5)
         >>> v.shape, float(v.max())  # two tilings of weight 1
         ((5, 5), 2.0)
-        >>> grid = Discretizer([0.0, 0.0], [1.0, 1.0], bins=2)
-        >>> value_grid(np.arange(8.0).reshape(4, 2), grid, 2)[2].tolist()
-        [[1.0, 5.0], [3.0, 7.0]]
     """
     xs, ys, grid = _box_grid(coder, resolution, (TileCoder, Discretizer))
     if isinstance(coder, TileCoder):
