@@ -129,18 +129,20 @@ class ExperimentFigure:
             on_scale,
         )
         layers = curve_layers(result.returns, window)
+        threshold = evaluation.threshold if on_scale else None
         if key != self._key:
-            self._build(experiment, window, on_scale)
+            self._build(experiment, window, threshold)
             self._key = key
         else:
             self._update_curves(layers)
         rate = is_a_rate(result.returns, evaluation.returns)
         shown = None if self._fresh else self.curves.get_ylim()
-        low, high = _extremes(layers, evaluation.threshold if on_scale else None)
+        band = () if layers.band is None else layers.band[1:]
+        low, high = _span(threshold, layers.faint[1], layers.mean[1], *band)
         self.curves.set_ylim(
             PROBABILITY_LIMITS if rate else steady_limits(low, high, shown)
         )
-        self._update_greedy(evaluation, on_scale, rate)
+        self._update_greedy(evaluation, threshold, rate)
         self._fresh = False
         self.description = _describe(experiment, layers, window, on_scale)
         if self.values is not None and coder is not None:
@@ -232,7 +234,9 @@ class ExperimentFigure:
             widths.append(max(map(len, labels), default=0))
         return tuple(widths)
 
-    def _build(self, experiment: Experiment, window: int, on_scale: bool) -> None:
+    def _build(
+        self, experiment: Experiment, window: int, threshold: float | None
+    ) -> None:
         result, evaluation = experiment.result, experiment.evaluation
         fig = self.figure
         fig.clear()
@@ -246,7 +250,6 @@ class ExperimentFigure:
         self.curves = fig.add_subplot(grid[0])
         self.greedy = fig.add_subplot(grid[1])
         self.values = fig.add_subplot(grid[2]) if maps else None
-        threshold = evaluation.threshold if on_scale else None
         plot_learning_curves(
             result.returns, self.curves, window=window, threshold=threshold
         )
@@ -283,8 +286,7 @@ class ExperimentFigure:
                 handles.append(Line2D([], [], label=label, **dot, **style))
         n = len(result.seeds)
         greedy.set_xticks(range(n), [str(s) for s in result.seeds])
-        greedy.set_xlim(-0.5, n - 0.5)
-        greedy.set_xlabel("seed")
+        greedy.set(xlim=(-0.5, n - 0.5), xlabel="seed")
         greedy.yaxis.set_major_locator(round_ticks())
         episodes = evaluation.returns.shape[1]
         greedy.set_title(
@@ -315,7 +317,7 @@ class ExperimentFigure:
         round_x_limits(ax)
 
     def _update_greedy(
-        self, evaluation: Evaluation, on_scale: bool, rate: bool
+        self, evaluation: Evaluation, threshold: float | None, rate: bool
     ) -> None:
         means = evaluation.seed_means
         at = np.column_stack([np.arange(len(means)), means])
@@ -328,10 +330,7 @@ class ExperimentFigure:
             self.greedy.set_ylim(PROBABILITY_LIMITS)
             return
         # Its own y range (-13 would vanish on a -2,500 scale), with the threshold.
-        values = [means.min(), means.max()]
-        if evaluation.threshold is not None and on_scale:
-            values.append(evaluation.threshold)
-        low, high = min(values), max(values)
+        low, high = _span(threshold, means)
         # A tenth of the spread, and at least 5% of the scale: not a sliver.
         pad = max(0.1 * (high - low), 0.05 * max(abs(low), abs(high))) or 1.0
         shown = self.greedy.get_ylim()
@@ -364,15 +363,11 @@ def _on_the_scale(threshold: float | None, *values: np.ndarray) -> bool:
     return abs(threshold) <= OFF_SCALE * largest
 
 
-def _extremes(layers: CurveLayers, threshold: float | None) -> tuple[float, float]:
-    """The lowest and highest of what the curves panel draws."""
-    parts = [layers.faint[1], layers.mean[1]]
-    if layers.band is not None:
-        parts += list(layers.band[1:])
+def _span(threshold: float | None, *parts: np.ndarray) -> tuple[float, float]:
+    """The lowest and highest of ``parts`` and of ``threshold``, if not None."""
     if threshold is not None:
-        parts.append(np.array([threshold]))
-    low = min(float(np.min(part)) for part in parts)
-    return low, max(float(np.max(part)) for part in parts)
+        parts = (*parts, np.array([threshold]))
+    return min(float(np.min(p)) for p in parts), max(float(np.max(p)) for p in parts)
 
 
 def _map_coder(result, grids: bool = False) -> TileCoder | Discretizer | None:
@@ -384,8 +379,6 @@ def _map_coder(result, grids: bool = False) -> TileCoder | Discretizer | None:
 
 def _figure_legend(fig: Figure, handles: list[Artist]) -> None:
     """One legend above the panels: in one row if it fits the width, else in two."""
-    if not handles:
-        return
     options: dict[str, Any] = {
         "loc": "outside upper center",
         "frameon": False,

@@ -218,8 +218,7 @@ def plot_trajectory(
     if path.ndim != 2 or path.shape[1] != 2:
         raise ValueError(f"`observations` must have shape (T, 2), got {path.shape}")
     ax = new_axes(ax)
-    kwargs.setdefault("color", "white")
-    kwargs.setdefault("linewidth", 1.5)
+    kwargs = {"color": "white", "linewidth": 1.5, **kwargs}
     (line,) = ax.plot(path[:, 0], path[:, 1], **kwargs)
     colour_ = line.get_color()
     ax.plot(*path[0], marker="o", color=colour_, markeredgecolor="black")
