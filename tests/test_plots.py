@@ -162,8 +162,10 @@ def test_value_map_orientation_extent_and_unvisited_cells():
 def test_value_map_averages_other_dimensions_and_checks_shape():
     disc = Discretizer([0, 0, 0], [1, 1, 1], bins=(2, 2, 2))
     q = np.arange(16.0).reshape(8, 2)
-    ax = plots.plot_value_map(q, disc, dims=(0, 2))
+    ax = plots.plot_value_map(q, disc)
     assert ax.images[0].get_array().shape == (2, 2)
+    # State (x, y, z) is row 4x + 2y + z: its value max(q) = 2s + 1, z averaged.
+    assert ax.images[0].get_array()[0, 1].tolist() == 10.0
     with pytest.raises(ValueError, match="shape"):
         plots.plot_value_map(np.zeros((3, 2)), disc)
 

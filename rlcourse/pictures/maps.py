@@ -35,31 +35,26 @@ def _grid_image(
     ax: Axes | None,
     values: np.ndarray,
     discretizer: Discretizer,
-    dims: Sequence[int],
     names: Sequence[str] | None,
     **style: Any,
 ) -> tuple[Axes, np.ndarray, AxesImage, str]:
-    """Draw per-state ``values`` on the grid of ``dims`` (others averaged),
-    labelled; return the Axes, the grid, its image and the alt text's "a 3 by 2
-    grid of x (x) and y (y)"."""
-    i, j = int(dims[0]), int(dims[1])
+    """Draw per-state ``values`` on the grid of the first two dimensions (others
+    averaged), labelled; return the Axes, the grid, its image and the alt text's
+    "a 3 by 2 grid of x (x) and y (y)"."""
     grid = values.reshape(discretizer.shape)
-    others = tuple(k for k in range(grid.ndim) if k not in (i, j))
-    if others:
-        grid = grid.mean(axis=others)
-    if i > j:
-        grid = grid.T
+    if grid.ndim > 2:
+        grid = grid.mean(axis=tuple(range(2, grid.ndim)))
     low, high = discretizer.low, discretizer.high
     ax = new_axes(ax)
     image = ax.imshow(
         grid.T,
         origin="lower",
         aspect="auto",
-        extent=(float(low[i]), float(high[i]), float(low[j]), float(high[j])),
+        extent=(float(low[0]), float(high[0]), float(low[1]), float(high[1])),
         interpolation="nearest",
         **style,
     )
-    names = names or (f"dimension {i}", f"dimension {j}")
+    names = names or ("dimension 0", "dimension 1")
     ax.set(xlabel=names[0], ylabel=names[1])
     columns, rows = grid.shape
     where = f"a {columns} by {rows} grid of {names[0]} (x) and {names[1]} (y)"
@@ -89,11 +84,11 @@ def plot_value_map(
     discretizer: Discretizer,
     ax: Axes | None = None,
     *,
-    dims: Sequence[int] = (0, 1),
     names: Sequence[str] | None = None,
 ) -> Axes:
-    """A heatmap of the state value ``max_a Q(s, a)`` over ``dims`` (x, y), the
-    other dimensions averaged; cells never updated (all Q 0) are left blank.
+    """A heatmap of the state value ``max_a Q(s, a)`` over the first two
+    dimensions (x, y), the others averaged; cells never updated (all Q 0) are
+    left blank.
 
     Example:
         >>> disc = Discretizer([0, 0], [1, 1], bins=(3, 2))
@@ -106,9 +101,7 @@ def plot_value_map(
     value = q.max(axis=1)
     if len(discretizer.shape) == 2:
         value = np.where((q == 0).all(axis=1), np.nan, value)
-    ax, grid, image, where = _grid_image(
-        ax, value, discretizer, dims, names, cmap="viridis"
-    )
+    ax, grid, image, where = _grid_image(ax, value, discretizer, names, cmap="viridis")
     _colorbar(ax, image)
     shown = grid[np.isfinite(grid)]
     span = f"from {shown.min():.3g} to {shown.max():.3g}" if shown.size else "empty"
@@ -127,7 +120,6 @@ def plot_policy_map(
     *,
     action_names: Sequence[str] | None = None,
     names: Sequence[str] | None = None,
-    dims: Sequence[int] = (0, 1),
 ) -> Axes:
     """The greedy action of every cell of a 2-D grid, written as a letter: the
     first of its last word ("push left" is L); cells never updated are grey.
@@ -151,14 +143,7 @@ def plot_policy_map(
     greedy[(q == 0).all(axis=1)] = n_actions  # the "unvisited" category
     colours = ListedColormap([colour(a) for a in range(n_actions)] + [UNVISITED])
     ax, grid, image, where = _grid_image(
-        ax,
-        greedy,
-        discretizer,
-        dims,
-        names,
-        cmap=colours,
-        vmin=-0.5,
-        vmax=n_actions + 0.5,
+        ax, greedy, discretizer, names, cmap=colours, vmin=-0.5, vmax=n_actions + 0.5
     )
     left, right, bottom, top = image.get_extent()
     columns, rows = grid.shape
