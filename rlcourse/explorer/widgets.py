@@ -1,9 +1,6 @@
-"""Sliders that retrain and redraw: the explorer.
-
-A thin layer of ipywidgets over :mod:`rlcourse.explorer.controls`,
-:func:`~rlcourse.experiment.run_experiment` and
-:class:`~rlcourse.pictures.experiment_figure.ExperimentFigure`. Training re-runs
-when a slider is released, not at every pixel of a drag.
+"""Sliders that retrain and redraw: the explorer, a thin layer of ipywidgets over
+:mod:`~rlcourse.explorer.controls`, :func:`~rlcourse.experiment.run_experiment`
+and :class:`~rlcourse.pictures.experiment_figure.ExperimentFigure`.
 
 Example (a slider widens to hold a value outside its usual range):
     >>> slider = make_control("alpha", 0.001)

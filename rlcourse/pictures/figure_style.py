@@ -70,8 +70,9 @@ class presentation:  # noqa: N801 - used like a function: presentation(1.6)
         20.16
     """
 
-    _RC = ("font.size", "lines.linewidth", "lines.markersize", "axes.linewidth")
-    _RC += tuple(f"{x}tick.major.{part}" for x in "xy" for part in ("width", "size"))
+    _RC: tuple[str, ...] = ("font.size", "lines.linewidth", "lines.markersize")
+    _RC += ("axes.linewidth", "xtick.major.width", "ytick.major.width")
+    _RC += ("xtick.major.size", "ytick.major.size")
 
     def __init__(self, scale: float = 1.6) -> None:
         self.scale, self._before = check_range("scale", scale, 0.5, 4), _scale[0]
