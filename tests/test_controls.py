@@ -11,7 +11,7 @@ from rlcourse.core.environments import config_for
 from rlcourse.explorer.controls import (
     CONTROLS,
     apply,
-    bin_options,
+    bin_labels,
     check_controls,
     starting_values,
 )
@@ -93,11 +93,6 @@ def test_apply_sets_config_fields_and_env_kwargs_apart():
         apply({"alpha": 0.0}, LAKE)  # checked like every config
 
 
-def test_bin_options_add_the_starting_bins_only_when_missing():
-    assert bin_options((2, 2), {"a": [2, 2]}) == {"a": (2, 2)}
-    assert list(bin_options((3, 3), {"a": (2, 2)})) == ["default (3, 3)", "a"]
-
-
 def test_check_controls_takes_one_name_or_several():
     assert check_controls("alpha") == ("alpha",)
     assert check_controls(["alpha", "is_slippery"]) == ("alpha", "is_slippery")
@@ -126,3 +121,8 @@ def test_the_planning_steps_control_goes_from_no_planning_to_the_books_50():
         {"planning_steps": 0}, dataclasses.replace(CLIFF, planning_steps=5)
     )
     assert config == dataclasses.replace(CLIFF, planning_steps=0)
+
+
+def test_bins_sliders_unnamed_by_the_environment_are_numbered():
+    assert bin_labels("rlcourse/Unknown-v0", 1) == ["bins: dimension 0"]
+    assert bin_labels("MountainCar-v0", 3) == [f"bins: dimension {i}" for i in range(3)]

@@ -212,26 +212,6 @@ def test_bins_get_one_slider_per_dimension():
     assert explorer.result.discretizer.bins == (1, 1, 4, 3)
 
 
-def test_bins_dropdown_of_named_choices():
-    explorer = widgets.explorer(
-        "CartPole-v1",
-        CARTPOLE,
-        seeds=(0,),
-        eval_episodes=1,
-        engine="gymnasium",
-        bin_choices={"coarse": (1, 1, 2, 2)},
-    )
-    dropdown = explorer.sliders["bins"]
-    assert [label for label, _ in dropdown.options] == [
-        "default (1, 1, 4, 6)",
-        "coarse",
-    ]
-    dropdown.value = (1, 1, 2, 2)
-    assert explorer.result.discretizer.bins == (1, 1, 2, 2)
-    explorer.reset()
-    assert explorer.config.bins == (1, 1, 4, 6)
-
-
 def _shown(column) -> list[str]:
     """The descriptions of a column's widgets, top to bottom."""
     return [w.description for w in column.children]
@@ -379,7 +359,10 @@ def test_every_row_of_the_controls_table_makes_its_widget():
             continue
         assert isinstance(widget, widgets.WIDGETS[control.kind])
         assert widget.min <= widget.value <= widget.max
-        assert widget.readout_format == control.format  # 0.95 is on every grid
+        # 0.95 is on every grid: a float's readout has its step's decimals.
+        decimals = str(control.step).partition(".")[2]
+        readout = "d" if control.kind == "int" else f".{len(decimals)}f"
+        assert widget.readout_format == readout
         assert widget.continuous_update is False
 
 

@@ -1,12 +1,6 @@
-"""The explorer's figure: learning curves beside each seed's greedy mean.
-
-An explorer redraws it at every slider change, so :class:`ExperimentFigure`
-is built once and then updated in place: it moves the data of its artists,
-changes the axes' limits only when the data need it
-(:mod:`rlcourse.pictures.limits`: two settings compare by eye) and renders
-only what changed. With a 2-D tile coder (or any 2-D grid, with
-``grid_maps``) it also draws the cost-to-go map. Its alt text is
-:attr:`ExperimentFigure.description`.
+"""The explorer's figure, built once and redrawn in place at each slider change,
+its axis limits kept while the data fit them (:mod:`rlcourse.pictures.limits`)
+so that two settings compare by eye.
 
 Example (it draws in memory, with no display):
     >>> from rlcourse.core.config import QLearningConfig
@@ -82,13 +76,13 @@ class ExperimentFigure:
 
     Left, the training returns, as :func:`plot_learning_curves` draws them.
     Right, each seed's greedy mean return, a circle where it reaches the
-    threshold and a cross where it does not. Above both, one legend. The
-    first :meth:`draw` builds the axes; later draws of a similar experiment
-    (same seeds, environment and projector scale) only move the data.
+    threshold and a cross where it does not. Above both, one legend. With a
+    2-D tile coder, far right, the cost-to-go map. The first :meth:`draw`
+    builds the axes; later draws of a similar experiment (same seeds,
+    environment and projector scale) only move the data.
 
     Args:
-        figsize: Width and height in inches.
-        dpi: Pixels per inch, of the figure and of :meth:`png`.
+        figsize, dpi: Width and height in inches; pixels per inch (of :meth:`png` too).
         grid_maps: Also draw the cost-to-go map of a plain 2-D grid of bins
             (a tile explorer at ``tilings=1``), not only of a 2-D tile coder.
 
@@ -119,14 +113,10 @@ class ExperimentFigure:
         self.values: Axes | None = None  # a value map, if drawn
 
     def draw(self, experiment: Experiment, *, window: int = 100) -> Figure:
-        """Show ``experiment`` (an :class:`~rlcourse.experiment.Experiment`).
-
-        Returns:
-            The Matplotlib figure.
-        """
+        """Show ``experiment``; return the Matplotlib figure."""
         result, evaluation = experiment.result, experiment.evaluation
         coder = _map_coder(result, self.grid_maps)
-        on_scale = on_the_scale(
+        on_scale = _on_the_scale(
             evaluation.threshold, result.returns, evaluation.seed_means
         )
         key = (
@@ -139,18 +129,20 @@ class ExperimentFigure:
             on_scale,
         )
         layers = curve_layers(result.returns, window)
+        threshold = evaluation.threshold if on_scale else None
         if key != self._key:
-            self._build(experiment, window, on_scale)
+            self._build(experiment, window, threshold)
             self._key = key
         else:
             self._update_curves(layers)
         rate = is_a_rate(result.returns, evaluation.returns)
         shown = None if self._fresh else self.curves.get_ylim()
-        low, high = _extremes(layers, evaluation.threshold if on_scale else None)
+        band = () if layers.band is None else layers.band[1:]
+        low, high = _span(threshold, layers.faint[1], layers.mean[1], *band)
         self.curves.set_ylim(
             PROBABILITY_LIMITS if rate else steady_limits(low, high, shown)
         )
-        self._update_greedy(evaluation, on_scale, rate)
+        self._update_greedy(evaluation, threshold, rate)
         self._fresh = False
         self.description = _describe(experiment, layers, window, on_scale)
         if self.values is not None and coder is not None:
@@ -173,11 +165,9 @@ class ExperimentFigure:
     def png(self) -> bytes:
         """The figure as PNG bytes, at its dpi, as the explorer shows it.
 
-        Two savings make a redraw quick, and neither changes a pixel: the
-        constrained layout is computed again only when the tick labels change
-        width, and everything but the data is rendered once as a background
-        image, reused until the axes' limits change; a redraw draws the lines,
-        band and dots over it (Matplotlib's "blitting").
+        Quick to redraw, and no pixel different: the layout is computed again
+        only when the tick labels change width, and all but the data is kept as
+        a background image until the limits change ("blitting").
         """
         fig = self.figure
         widths = self._tick_label_widths()
@@ -193,13 +183,13 @@ class ExperimentFigure:
         for ax, artists in self._data_artists():
             for artist in artists:
                 ax.draw_artist(artist)
-        size = self._canvas.get_width_height()
-        image = Image.frombuffer("RGBA", size, self._canvas.buffer_rgba()).convert(
-            "RGB"
+        canvas = self._canvas
+        image = Image.frombuffer(
+            "RGBA", canvas.get_width_height(), canvas.buffer_rgba()
         )
         buffer = io.BytesIO()
         # Level 1: a few percent larger than the default level 6, and quicker.
-        image.save(buffer, format="png", compress_level=1)
+        image.convert("RGB").save(buffer, format="png", compress_level=1)
         return buffer.getvalue()
 
     def _data_artists(self) -> Iterator[tuple[Axes, list[Artist]]]:
@@ -244,7 +234,9 @@ class ExperimentFigure:
             widths.append(max(map(len, labels), default=0))
         return tuple(widths)
 
-    def _build(self, experiment: Experiment, window: int, on_scale: bool) -> None:
+    def _build(
+        self, experiment: Experiment, window: int, threshold: float | None
+    ) -> None:
         result, evaluation = experiment.result, experiment.evaluation
         fig = self.figure
         fig.clear()
@@ -258,7 +250,6 @@ class ExperimentFigure:
         self.curves = fig.add_subplot(grid[0])
         self.greedy = fig.add_subplot(grid[1])
         self.values = fig.add_subplot(grid[2]) if maps else None
-        threshold = evaluation.threshold if on_scale else None
         plot_learning_curves(
             result.returns, self.curves, window=window, threshold=threshold
         )
@@ -267,7 +258,6 @@ class ExperimentFigure:
             legend.remove()  # one legend for the figure, above
         self.curves.set_xmargin(0)  # from the first episode to the last
         round_x_limits(self.curves)
-        legible(self.curves)
         # y=1.0, where they go anyway: a placed title is not placed at each draw.
         title: dict[str, Any] = {"fontsize": text_points(fig), "y": 1.0}
         self.curves.set_title(f"{result.env_id}: training returns", **title)
@@ -296,14 +286,12 @@ class ExperimentFigure:
                 handles.append(Line2D([], [], label=label, **dot, **style))
         n = len(result.seeds)
         greedy.set_xticks(range(n), [str(s) for s in result.seeds])
-        greedy.set_xlim(-0.5, n - 0.5)
-        greedy.set_xlabel("seed")
+        greedy.set(xlim=(-0.5, n - 0.5), xlabel="seed")
         greedy.yaxis.set_major_locator(round_ticks())
         episodes = evaluation.returns.shape[1]
         greedy.set_title(
             f"greedy mean\n{episodes} episode{'s' * (episodes > 1)} per seed", **title
         )
-        legible(greedy)
         _figure_legend(fig, handles)
         if self.values is not None and coder is not None:
             xs, ys, values = value_grid(result.q[0], coder, MAP_POINTS)
@@ -314,8 +302,8 @@ class ExperimentFigure:
             names = OBSERVATION_NAMES.get(result.env_id, ("x", "y"))
             self.values.set(xlabel=names[0], ylabel=names[1])
             self.values.set_title(f"cost to go, seed {result.seeds[0]}", **title)
-            legible(self.values)
-            legible(self._colorbar.ax)
+        for ax in fig.axes:  # the colour bar's too
+            legible(ax)
 
     def _update_curves(self, layers: CurveLayers) -> None:
         ax = self.curves
@@ -329,7 +317,7 @@ class ExperimentFigure:
         round_x_limits(ax)
 
     def _update_greedy(
-        self, evaluation: Evaluation, on_scale: bool, rate: bool
+        self, evaluation: Evaluation, threshold: float | None, rate: bool
     ) -> None:
         means = evaluation.seed_means
         at = np.column_stack([np.arange(len(means)), means])
@@ -342,10 +330,7 @@ class ExperimentFigure:
             self.greedy.set_ylim(PROBABILITY_LIMITS)
             return
         # Its own y range (-13 would vanish on a -2,500 scale), with the threshold.
-        values = [means.min(), means.max()]
-        if evaluation.threshold is not None and on_scale:
-            values.append(evaluation.threshold)
-        low, high = min(values), max(values)
+        low, high = _span(threshold, means)
         # A tenth of the spread, and at least 5% of the scale: not a sliver.
         pad = max(0.1 * (high - low), 0.05 * max(abs(low), abs(high))) or 1.0
         shown = self.greedy.get_ylim()
@@ -370,28 +355,19 @@ class ExperimentFigure:
         )
 
 
-def on_the_scale(threshold: float | None, *values: np.ndarray) -> bool:
-    """Is ``threshold`` within :data:`OFF_SCALE` times the largest of ``values``?
-
-    Example (no threshold is on any scale: nothing to leave out):
-        >>> on_the_scale(475.0, np.array([9.0, 500.0])), on_the_scale(-1e308)
-        (True, False)
-    """
+def _on_the_scale(threshold: float | None, *values: np.ndarray) -> bool:
+    """Is ``threshold`` None, or within :data:`OFF_SCALE` times the largest |value|?"""
     if threshold is None:
         return True
     largest = max([1.0, *(float(np.abs(v).max()) for v in values if np.size(v))])
     return abs(threshold) <= OFF_SCALE * largest
 
 
-def _extremes(layers: CurveLayers, threshold: float | None) -> tuple[float, float]:
-    """The lowest and highest of what the curves panel draws."""
-    parts = [layers.faint[1], layers.mean[1]]
-    if layers.band is not None:
-        parts += list(layers.band[1:])
+def _span(threshold: float | None, *parts: np.ndarray) -> tuple[float, float]:
+    """The lowest and highest of ``parts`` and of ``threshold``, if not None."""
     if threshold is not None:
-        parts.append(np.array([threshold]))
-    low = min(float(np.min(part)) for part in parts)
-    return low, max(float(np.max(part)) for part in parts)
+        parts = (*parts, np.array([threshold]))
+    return min(float(np.min(p)) for p in parts), max(float(np.max(p)) for p in parts)
 
 
 def _map_coder(result, grids: bool = False) -> TileCoder | Discretizer | None:
@@ -403,8 +379,6 @@ def _map_coder(result, grids: bool = False) -> TileCoder | Discretizer | None:
 
 def _figure_legend(fig: Figure, handles: list[Artist]) -> None:
     """One legend above the panels: in one row if it fits the width, else in two."""
-    if not handles:
-        return
     options: dict[str, Any] = {
         "loc": "outside upper center",
         "frameon": False,

@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure, SubFigure
 
+from rlcourse.core.validation import check_range
 from rlcourse.pictures.descriptions import describe
 
 #: Category colours, colour-blind safe: Matplotlib's ``petroff10`` (Petroff 2021).
@@ -43,9 +44,9 @@ def current_scale() -> float:
     return _scale[0]
 
 
-def text_points(fig: Figure | SubFigure, relative: float = 1.0) -> float:
-    """The font size in points of ``MIN_TEXT_PX`` at ``fig``'s dpi, by ``relative``."""
-    return MIN_TEXT_PX * 72 / fig.dpi * relative * current_scale()
+def text_points(fig: Figure | SubFigure) -> float:
+    """The font size in points of ``MIN_TEXT_PX`` at ``fig``'s dpi (and projector)."""
+    return MIN_TEXT_PX * 72 / fig.dpi * current_scale()
 
 
 def line_width(width: float) -> float:
@@ -69,23 +70,12 @@ class presentation:  # noqa: N801 - used like a function: presentation(1.6)
         20.16
     """
 
-    _RC = (
-        "font.size",
-        "lines.linewidth",
-        "lines.markersize",
-        "axes.linewidth",
-        "xtick.major.width",
-        "ytick.major.width",
-        "xtick.major.size",
-        "ytick.major.size",
-    )
+    _RC: tuple[str, ...] = ("font.size", "lines.linewidth", "lines.markersize")
+    _RC += ("axes.linewidth", "xtick.major.width", "ytick.major.width")
+    _RC += ("xtick.major.size", "ytick.major.size")
 
     def __init__(self, scale: float = 1.6) -> None:
-        if isinstance(scale, bool) or not isinstance(scale, (int, float)):
-            raise TypeError(f"`scale` must be a number in [0.5, 4], got {scale!r}")
-        if not 0.5 <= scale <= 4:
-            raise ValueError(f"`scale` must be a number in [0.5, 4], got {scale!r}")
-        self.scale, self._before = float(scale), _scale[0]
+        self.scale, self._before = check_range("scale", scale, 0.5, 4), _scale[0]
         rc: dict[str, Any] = plt.rcParams  # type: ignore[assignment]
         factor = self.scale / self._before
         self._rc_before = {key: rc[key] for key in self._RC}

@@ -1,8 +1,7 @@
 """Maps of a learned table: values, greedy actions, and paths over the state space.
 
 Values are coloured on viridis, cells never updated in grey or blank;
-greedy actions are written as letters, so the map reads without colour. Each
-function takes ``ax=None``, returns the Axes and records alt text.
+greedy actions are written as letters, so the map reads without colour.
 """
 
 from __future__ import annotations
@@ -15,6 +14,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import ListedColormap
+from matplotlib.image import AxesImage
 from matplotlib.patches import Patch
 from numpy.typing import ArrayLike
 
@@ -31,37 +31,44 @@ MAX_LETTERS = 400
 HATCHES = ("//", "..", "\\\\", "xx", "--", "++")
 
 
-def _grid(
-    values: np.ndarray, discretizer: Discretizer, dims: tuple[int, int]
-) -> tuple[np.ndarray, tuple[float, float, float, float]]:
-    """Per-state values on the grid of ``dims`` (others averaged), and its extent."""
+def _grid_image(
+    ax: Axes | None,
+    values: np.ndarray,
+    discretizer: Discretizer,
+    names: Sequence[str] | None,
+    **style: Any,
+) -> tuple[Axes, np.ndarray, AxesImage, str]:
+    """Draw per-state ``values`` on the grid of the first two dimensions (others
+    averaged), labelled; return the Axes, the grid, its image and the alt text's
+    "a 3 by 2 grid of x (x) and y (y)"."""
     grid = values.reshape(discretizer.shape)
-    others = tuple(i for i in range(grid.ndim) if i not in dims)
-    if others:
-        grid = grid.mean(axis=others)
-    if dims[0] > dims[1]:
-        grid = grid.T
-    i, j = dims
+    if grid.ndim > 2:
+        grid = grid.mean(axis=tuple(range(2, grid.ndim)))
     low, high = discretizer.low, discretizer.high
-    return grid, (float(low[i]), float(high[i]), float(low[j]), float(high[j]))
+    ax = new_axes(ax)
+    image = ax.imshow(
+        grid.T,
+        origin="lower",
+        aspect="auto",
+        extent=(float(low[0]), float(high[0]), float(low[1]), float(high[1])),
+        interpolation="nearest",
+        **style,
+    )
+    names = names or ("dimension 0", "dimension 1")
+    ax.set(xlabel=names[0], ylabel=names[1])
+    columns, rows = grid.shape
+    where = f"a {columns} by {rows} grid of {names[0]} (x) and {names[1]} (y)"
+    return ax, grid, image, where
 
 
-def _check_table(q: ArrayLike, n_states: int, states: str) -> np.ndarray:
-    """``q`` as a table of ``n_states`` rows; ``states`` says whose, if not."""
+def check_table(q: ArrayLike, n_states: int, whose: str, name: str = "q") -> np.ndarray:
+    """``q`` as a table of ``n_states`` rows, else a ValueError naming ``name``."""
     q = np.asarray(q, dtype=np.float64)
     if q.ndim != 2 or q.shape[0] != n_states:
         raise ValueError(
-            f"`q` must have shape ({n_states}, n_actions) {states}, got {q.shape}"
+            f"`{name}` must have shape ({n_states}, n_actions) {whose}, got {q.shape}"
         )
     return q
-
-
-def _label_axes(
-    ax: Axes, names: Sequence[str] | None, dims: tuple[int, int]
-) -> Sequence[str]:
-    names = names or (f"dimension {dims[0]}", f"dimension {dims[1]}")
-    ax.set(xlabel=names[0], ylabel=names[1])
-    return names
 
 
 def _colorbar(
@@ -77,11 +84,11 @@ def plot_value_map(
     discretizer: Discretizer,
     ax: Axes | None = None,
     *,
-    dims: Sequence[int] = (0, 1),
     names: Sequence[str] | None = None,
 ) -> Axes:
-    """A heatmap of the state value ``max_a Q(s, a)`` over ``dims`` (x, y), the
-    other dimensions averaged; cells never updated (all Q 0) are left blank.
+    """A heatmap of the state value ``max_a Q(s, a)`` over the first two
+    dimensions (x, y), the others averaged; cells never updated (all Q 0) are
+    left blank.
 
     Example:
         >>> disc = Discretizer([0, 0], [1, 1], bins=(3, 2))
@@ -90,29 +97,17 @@ def plot_value_map(
         >>> ax.images[0].get_array().shape  # rows are y, columns are x
         (2, 3)
     """
-    q = _check_table(q, discretizer.n_states, "for this discretizer")
-    dims = (int(dims[0]), int(dims[1]))
+    q = check_table(q, discretizer.n_states, "for this discretizer")
     value = q.max(axis=1)
     if len(discretizer.shape) == 2:
         value = np.where((q == 0).all(axis=1), np.nan, value)
-    grid, extent = _grid(value, discretizer, dims)
-    ax = new_axes(ax)
-    image = ax.imshow(
-        np.ma.masked_invalid(grid.T),
-        origin="lower",
-        aspect="auto",
-        extent=extent,
-        cmap="viridis",
-        interpolation="nearest",
-    )
+    ax, grid, image, where = _grid_image(ax, value, discretizer, names, cmap="viridis")
     _colorbar(ax, image)
-    names = _label_axes(ax, names, dims)
     shown = grid[np.isfinite(grid)]
     span = f"from {shown.min():.3g} to {shown.max():.3g}" if shown.size else "empty"
     describe(
         ax,
-        f"value map: max over actions of Q on a {grid.shape[0]} by {grid.shape[1]} "
-        f"grid of {names[0]} (x) and {names[1]} (y), {span}; "
+        f"value map: max over actions of Q on {where}, {span}; "
         f"{int(np.isnan(grid).sum())} cells never updated",
     )
     return legible(ax)
@@ -125,7 +120,6 @@ def plot_policy_map(
     *,
     action_names: Sequence[str] | None = None,
     names: Sequence[str] | None = None,
-    dims: Sequence[int] = (0, 1),
 ) -> Axes:
     """The greedy action of every cell of a 2-D grid, written as a letter: the
     first of its last word ("push left" is L); cells never updated are grey.
@@ -137,8 +131,7 @@ def plot_policy_map(
         >>> sorted(t.get_text() for t in ax.texts)  # a letter per visited cell
         ['L', 'L', 'R']
     """
-    q = _check_table(q, discretizer.n_states, "for this discretizer")
-    dims = (int(dims[0]), int(dims[1]))
+    q = check_table(q, discretizer.n_states, "for this discretizer")
     if len(discretizer.shape) != 2:
         raise ValueError(
             f"plot_policy_map needs a 2-D discretizer, got shape {discretizer.shape}"
@@ -148,56 +141,38 @@ def plot_policy_map(
     letters = _letters(action_names)
     greedy = q.argmax(axis=1).astype(np.float64)
     greedy[(q == 0).all(axis=1)] = n_actions  # the "unvisited" category
-    grid, extent = _grid(greedy, discretizer, dims)
-    colours = [colour(a) for a in range(n_actions)] + [UNVISITED]
-    ax = new_axes(ax)
-    ax.imshow(
-        grid.T,
-        origin="lower",
-        aspect="auto",
-        extent=extent,
-        cmap=ListedColormap(colours),
-        vmin=-0.5,
-        vmax=n_actions + 0.5,
-        interpolation="nearest",
+    colours = ListedColormap([colour(a) for a in range(n_actions)] + [UNVISITED])
+    ax, grid, image, where = _grid_image(
+        ax, greedy, discretizer, names, cmap=colours, vmin=-0.5, vmax=n_actions + 0.5
     )
+    left, right, bottom, top = image.get_extent()
     columns, rows = grid.shape
-    width, height = (extent[1] - extent[0]) / columns, (extent[3] - extent[2]) / rows
+    width, height = (right - left) / columns, (top - bottom) / rows
+    x = left + (np.arange(columns) + 0.5) * width  # the cells' centres
+    y = bottom + (np.arange(rows) + 0.5) * height
     hatched = columns * rows > MAX_LETTERS  # letters no longer fit their cells
     hatches = [HATCHES[a % len(HATCHES)] for a in range(n_actions)]
     if not hatched:
         for (i, j), action in np.ndenumerate(grid):
             if action < n_actions:
-                x, y = extent[0] + (i + 0.5) * width, extent[2] + (j + 0.5) * height
-                ax.text(x, y, letters[int(action)], ha="center", va="center")
+                ax.text(x[i], y[j], letters[int(action)], ha="center", va="center")
     else:  # a hatch pattern per action
-        x = np.linspace(extent[0] + width / 2, extent[1] - width / 2, columns)
-        y = np.linspace(extent[2] + height / 2, extent[3] - height / 2, rows)
-        ax.contourf(
-            x,
-            y,
-            grid.T,
-            levels=np.arange(n_actions + 2) - 0.5,
-            colors="none",
-            hatches=[*hatches, ""],
-        )
-    labels = [
-        name if hatched else f"{letter}: {name}"  # the patch shows the hatch
-        for letter, name in zip(letters, action_names, strict=True)
-    ]
+        levels = np.arange(n_actions + 2) - 0.5
+        ax.contourf(x, y, grid.T, levels, colors="none", hatches=[*hatches, ""])
     handles = [
-        Patch(facecolor=c, hatch=h if hatched else None, label=t)
-        for c, h, t in zip(
-            colours, [*hatches, None], [*labels, "unvisited (blank)"], strict=True
+        Patch(
+            facecolor=colour(a),
+            hatch=hatches[a] if hatched else None,  # the patch shows the hatch
+            label=name if hatched else f"{letters[a]}: {name}",
         )
+        for a, name in enumerate(action_names)
     ]
+    handles.append(Patch(facecolor=UNVISITED, label="unvisited (blank)"))
     ax.legend(handles=handles, loc="upper left", framealpha=0.8)
-    names = _label_axes(ax, names, dims)
     counts = [int((grid == a).sum()) for a in range(n_actions + 1)]
     describe(
         ax,
-        f"policy map: greedy action on a {columns} by {rows} grid of {names[0]} "
-        f"(x) and {names[1]} (y); cells per action: "
+        f"policy map: greedy action on {where}; cells per action: "
         + ", ".join(f"{n}: {c}" for n, c in zip(action_names, counts, strict=False))
         + f"; {counts[-1]} unvisited",
     )
@@ -228,8 +203,7 @@ def plot_trajectory(
     if path.ndim != 2 or path.shape[1] != 2:
         raise ValueError(f"`observations` must have shape (T, 2), got {path.shape}")
     ax = new_axes(ax)
-    kwargs.setdefault("color", "white")
-    kwargs.setdefault("linewidth", 1.5)
+    kwargs = {"color": "white", "linewidth": 1.5, **kwargs}
     (line,) = ax.plot(path[:, 0], path[:, 1], **kwargs)
     colour_ = line.get_color()
     ax.plot(*path[0], marker="o", color=colour_, markeredgecolor="black")
@@ -249,9 +223,7 @@ def plot_grid_values(
     grid_shape: tuple[int, int],
     ax: Axes | None = None,
     *,
-    arrows: bool = True,
     env_id: str | None = None,
-    action_deltas: Sequence[tuple[int, int]] | None = None,
 ) -> Axes:
     """Values of a grid world as a heatmap, with the greedy action as arrows.
 
@@ -263,9 +235,7 @@ def plot_grid_values(
     Args:
         q: ``(rows * cols, n_actions)``; state ``s`` is the cell ``divmod(s, cols)``.
         grid_shape: ``(rows, cols)``, e.g. ``(4, 12)`` for CliffWalking.
-        arrows: Draw the greedy action of every updated cell.
         env_id: Gives each action's move (FrozenLake and CliffWalking differ).
-        action_deltas: Instead of ``env_id``, each action's ``(d_row, d_col)``.
 
     Example:
         >>> q = np.zeros((4, 4))
@@ -275,7 +245,7 @@ def plot_grid_values(
         [1.0]
     """
     rows, cols = grid_shape
-    q = _check_table(q, rows * cols, f"for a {rows}x{cols} grid")
+    q = check_table(q, rows * cols, f"for a {rows}x{cols} grid")
     ax = new_axes(ax)
     values = q.max(axis=1)
     updated = (q != 0).any(axis=1)
@@ -287,24 +257,22 @@ def plot_grid_values(
     ax.set_xticks(range(cols))
     ax.set_yticks(range(rows))
     visited = np.flatnonzero(updated)
-    if arrows:
-        moves = np.asarray(_deltas(q, env_id, action_deltas), dtype=np.float64)
-        rows_, cols_ = np.divmod(visited, cols)
-        moves = moves[q[visited].argmax(axis=1)]
-        # angles="xy": arrows follow the data axes, whose rows grow downwards.
-        ax.quiver(
-            cols_,
-            rows_,
-            moves[:, 1],
-            moves[:, 0],
-            angles="xy",
-            scale_units="xy",
-            scale=1 / 0.6,
-            pivot="middle",
-            color="white",
-            edgecolor="black",
-            linewidth=0.5,
-        )
+    rows_, cols_ = np.divmod(visited, cols)
+    moves = _deltas(q, env_id)[q[visited].argmax(axis=1)]
+    # angles="xy": arrows follow the data axes, whose rows grow downwards.
+    ax.quiver(
+        cols_,
+        rows_,
+        moves[:, 1],
+        moves[:, 0],
+        angles="xy",
+        scale_units="xy",
+        scale=1 / 0.6,
+        pivot="middle",
+        color="white",
+        edgecolor="black",
+        linewidth=0.5,
+    )
     start = float(values[0]) if values.size else float("nan")
     span = (
         f"from {values[updated].min():.3g} to {values[updated].max():.3g}"
@@ -315,28 +283,22 @@ def plot_grid_values(
         ax,
         f"grid values of a {rows} by {cols} grid world: max over actions of Q "
         f"{span} (top-left cell {start:.3g}); {len(visited)} cells updated, "
-        f"{rows * cols - len(visited)} never updated (grey)"
-        + ("; arrows show the greedy move" if arrows else ""),
+        f"{rows * cols - len(visited)} never updated (grey); arrows show the "
+        "greedy move",
     )
     return legible(ax)
 
 
-def _deltas(
-    q: np.ndarray,
-    env_id: str | None,
-    action_deltas: Sequence[tuple[int, int]] | None,
-) -> Sequence[tuple[int, int]]:
-    """Each action's ``(d_row, d_col)``, from ``action_deltas`` or ``env_id``."""
-    if action_deltas is None:
-        if env_id not in ACTION_DELTAS:
-            raise ValueError(
-                f"Arrows need each action's move: pass `env_id` (one of "
-                f"{sorted(ACTION_DELTAS)}) or `action_deltas`, got env_id={env_id!r}"
-            )
-        action_deltas = ACTION_DELTAS[env_id]
-    if len(action_deltas) != q.shape[1]:
+def _deltas(q: np.ndarray, env_id: str | None) -> np.ndarray:
+    """Each action's ``(d_row, d_col)`` in ``env_id``, one per column of ``q``."""
+    if env_id not in ACTION_DELTAS:
         raise ValueError(
-            f"`action_deltas` must have one move per action ({q.shape[1]}), "
-            f"got {len(action_deltas)}"
+            f"Arrows need each action's move: pass `env_id` (one of "
+            f"{sorted(ACTION_DELTAS)}), got env_id={env_id!r}"
         )
-    return action_deltas
+    if len(ACTION_DELTAS[env_id]) != q.shape[1]:
+        raise ValueError(
+            f"`q` must have one column per action of {env_id} "
+            f"({len(ACTION_DELTAS[env_id])}), got {q.shape[1]}"
+        )
+    return np.asarray(ACTION_DELTAS[env_id], dtype=np.float64)

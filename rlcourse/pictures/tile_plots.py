@@ -1,8 +1,6 @@
 """Pictures of tile coding over a 2-D observation: the tilings, one update's
-reach, and the learnt value (notebook 07).
-
-The numbers behind them come from pure functions (:func:`shared_fraction`,
-:func:`value_grid`), checked without drawing.
+reach, and the learnt value (notebook 07), their numbers from pure functions
+(:func:`shared_fraction`, :func:`value_grid`).
 """
 
 from __future__ import annotations
@@ -20,6 +18,7 @@ from rlcourse.core.discretization import Discretizer
 from rlcourse.core.tiles import TileCoder
 from rlcourse.pictures.descriptions import describe
 from rlcourse.pictures.figure_style import new_axes
+from rlcourse.pictures.maps import check_table
 
 
 def _check_2d(coder: TileCoder | Discretizer, kinds: tuple = (TileCoder,)) -> None:
@@ -78,20 +77,13 @@ def value_grid(
         >>> xs, ys, v = value_grid(np.ones((coder.n_features, 3)), coder, 5)
         >>> v.shape, float(v.max())  # two tilings of weight 1
         ((5, 5), 2.0)
-        >>> grid = Discretizer([0.0, 0.0], [1.0, 1.0], bins=2)
-        >>> value_grid(np.arange(8.0).reshape(4, 2), grid, 2)[2].tolist()
-        [[1.0, 5.0], [3.0, 7.0]]
     """
     xs, ys, grid = _box_grid(coder, resolution, (TileCoder, Discretizer))
     if isinstance(coder, TileCoder):
         values = coder.value(weights, grid).max(axis=-1)
     else:  # each point's row of the table
-        table = np.asarray(weights, dtype=np.float64)
-        if table.ndim != 2 or table.shape[0] != coder.n_states:
-            raise ValueError(
-                f"`weights` must be a Q-table of shape ({coder.n_states}, "
-                f"n_actions) for this grid of bins {coder.bins}, got {table.shape}"
-            )
+        whose = f"for this grid of bins {coder.bins}"
+        table = check_table(weights, coder.n_states, whose, name="weights")
         values = table[coder(grid)].max(axis=-1)
     return xs, ys, values.reshape(resolution, resolution)
 
