@@ -24,7 +24,6 @@ from rlcourse.core.config import QLearningConfig, planning_conflict
 from rlcourse.core.discretization import Discretizer
 from rlcourse.core.environments import (
     Resolved,
-    check_supported,
     config_or_preset,
     encoder,
     resolve,
@@ -85,32 +84,28 @@ def choose_engine(
         return engine
     from rlcourse import fast  # numba loads only when an engine is chosen
 
-    if engine == "fast":
-        if unsupported is None:
-            check_supported(env_id, env_kwargs)
-        elif (reason := unsupported(env_id, env_kwargs)) is not None:
-            raise ValueError(
-                f"engine='fast' cannot run {env_id!r} with env_kwargs="
-                f"{env_kwargs!r}: {reason}. Use engine='gymnasium' or engine='auto'."
-            )
-        if not fast.available():
-            raise RuntimeError(
-                f"engine='fast' needs numba, which is not available "
-                f"({fast.import_error() or 'disabled'}). Install it with "
-                f"`pip install numba`, or use engine='gymnasium'."
-            )
-        return "fast"
     reason = (unsupported or unsupported_reason)(env_id, env_kwargs)
+    if reason is not None and engine == "fast":
+        raise ValueError(
+            f"engine='fast' cannot run {env_id!r} with env_kwargs="
+            f"{env_kwargs!r}: {reason}. Use engine='gymnasium' or engine='auto'."
+        )
     if reason is not None:
         return "gymnasium"
-    if not fast.available():
-        warnings.warn(
-            f"numba is not available ({fast.import_error() or 'disabled'}); running "
-            f"{env_id} on the slower reference engine",
-            stacklevel=3,
+    if fast.available():
+        return "fast"
+    missing = fast.import_error() or "disabled"
+    if engine == "fast":
+        raise RuntimeError(
+            f"engine='fast' needs numba, which is not available ({missing}). "
+            f"Install it with `pip install numba`, or use engine='gymnasium'."
         )
-        return "gymnasium"
-    return "fast"
+    warnings.warn(
+        f"numba is not available ({missing}); running {env_id} on the slower "
+        f"reference engine",
+        stacklevel=3,
+    )
+    return "gymnasium"
 
 
 def train(
@@ -283,8 +278,8 @@ def _referee(fast_run, real_run, episodes: int, env_id: str) -> None:
 
 def evaluate_tables(
     q: np.ndarray,
-    env_id: str,
-    discretizer: Discretizer | None = None,
+    env_id: str | Resolved,
+    discretizer: Discretizer | TileCoder | None = None,
     *,
     env_kwargs: dict | None = None,
     seeds: Sequence[int] | None = None,
@@ -301,7 +296,8 @@ def evaluate_tables(
 
     Args:
         q: The Q-tables, ``(n_tables, n_states, n_actions)``, or one 2-D table.
-        env_id, env_kwargs, engine, progress: As in :func:`train`.
+        env_id, env_kwargs, engine, progress: As in :func:`train`; ``env_id``
+            may also be an environment already checked (``resolve(env_id)``).
         discretizer: The Discretizer; None for a Discrete space; the TileCoder
             of tile-coded weights ``(n_tables, n_features, n_actions)``.
         seeds: A label per table (the training seeds); default 0, 1, ...
@@ -322,25 +318,11 @@ def evaluate_tables(
         >>> result.mean, result.engine, result.referee_episodes
         (-13.0, 'fast', 1)
     """
-    env = resolve(env_id, env_kwargs, engine)  # as train does: Taxi-v3 is Taxi-v4
-    return _evaluate(env, q, discretizer, seeds, episodes, seed, engine,
-                     referee_episodes, progress)  # fmt: skip
-
-
-def _evaluate(
-    setup: Resolved,
-    q: np.ndarray,
-    discretizer: Discretizer | TileCoder | None,
-    seeds: Sequence[int] | None,
-    episodes: int,
-    seed: int,
-    engine: str = "auto",
-    referee_episodes: int = 1,
-    progress: bool | None = None,
-) -> Evaluation:
-    """:func:`evaluate_tables` on an environment already resolved."""
     from rlcourse import fast  # numba loads only when used
 
+    setup = env_id
+    if not isinstance(setup, Resolved):  # as train does: Taxi-v3 is Taxi-v4
+        setup = resolve(setup, env_kwargs, engine)
     env_id = setup.env_id
     episodes = check_int("episodes", episodes, minimum=1)
     seed = check_int("seed", seed, minimum=0)
@@ -411,8 +393,10 @@ def evaluate(
             f"`result` must be a TrainingResult, got {type(result).__name__}"
         )
     env = result.resolved or resolve(result.env_id, result.env_kwargs, engine)
-    return _evaluate(env, result.q, result.discretizer, result.seeds, episodes,
-                     seed, engine, referee_episodes, progress)  # fmt: skip
+    return evaluate_tables(
+        result.q, env, result.discretizer, seeds=result.seeds, progress=progress,
+        episodes=episodes, seed=seed, engine=engine, referee_episodes=referee_episodes,
+    )  # fmt: skip
 
 
 def learning_progress(
@@ -455,7 +439,10 @@ def learning_progress(
         raise KeyboardInterrupt
     snapshots = cast(dict[int, np.ndarray], run.snapshots)  # asked for: not None
     evaluations = tuple(
-        _evaluate(env, snapshots[n], coder, seeds, episodes, seed) for n in stops
+        evaluate_tables(
+            snapshots[n], env, coder, seeds=seeds, episodes=episodes, seed=seed
+        )
+        for n in stops
     )
     means = np.array([e.seed_means for e in evaluations])
     return Progress(tuple(stops), means, seeds, evaluations, run.q, coder)

@@ -52,6 +52,9 @@ _ENGINES = ("gymnasium", "fast")
 MAX_META_CHARS = 65_536
 #: Deflate makes at most 1032 bytes of one: no honest member states more.
 _DEFLATE_RATIO = 1032
+#: What reading a damaged file raises (RecursionError: JSON nested too deep).
+_INVALID = (ValueError, TypeError, KeyError, OSError, EOFError, RecursionError,
+            zipfile.BadZipFile, gym.error.Error)  # fmt: skip
 
 
 def save(result: TrainingResult, path: str | os.PathLike) -> None:
@@ -166,16 +169,7 @@ def load(
                 return _read(npz, os.fstat(f.fileno()).st_size, max_bytes)
     except FileNotFoundError:
         raise
-    except (
-        ValueError,
-        TypeError,
-        KeyError,
-        OSError,
-        EOFError,
-        RecursionError,  # JSON nested too deep
-        zipfile.BadZipFile,
-        gym.error.Error,
-    ) as err:
+    except _INVALID as err:
         raise ValueError(
             f"{os.fspath(path)!r} is not a valid rlcourse file: {err}"
         ) from None
@@ -198,12 +192,7 @@ def _read(npz, file_size: int, max_bytes: int | None) -> TrainingResult:
     env_id, env_kwargs = _environment(meta)
     _check_form(headers, config, meta)
     total = sum(headers[name].n_bytes for name in _ARRAYS)
-    if max_bytes is not None and total > max_bytes:
-        raise ValueError(
-            f"its arrays would take {format_bytes(total)}, more than max_bytes="
-            f"{max_bytes} ({format_bytes(max_bytes)}); pass load(path, max_bytes=None) "
-            f"to read it anyway"
-        )
+    _check_max_bytes("its arrays", total, max_bytes)
     env = resolve(env_id, env_kwargs).fit(config)
     states, actions = env.table_shape(config)
     expected = (headers["q"].shape[0], states, actions)
@@ -213,13 +202,8 @@ def _read(npz, file_size: int, max_bytes: int | None) -> TrainingResult:
             f"of {env_id}: expected {expected} ({states} states, {actions} actions)"
         )
     coder = coder_bytes(env.observation_space, config.bins, config.tilings)
-    if max_bytes is not None and total + coder > max_bytes:
-        raise ValueError(
-            f"its arrays ({format_bytes(total)}) and their discretizer "
-            f"({format_bytes(coder)}) would take {format_bytes(total + coder)}, "
-            f"more than max_bytes={max_bytes} ({format_bytes(max_bytes)}); pass "
-            f"load(path, max_bytes=None) to read it anyway"
-        )
+    both = f"its arrays ({format_bytes(total)}) and their discretizer"
+    _check_max_bytes(f"{both} ({format_bytes(coder)})", total + coder, max_bytes)
     for name, header in headers.items():
         held = infos[f"{name}.npy"].file_size - header.offset
         if header.n_bytes > held:
@@ -243,6 +227,15 @@ def _read(npz, file_size: int, max_bytes: int | None) -> TrainingResult:
     )
     object.__setattr__(result, "resolved", env)  # for evaluate to reuse
     return result
+
+
+def _check_max_bytes(what: str, n_bytes: int, max_bytes: int | None) -> None:
+    if max_bytes is not None and n_bytes > max_bytes:
+        raise ValueError(
+            f"{what} would take {format_bytes(n_bytes)}, more than max_bytes="
+            f"{max_bytes} ({format_bytes(max_bytes)}); pass load(path, max_bytes=None) "
+            f"to read it anyway"
+        )
 
 
 def _members(archive: zipfile.ZipFile, file_size: int) -> dict[str, zipfile.ZipInfo]:

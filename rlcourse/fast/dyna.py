@@ -109,16 +109,9 @@ def world(env_id: str, env_kwargs: dict[str, Any] | None) -> World:
         else:
             before = after = toytext.tables(inner)
             change_at = INT64_MAX
-    return World(  # one width: a maze has one outcome per pair, toy text one table
-        probs=np.stack([before.probs, after.probs]),
-        next_states=np.stack([before.next_states, after.next_states]),
-        rewards=np.stack([before.rewards, after.rewards]),
-        terminals=np.stack([before.terminals, after.terminals]),
-        n_outcomes=np.stack([before.n_outcomes, after.n_outcomes]),
-        initial=before.initial,
-        change_at=int(change_at),
-        time_limit=int(limit),
-    )
+    # probs ... n_outcomes, each before and after (a maze has one outcome per pair)
+    stacked = [np.stack(pair) for pair in zip(before[:5], after[:5], strict=True)]
+    return World._make([*stacked, before.initial, int(change_at), int(limit)])
 
 
 def _maze_tables(grid: Sequence[str]) -> toytext.Tables:
