@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from rlcourse.fast import cartpole, mountaincar
-from rlcourse.fast.support import PHYSICS as SPECS
+from rlcourse.fast.engine import PHYSICS as SPECS
 
 
 def cartpole_controller(obs: np.ndarray) -> int:

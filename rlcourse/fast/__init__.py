@@ -26,9 +26,9 @@ Example:
 from __future__ import annotations
 
 from rlcourse.fast._jit import IMPORT_ERROR
+from rlcourse.fast.engine import PHYSICS, supports
 from rlcourse.fast.maximization_bias import maximization_bias_runs
 from rlcourse.fast.parallel import FastEvaluation, FastRun, evaluate_greedy, train_seeds
-from rlcourse.fast.support import PHYSICS, supports
 
 __all__ = [
     "PHYSICS",

@@ -1,9 +1,16 @@
-"""Whole episodes of CartPole and MountainCar: :mod:`rlcourse.core.training`'s loop."""
+"""CartPole and MountainCar compiled: which the fast engine reproduces
+(:data:`PHYSICS`, :func:`supports`), and whole episodes of
+:mod:`rlcourse.core.training`'s loop on them.
+"""
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple, cast
+
+import gymnasium as gym
 import numpy as np
 
+from rlcourse.core.environments import FACTS, unsupported_reason
 from rlcourse.fast import cartpole, mountaincar
 from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import (
@@ -13,7 +20,44 @@ from rlcourse.fast.agent import (
     td_step,
     visit_step,
 )
-from rlcourse.fast.support import CARTPOLE
+
+#: Physics codes of the compiled environments (see :func:`env_step`).
+CARTPOLE = 0
+MOUNTAINCAR = 1
+
+
+class EnvSpec(NamedTuple):
+    """What the compiled loop needs to know about one physics environment."""
+
+    code: int  # CARTPOLE or MOUNTAINCAR
+    n_obs: int  # the observation's (and the float64 state's) length
+    n_actions: int
+    time_limit: int  # gym.spec(env_id).max_episode_steps
+
+
+_KERNELS = {"cartpole": (CARTPOLE, cartpole), "mountaincar": (MOUNTAINCAR, mountaincar)}
+
+#: Physics environments reproduced exactly, read from ``FACTS`` and ``gym.spec``.
+PHYSICS = {
+    env_id: EnvSpec(
+        _KERNELS[f.fast][0],
+        _KERNELS[f.fast][1].N_OBS,
+        _KERNELS[f.fast][1].N_ACTIONS,
+        cast(int, gym.spec(env_id).max_episode_steps),  # registered with one
+    )
+    for env_id, f in FACTS.items()
+    if f.fast in _KERNELS
+}
+
+
+def supports(env_id: str, env_kwargs: dict[str, Any] | None = None) -> bool:
+    """Whether the fast engine reproduces ``gym.make(env_id, **env_kwargs)``.
+
+    Example:
+        >>> supports("FrozenLake-v1", {"is_slippery": False}), supports("Acrobot-v1")
+        (True, False)
+    """
+    return unsupported_reason(env_id, env_kwargs) is None
 
 
 @jit
