@@ -101,12 +101,6 @@ def _beta_tails(x: float, a: float, b: float) -> tuple[float, float]:
     ``d_{2m+1} = -(a + m)(a + b + m) x / ((a + 2m)(a + 2m + 1))``; above
     ``x = (a + 1) / (a + b + 2)`` it computes the smaller tail,
     ``I_{1-x}(b, a)``, to keep its relative precision.
-
-    Example:
-        >>> [round(t, 12) for t in _beta_tails(0.5, 2.0, 2.0)]  # symmetric
-        [0.5, 0.5]
-        >>> [round(t, 12) for t in _beta_tails(0.3, 1.0, 1.0)]  # uniform
-        [0.3, 0.7]
     """
     # x^a (1 - x)^b / B(a, b), in logs: log1p keeps (1 - x)^b exact for tiny x.
     front = math.exp(a * math.log(x) + b * math.log1p(-x) - _log_beta(a, b))

@@ -6,16 +6,13 @@ seeded result, the instructor runs once::
     python -m rlcourse.teaching.announced precompute lesson04.zip CartPole-v1 \\
         '{"alpha": 0.3}' '{"alpha": 0.3, "gamma": 0.9}'
 
-and points the kernels at the file (``RLCOURSE_ANNOUNCED``, or an explorer's
-``announced`` argument): a setting found there is shown without training. The
-zip holds ``index.json`` (each evaluation), ``0.npz``, ... (each training
-result, :func:`rlcourse.storage.save`) and ``0.png``, ... (each figure).
-
-**Trust.** :func:`load_announced` refuses by default a file this user could
-have planted: one it may write, or in a folder it may write (under Zero to
-JupyterHub every student is user 1000). Then it believes nothing: every field
-is checked, all members read within one budget of bytes, each evaluation
-re-played, each training's first episodes re-trained, each picture re-drawn.
+and points the kernels at the zip (``RLCOURSE_ANNOUNCED``, or an explorer's
+``announced``): a setting found there is shown without training.
+:func:`load_announced` refuses a file this user could have planted (one it may
+write, or in a folder it may write: under Zero to JupyterHub every student is
+user 1000), then believes nothing: each field is checked, all members read
+within one budget of bytes, and each evaluation, training prefix and picture
+made again.
 
 Example:
     >>> import pathlib, tempfile
@@ -130,27 +127,27 @@ def precompute(
 
     ``path`` is replaced whole, writable by its owner only; each of
     ``settings`` maps config fields to change in ``base`` (None: the preset).
-    Returns the experiments; an interrupted training writes nothing.
+    The zip holds ``index.json`` (the evaluations) and, per setting ``k``,
+    ``k.npz`` (:func:`rlcourse.storage.save`) and ``k.png``. Returns the
+    experiments; an interrupted training writes nothing.
     """
     env_id, base = config_or_preset(env_id, base)
     if not 1 <= len(settings) <= MAX_SETTINGS:
         raise ValueError(f"`settings` must hold 1 to {MAX_SETTINGS}, got {settings!r}")
     check_int("eval_episodes", eval_episodes, minimum=1, maximum=MAX_EVAL_EPISODES)
-    experiments = []
-    for setting in settings:
-        config = dataclasses.replace(base, **setting)
-        experiment = run_experiment(
-            env_id, config, seeds, engine, eval_episodes, env_kwargs=env_kwargs
-        )
-        if experiment.result.interrupted:  # a part of a training is not announced
-            raise KeyboardInterrupt
-        experiments.append(experiment)
     entries: list[dict] = []
+    experiments, members = [], {}
     drawn_as = ExperimentFigure(figsize=figsize, dpi=DPI).drawn_as(window)
     index = dict(format=FORMAT, version=VERSION, settings=entries, drawn_as=drawn_as)
     with tempfile.TemporaryDirectory() as folder:
-        members = {}
-        for k, experiment in enumerate(experiments):
+        for k, setting in enumerate(settings):
+            config = dataclasses.replace(base, **setting)
+            experiment = run_experiment(
+                env_id, config, seeds, engine, eval_episodes, env_kwargs=env_kwargs
+            )
+            if experiment.result.interrupted:  # a part of a training is not announced
+                raise KeyboardInterrupt
+            experiments.append(experiment)
             picture = ExperimentFigure(figsize=figsize, dpi=DPI)
             picture.draw(experiment, window=window)
             members[f"{k}.png"] = picture.png()
