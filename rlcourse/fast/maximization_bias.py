@@ -160,8 +160,7 @@ def maximization_bias_runs(
 
 def _starting_table(q_init, config: QLearningConfig, n_actions: int) -> np.ndarray:
     """The ``(2, n_actions)`` table every run starts from."""
-    if q_init is None:
-        return np.full((2, n_actions), config.q_init)
+    q_init = config.q_init if q_init is None else q_init
     number = isinstance(q_init, numbers.Real) and not isinstance(q_init, bool)
     table = np.full((2, n_actions), float(q_init)) if number else np.asarray(q_init)
     if table.shape != (2, n_actions) or not np.issubdtype(table.dtype, np.number):

@@ -41,17 +41,15 @@ _RECORD = "rlcourse"  # a student copy's record, in the notebook's metadata
 
 def _marker(line: str, number: int) -> str | None:
     """The marker on ``line`` (nbgrader's order: BEGIN SOLUTION first), or None."""
-    for marker in MARKERS:
-        if marker in line:
-            return marker
-    if _NEAR_MISS.search(line):
+    marker = next((marker for marker in MARKERS if marker in line), None)
+    if marker is None and _NEAR_MISS.search(line):
         raise ValueError(
             f"line {number}: {line.strip()!r} looks like a solution marker but is "
             "not one, so nbgrader would leave what follows in the student copy; "
             "write it exactly (upper case, one space): '### BEGIN SOLUTION', "
             "'### END SOLUTION', '### BEGIN HIDDEN TESTS' or '### END HIDDEN TESTS'"
         )
-    return None
+    return marker
 
 
 def _indent(line: str) -> str:
