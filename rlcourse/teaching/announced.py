@@ -312,13 +312,9 @@ def _setting(budget: _Budget, k: int, entry: dict, folder: Path) -> tuple:
     png = budget.read(entry["png"])
     if not png.startswith(PNG_SIGNATURE):
         raise ValueError(f"member {entry['png']!r} is not a PNG image")
+    episodes, engine = entry["eval_episodes"], entry["engine"]
     key = result_key(
-        result.env_id,
-        result.config,
-        result.seeds,
-        entry["eval_episodes"],
-        entry["engine"],
-        result.env_kwargs,
+        result.env_id, result.config, result.seeds, episodes, engine, result.env_kwargs
     )
     return key, label, entry["png"], experiment, png
 
