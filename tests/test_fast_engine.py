@@ -310,3 +310,14 @@ def test_a_shrinking_step_is_the_same_on_both_engines(env_id, config, env_kwargs
     assert_same_training(quick, train(env_id, config, engine="gymnasium", **kwargs))
     constant = train(env_id, dataclasses.replace(config, omega=None), **kwargs)
     assert not np.array_equal(quick.q, constant.q)  # omega really is used
+
+
+def test_the_public_fast_functions_refuse_a_table_or_discretizer_that_does_not_fit():
+    # The kernels index the table unchecked, so fast.* checks before calling them.
+    cfg = dataclasses.replace(config_for("CartPole-v1"), episodes=2)
+    disc = Discretizer(cfg.low, cfg.high, cfg.bins)
+    with pytest.raises(ValueError, match=r"`q` must have shape \(n_tables, 864, 2\)"):
+        fast.evaluate_greedy("CartPole-v1", {}, np.zeros((10, 2)), disc, 1, seed=0)
+    two_dims = Discretizer([-1.0, -1.0], [1.0, 1.0], (3, 3))
+    with pytest.raises(ValueError, match="needs a discretizer with 4 dimensions"):
+        fast.train_seeds("CartPole-v1", {}, cfg, [0], two_dims, epsilon_schedule(cfg))

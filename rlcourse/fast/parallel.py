@@ -77,7 +77,6 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
     ``train(q, env_rng, agent_rng, epsilons, first, stop, alpha, gamma, omega,
     truncation_is_terminal, algorithm, counts, returns, lengths)`` and
     ``evaluate(q, env_rng, returns, lengths, terminated)`` then run one table.
-    A physics ``discretizer`` is trusted to fit the space (engines checked it).
     """
     check_supported(env_id, env_kwargs)
     if env_id not in PHYSICS:  # toy text: run from its transition tables
@@ -96,6 +95,11 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
         return _Problem(n_states, n_actions, train, evaluate, kernels)
     spec = PHYSICS[env_id]
     limit = cast(int, spec_time_limit(env_id, env_kwargs))  # physics: the spec's
+    if discretizer is None or len(discretizer.bins) != spec.n_obs:
+        raise ValueError(
+            f"{env_id} observes {spec.n_obs} numbers and needs a discretizer "
+            f"with {spec.n_obs} dimensions, got {discretizer!r}"
+        )
     if isinstance(discretizer, TileCoder) and discretizer.tilings > 1:
         return _tile_problem(spec, limit, discretizer)
     if isinstance(discretizer, TileCoder):  # one tiling is the grid of bins
@@ -290,6 +294,12 @@ def evaluate_greedy(
     say_if_compiling(problem.kernels[1], f"evaluating on {env_id}")
     q = np.asarray(q, dtype=np.float64)
     q = np.ascontiguousarray(q[np.newaxis] if q.ndim == 2 else q)  # one 2-D table
+    # The kernels index q unchecked: a table of the wrong shape is refused here.
+    if q.shape[1:] != (problem.n_states, problem.n_actions):
+        raise ValueError(
+            f"`q` must have shape (n_tables, {problem.n_states}, "
+            f"{problem.n_actions}) for {env_id}, got {q.shape}"
+        )
     n, episodes = q.shape[0], int(episodes)
     returns = np.zeros((n, episodes))
     lengths = np.zeros((n, episodes), dtype=np.int64)
