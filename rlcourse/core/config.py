@@ -151,7 +151,13 @@ class QLearningConfig:
                     f"`{name}` was given ({value!r}) but `bins` is None; bounds "
                     f"only make sense with bins"
                 )
-            object.__setattr__(self, name, _as_bounds(name, value))
+            bounds = _as_bounds(name, value)
+            if isinstance(self.bins, tuple) and len(bounds) != len(self.bins):
+                raise ValueError(
+                    f"`{name}` must have one entry per dimension of `bins` "
+                    f"({len(self.bins)}), got {len(bounds)}: {bounds!r}"
+                )
+            object.__setattr__(self, name, bounds)
         if self.low is not None and self.high is not None:
             if len(self.low) != len(self.high):
                 raise ValueError(
@@ -163,14 +169,6 @@ class QLearningConfig:
                     raise ValueError(
                         f"`high[{i}]` must be greater than `low[{i}]`, got "
                         f"low={lo!r}, high={hi!r}"
-                    )
-        if isinstance(self.bins, tuple):
-            for name in ("low", "high"):
-                value = getattr(self, name)
-                if value is not None and len(value) != len(self.bins):
-                    raise ValueError(
-                        f"`{name}` must have one entry per dimension of `bins` "
-                        f"({len(self.bins)}), got {len(value)}: {value!r}"
                     )
 
 

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from rlcourse.core.mazes import MOVES, move
 from rlcourse.core.planning import value_iteration
 from rlcourse.core.validation import check_range
 
@@ -49,9 +50,8 @@ MAP = (
 ROWS, COLUMNS = len(MAP), len(MAP[0])
 #: What a step into each ending cell pays.
 ENDINGS = {"1": 1.0, "T": 10.0, "C": -10.0}
-#: The actions, in CliffWalking's order, and the move ``(d_row, d_col)`` of each.
+#: The actions, in CliffWalking's order; the moves are the mazes' (``MOVES``).
 UP, RIGHT, DOWN, LEFT = 0, 1, 2, 3
-MOVES = ((-1, 0), (0, 1), (1, 0), (0, -1))
 START = next((r, c) for r, row in enumerate(MAP) for c, x in enumerate(row) if x == "S")
 #: The row next to the cliff: one slip there can fall in.
 CLIFF_SIDE = ROWS - 2
@@ -117,9 +117,7 @@ def _cell(state: int) -> tuple[int, int]:
 
 def _moved(cell: tuple[int, int], action: int) -> tuple[int, int]:
     """Where ``action`` takes the agent from ``cell`` when it goes as meant."""
-    row, column = cell[0] + MOVES[action][0], cell[1] + MOVES[action][1]
-    inside = 0 <= row < ROWS and 0 <= column < COLUMNS
-    return (row, column) if inside and MAP[row][column] != "#" else cell
+    return divmod(move(MAP, cell[0] * COLUMNS + cell[1], action), COLUMNS)
 
 
 def transitions(noise: float, living_reward: float) -> dict:

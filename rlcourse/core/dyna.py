@@ -41,7 +41,6 @@ def planning_rng(seed: int) -> np.random.Generator:
 
     Seeded with ``(seed, 2)``: apart from the world's (``seed``) and the
     agent's (:func:`~rlcourse.core.exploration.agent_rng`, ``(seed, 1)``).
-
     """
     return np.random.default_rng([seed, 2])
 
@@ -162,9 +161,8 @@ def train_dyna_episode(
 ) -> tuple[float, int]:
     """Play one epsilon-greedy episode of Dyna-Q: (return, steps).
 
-    :func:`rlcourse.core.training.train_one_episode`'s Q-learning with
-    :func:`dyna_q_step` in place of the update: ``rng`` chooses the real
-    actions, ``plan_rng`` the planned pairs; ``seed`` goes to ``env.reset``.
+    :func:`~rlcourse.core.training.train_one_episode`'s Q-learning with
+    :func:`dyna_q_step` as the update; ``plan_rng`` draws the planned pairs.
     """
     encode, _ = encoder(env, None)
     obs, _ = env.reset(seed=seed)
@@ -241,11 +239,8 @@ def check_deterministic(setup: Resolved) -> None:
 def train_reference(
     setup: Resolved, config: QLearningConfig, seeds: tuple[int, ...], bar
 ) -> tuple:
-    """Dyna-Q on the real environment, every seed: the ``"gymnasium"`` engine.
-
-    Arguments checked by :func:`rlcourse.train`; returns ``(returns, lengths,
-    q, done)``, ``done`` the episodes every seed finished.
-    """
+    """Dyna-Q on the real environment, every seed checked by :func:`rlcourse.train`:
+    ``(returns, lengths, q, done)``, ``done`` the episodes every seed finished."""
     n_states, n_actions = setup.table_shape(config)
     q = np.full((len(seeds), n_states, n_actions), config.q_init)
     kappa = config.kappa or 0.0

@@ -83,15 +83,11 @@ _CLIFF = EnvFacts(
 # rlcourse.core.mazes: up, right, down, left
 _MAZE = EnvFacts(action_deltas=((-1, 0), (0, 1), (1, 0), (0, -1)))
 _CARTPOLE = EnvFacts(
-    observation_names=(
-        "cart position",
-        "cart velocity",
-        "pole angle",
-        "pole angular velocity",
-    ),
+    observation_names=("cart position", "cart velocity", "pole angle",
+                       "pole angular velocity"),
     action_names=("push left", "push right"),
     fast="cartpole",
-)
+)  # fmt: skip
 
 #: Every environment the package knows, by Gymnasium id.
 # fmt: off

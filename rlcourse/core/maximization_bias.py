@@ -34,7 +34,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rlcourse.core.validation import check_env_step, check_int
+from rlcourse.core.validation import check_env_step, check_int, check_range
 
 #: The observations of A (the start) and B, and A's two actions.
 A, B = 0, 1
@@ -99,15 +99,13 @@ class MaximizationBiasEnv(gym.Env):
             raise ValueError(allowed)
         if not np.isfinite(means).all():
             raise ValueError(f"`mean` must be finite, got {mean!r}")
-        if not (np.isfinite(std) and std > 0):
-            raise ValueError(f"`std` must be a finite number > 0, got {std!r}")
+        std = check_range("std", std, 0, np.inf, low_open=True, high_open=True)
         self.observation_space = spaces.Discrete(2)
-        self.action_space = spaces.Discrete(int(n_actions))
+        self.action_space = spaces.Discrete(n_actions)
         #: B's mean reward for each action, float64 ``(n_actions,)``.
-        self.means = np.broadcast_to(means, (int(n_actions),)).copy()
-        self.mean = float(means) if means.ndim == 0 else self.means.copy()
-        self.std = float(std)
-        self.masks = action_masks(int(n_actions))
+        self.means = np.broadcast_to(means, (n_actions,)).copy()
+        self.std = std
+        self.masks = action_masks(n_actions)
         self.state: int | None = None
 
     def action_mask(self, state: int) -> np.ndarray:

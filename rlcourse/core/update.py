@@ -78,14 +78,7 @@ def check_step(
     next_action: int = 0,
     epsilon: float = 0.0,
 ) -> None:
-    """Refuse an update that would corrupt ``q`` silently, at O(1) cost.
-
-    Example:
-        >>> check_step(np.zeros((3, 2), dtype=int), 0, 1, 2, alpha=0.5, gamma=0.9)
-        Traceback (most recent call last):
-        ...
-        TypeError: `q` must be a float array (an int table truncates every update), got dtype int64
-    """  # noqa: E501
+    """Refuse an update that would corrupt ``q`` silently, at O(1) when fine."""
     try:
         rows, columns = q.shape
         fine = (
@@ -100,12 +93,8 @@ def check_step(
         )
     except (AttributeError, TypeError, ValueError):  # not an array, not numbers
         fine = False
-    if not fine:
-        _explain(q, state, action, next_state, alpha, gamma, next_action, epsilon)
-
-
-def _explain(q, state, action, next_state, alpha, gamma, next_action, epsilon) -> None:
-    """Raise the error :func:`check_step` found, naming the argument."""
+    if fine:
+        return
     if not isinstance(q, np.ndarray) or q.ndim != 2:
         shape = getattr(q, "shape", None)
         raise TypeError(

@@ -85,22 +85,20 @@ def check_bins(bins: Any, n_dims: int | None = None) -> tuple[int, ...]:
         >>> check_bins(3, n_dims=2)
         (3, 3)
     """
-    if isinstance(bins, numbers.Integral) and not isinstance(bins, bool):
-        if bins < 1:
-            raise ValueError(f"`bins` must hold ints >= 1, got {bins!r}")
-        return (int(bins),) * (1 if n_dims is None else n_dims)
+    given = bins
+    if isinstance(bins, numbers.Integral):
+        bins = (bins,) * (1 if n_dims is None else n_dims)
     try:
         bins = tuple(bins)
     except TypeError:
-        raise TypeError(
-            f"`bins` must be an int or a sequence of ints, got {bins!r}"
-        ) from None
-    if not bins or not all(
+        bins = ()
+    ints = all(
         isinstance(b, numbers.Integral) and not isinstance(b, bool) for b in bins
-    ):
-        raise TypeError(f"`bins` must be an int or a sequence of ints, got {bins!r}")
+    )
+    if not bins or not ints:
+        raise TypeError(f"`bins` must be an int or a sequence of ints, got {given!r}")
     if any(b < 1 for b in bins):
-        raise ValueError(f"`bins` must hold ints >= 1, got {bins!r}")
+        raise ValueError(f"`bins` must hold ints >= 1, got {given!r}")
     if n_dims is not None and len(bins) != n_dims:
         raise ValueError(
             f"`bins` must have one entry per dimension ({n_dims}), got "
