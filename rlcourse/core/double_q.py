@@ -93,8 +93,7 @@ class DoubleQResult:
 
     Attributes:
         q1, q2: The two tables, shape ``(n_states, n_actions)``.
-        returns, lengths: The return and step count of each training episode.
-        seed: The training seed.
+        returns, lengths: The return and step count of each episode of ``seed``.
     """
 
     q1: np.ndarray

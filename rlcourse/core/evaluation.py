@@ -34,8 +34,7 @@ class Evaluation:
         returns: Return of each evaluation episode, ``(n_seeds, episodes)``.
         lengths, terminated: Steps of each episode, and whether it ended by
             termination rather than by the time limit; same shape.
-        seeds: The training seeds, one per row.
-        env_id: The environment evaluated on.
+        seeds, env_id: The training seeds, one per row, and the environment.
         threshold: The spec's ``reward_threshold``, None where it has none.
         engine: Who played: ``"fast"`` or ``"gymnasium"``.
         referee_episodes: How many of each table's first episodes were

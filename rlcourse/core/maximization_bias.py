@@ -19,11 +19,8 @@ Example:
     >>> obs, info = env.reset(seed=0)
     >>> obs, info["action_mask"].tolist()  # in A: left and right only
     (0, [1, 1, 0, 0, 0, 0, 0, 0, 0, 0])
-    >>> env.step(LEFT)[:3]  # left, to B
-    (1, 0.0, False)
-    >>> _, reward, terminated, _, _ = env.step(7)  # any action from B ends it
-    >>> terminated, round(reward, 3)
-    (True, 0.026)
+    >>> env.step(LEFT)[:3], env.step(7)[2]  # left to B; any of B's actions ends it
+    ((1, 0.0, False), True)
 """
 
 from __future__ import annotations

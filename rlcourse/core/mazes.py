@@ -1,16 +1,13 @@
 """The mazes of Sutton & Barto's chapter 8, as Gymnasium environments.
 
-Three grids of 6 rows by 9 columns (row 0 at the top; ``S`` the start, ``G``
-the goal, ``#`` a wall): the **Dyna maze** (Example 8.1); the **blocking
-maze** (Example 8.2), whose gap moves from the right end to the left after
-1,000 steps; the **shortcut maze** (Example 8.3), where a second gap opens on
-the right after 3,000 steps (ids in :data:`MAZES`). The actions move up,
-right, down and left; a move into a wall or off the grid stays put. Only the
-step into G pays (1) and ends the episode. An observation is the cell
+Three grids of 6 rows by 9 columns (``S`` the start, ``G`` the goal, ``#`` a
+wall), registered as :data:`MAZES`: the Dyna maze (Example 8.1), and the
+blocking and shortcut mazes (Examples 8.2 and 8.3), which change once, after
+that many steps since the maze was made (:attr:`MazeEnv.total_steps`: the x
+axis of Figures 8.4 and 8.5). A move into a wall or off the grid stays put;
+only the step into G pays (1) and ends the episode. An observation is the cell
 ``row * 9 + column``, walls included, so the numbers never change when a wall
-moves. A maze changes after that many steps since it was made, across
-episodes (:attr:`MazeEnv.total_steps`), the x axis of Figures 8.4 and 8.5.
-The maps agree with ShangtongZhang's reproduction
+moves. The maps agree with ShangtongZhang's reproduction
 (github.com/ShangtongZhang/reinforcement-learning-an-introduction).
 
 Example:

@@ -72,9 +72,5 @@ def say_if_compiling(kernel: Any, what: str) -> None:
         if cached
         else "no cache folder is writable, so each new process compiles it: "
         "up to about {s} s"
-    )
-    print(
-        f"Compiling the fast engine for {what} (numba, "
-        f"{when.format(s=COMPILE_SECONDS)}).",
-        flush=True,
-    )
+    ).format(s=COMPILE_SECONDS)
+    print(f"Compiling the fast engine for {what} (numba, {when}).", flush=True)

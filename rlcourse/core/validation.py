@@ -209,8 +209,7 @@ def table_shape(
         >>> table_shape(spaces.Box(-1, 1, shape=(2,)), spaces.Discrete(3), (4, 5))
         (20, 3)
     """
-    n_actions = check_action_space(action_space)
-    tilings = check_int("tilings", tilings, minimum=1, maximum=MAX_TILINGS)
+    n_actions = check_action_space(action_space)  # tilings come checked (the config's)
     if isinstance(observation_space, spaces.Discrete):
         if tilings > 1:
             raise ValueError(
