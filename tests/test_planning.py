@@ -11,8 +11,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from rlcourse.core.exploration import greedy_actions
 from rlcourse.core.planning import (
-    greedy_policy,
     q_error,
     reachable_states,
     start_distribution,
@@ -74,7 +74,7 @@ def test_cliffwalking_undiscounted_optimum_is_the_13_step_path():
     q_star = value_iteration(env, gamma=1.0)
     # Up, 11 steps right along the cliff's edge, down: 13 steps of -1.
     assert start_value(env, q_star) == -13
-    assert play_greedy(env, greedy_policy(q_star), seed=0) == -13
+    assert play_greedy(env, greedy_actions(q_star), seed=0) == -13
 
 
 @pytest.mark.parametrize("map_name", ["4x4", "8x8"])
@@ -97,7 +97,7 @@ def test_slippery_frozenlake_greedy_policy_is_worth_what_value_iteration_says(
     env = gym.make("FrozenLake-v1", map_name=map_name, is_slippery=True)
     gamma = 0.99
     q_star = value_iteration(env, gamma)
-    policy = greedy_policy(q_star)
+    policy = greedy_actions(q_star)
     np.testing.assert_allclose(
         policy_value(env, policy, gamma), state_values(q_star), atol=1e-8
     )
@@ -108,7 +108,7 @@ def test_no_policy_beats_the_slippery_frozenlake_optimum():
     gamma = 0.99
     v_star = state_values(value_iteration(env, gamma))
     rng = np.random.default_rng(0)
-    best_policy = greedy_policy(value_iteration(env, gamma))
+    best_policy = greedy_actions(value_iteration(env, gamma))
     for _ in range(200):
         policy = rng.integers(0, 4, size=16)
         assert (policy_value(env, policy, gamma) <= v_star + 1e-8).all()
@@ -124,7 +124,7 @@ def test_slippery_frozenlake_success_probability_matches_play():
     # Undiscounted, the start value is the probability of reaching the goal.
     env = gym.make("FrozenLake-v1", is_slippery=True, max_episode_steps=1000)
     q_star = value_iteration(env, gamma=1.0)
-    policy = greedy_policy(q_star)
+    policy = greedy_actions(q_star)
     wins = np.mean([play_greedy(env, policy, seed) for seed in range(2000)])
     # 2000 Bernoulli trials: standard error below 0.01.
     assert wins == pytest.approx(start_value(env, q_star), abs=0.03)

@@ -109,16 +109,6 @@ def state_values(q: np.ndarray) -> np.ndarray:
     return np.asarray(q).max(axis=-1)
 
 
-def greedy_policy(q: np.ndarray) -> np.ndarray:
-    """The greedy action of each state, ``argmax_a q(s, a)`` (ties: lowest index).
-
-    Example:
-        >>> greedy_policy(np.array([[1.0, 3.0], [0.0, 0.0]])).tolist()
-        [1, 0]
-    """
-    return np.asarray(q).argmax(axis=-1)
-
-
 def start_distribution(env: Any) -> np.ndarray:
     """The probability of each state at ``env.reset()``: ``initial_state_distrib``.
 
