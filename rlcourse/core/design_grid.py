@@ -55,6 +55,8 @@ UP, RIGHT, DOWN, LEFT = 0, 1, 2, 3
 START = next((r, c) for r, row in enumerate(MAP) for c, x in enumerate(row) if x == "S")
 #: The row next to the cliff: one slip there can fall in.
 CLIFF_SIDE = ROWS - 2
+#: How :func:`picture` draws each move.
+ARROWS = dict(zip(MOVES, "↑→↓←", strict=True))
 
 CLOSE_RISKY = "the close exit (+1), risking the cliff"
 CLOSE_SAFE = "the close exit (+1), avoiding the cliff"
@@ -270,6 +272,5 @@ def picture(cells: tuple[tuple[int, int], ...] = ()) -> str:
     rows = [[shown[x] for x in row] for row in MAP]
     for (r1, c1), (r2, c2) in zip(cells, cells[1:], strict=False):
         stays = (r1, c1) == (r2, c2)
-        rows[r1][c1] = "o" if stays else {(-1, 0): "↑", (0, 1): "→", (1, 0): "↓",
-                                          (0, -1): "←"}[(r2 - r1, c2 - c1)]  # fmt: skip
+        rows[r1][c1] = "o" if stays else ARROWS[(r2 - r1, c2 - c1)]
     return "\n".join("".join(f"{x:>4s}" for x in row) for row in rows)

@@ -213,11 +213,8 @@ def train_one_tile_episode(
 def train_reference(
     setup: Resolved, config: QLearningConfig, seeds: tuple[int, ...], coder, progress
 ) -> TrainingResult:
-    """Train every seed on the real environment: the ``"gymnasium"`` engine.
-
-    ``setup``, ``config``, ``seeds`` and ``coder`` come checked from
-    :func:`rlcourse.train`.
-    """
+    """Train every seed on the real environment (the ``"gymnasium"`` engine):
+    ``setup``, ``config``, ``seeds`` and ``coder`` come checked by ``train``."""
     start = time.perf_counter()
     masked = masks_actions(setup.env_id)
     if masked and config.algorithm == "expected_sarsa":
