@@ -154,17 +154,22 @@ class Discretizer:
             6
         """
         values = obs.tolist() if isinstance(obs, np.ndarray) else list(obs)
-        floats = all(isinstance(x, float) and x == x for x in values)  # no NaN
-        if len(values) != len(self._strides) or not floats:
+        if len(values) != len(self._strides) or not isinstance(values[0], float):
             state = self(obs)  # unusual input: the checked path explains it
             if not isinstance(state, int):
                 raise ValueError(f"`obs` must be one observation, got {obs!r}")
             return state
         state = 0
-        for x, edges, stride in zip(
-            values, self._edge_lists, self._strides, strict=True
-        ):
-            state += bisect.bisect_right(edges, x) * stride
+        try:
+            for x, edges, stride in zip(
+                values, self._edge_lists, self._strides, strict=True
+            ):
+                if x != x:
+                    raise ValueError(f"`obs` contains NaN, which has no bin: {obs!r}")
+                state += bisect.bisect_right(edges, x) * stride
+        except TypeError:  # a value that is no number: the check names it
+            self._check(obs)
+            raise
         return state
 
     def _check(self, obs) -> np.ndarray:
