@@ -10,7 +10,6 @@ engine where it applies, and replays a sample here as its referee.
 from __future__ import annotations
 
 import dataclasses
-import functools
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -168,11 +167,7 @@ def play_on_gymnasium(
     lengths = np.zeros(shape, dtype=np.int64)
     terminated = np.zeros(shape, dtype=bool)
     for i, table in enumerate(q):
-        if isinstance(encode, TileCoder):  # the first best of the summed weights
-            act = _tile_policy(table, encode)
-        else:  # the first best (allowed) action, like the fast engine's
-            policy = greedy_actions(table, state_masks(env)).tolist()
-            act = functools.partial(_look_up, policy, encode)
+        act = _greedy_act(table, encode, env)
         for e in range(episodes):
             returns[i, e], lengths[i, e], terminated[i, e] = run_policy(
                 env, act, seed=seed if e == 0 else None
@@ -182,13 +177,12 @@ def play_on_gymnasium(
     return returns, lengths, terminated
 
 
-def _look_up(policy: Sequence[int], encode, obs) -> int:
-    return policy[encode(obs)]
-
-
-def _tile_policy(weights: np.ndarray, coder: TileCoder) -> Callable[[Any], int]:
-    """The greedy action of the summed weights: the first best, like ``argmax``."""
-    return lambda obs: int(np.argmax(tile_values(weights, coder.index(obs))))
+def _greedy_act(table: np.ndarray, encode, env) -> Callable[[Any], int]:
+    """The first best (allowed) action of ``table``, like the fast engine's."""
+    if isinstance(encode, TileCoder):  # of the summed weights
+        return lambda obs: int(np.argmax(tile_values(table, encode.index(obs))))
+    policy = greedy_actions(table, state_masks(env)).tolist()
+    return lambda obs: policy[encode(obs)]
 
 
 def check_tables(q) -> np.ndarray:
