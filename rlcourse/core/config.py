@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
-from collections.abc import Sequence
 
 import numpy as np
 
@@ -204,14 +203,12 @@ def planning_conflict(config: QLearningConfig) -> str | None:
 
 
 def _as_bounds(name: str, value) -> tuple[float | None, ...]:
-    if isinstance(value, str) or not isinstance(value, Sequence):
-        try:
-            value = list(value)
-        except TypeError:
-            raise TypeError(
-                f"`{name}` must be a sequence of numbers (or None entries), got "
-                f"{value!r}"
-            ) from None
+    try:
+        value = list(value)
+    except TypeError:
+        raise TypeError(
+            f"`{name}` must be a sequence of numbers (or None entries), got {value!r}"
+        ) from None
     bounds: list[float | None] = []
     for i, v in enumerate(value):
         if v is None:

@@ -113,10 +113,6 @@ def check_design(gamma: Any, noise: Any, living_reward: Any) -> tuple[float, ...
     return gamma, noise, float(living_reward)
 
 
-def _cell(state: int) -> tuple[int, int]:
-    return divmod(state, COLUMNS)
-
-
 def _moved(cell: tuple[int, int], action: int) -> tuple[int, int]:
     """Where ``action`` takes the agent from ``cell`` when it goes as meant."""
     return divmod(move(MAP, cell[0] * COLUMNS + cell[1], action), COLUMNS)
@@ -134,7 +130,7 @@ def transitions(noise: float, living_reward: float) -> dict:
     _, noise, living_reward = check_design(0.0, noise, living_reward)
     P: dict = {}
     for state in range(ROWS * COLUMNS):
-        cell = _cell(state)
+        cell = divmod(state, COLUMNS)
         if MAP[cell[0]][cell[1]] not in ".S":
             P[state] = {a: [(1.0, state, 0.0, True)] for a in range(len(MOVES))}
             continue
