@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
-from collections.abc import Sequence
 
 import numpy as np
 
@@ -151,7 +150,13 @@ class QLearningConfig:
                     f"`{name}` was given ({value!r}) but `bins` is None; bounds "
                     f"only make sense with bins"
                 )
-            object.__setattr__(self, name, _as_bounds(name, value))
+            bounds = _as_bounds(name, value)
+            if isinstance(self.bins, tuple) and len(bounds) != len(self.bins):
+                raise ValueError(
+                    f"`{name}` must have one entry per dimension of `bins` "
+                    f"({len(self.bins)}), got {len(bounds)}: {bounds!r}"
+                )
+            object.__setattr__(self, name, bounds)
         if self.low is not None and self.high is not None:
             if len(self.low) != len(self.high):
                 raise ValueError(
@@ -163,14 +168,6 @@ class QLearningConfig:
                     raise ValueError(
                         f"`high[{i}]` must be greater than `low[{i}]`, got "
                         f"low={lo!r}, high={hi!r}"
-                    )
-        if isinstance(self.bins, tuple):
-            for name in ("low", "high"):
-                value = getattr(self, name)
-                if value is not None and len(value) != len(self.bins):
-                    raise ValueError(
-                        f"`{name}` must have one entry per dimension of `bins` "
-                        f"({len(self.bins)}), got {len(value)}: {value!r}"
                     )
 
 
@@ -206,14 +203,12 @@ def planning_conflict(config: QLearningConfig) -> str | None:
 
 
 def _as_bounds(name: str, value) -> tuple[float | None, ...]:
-    if isinstance(value, str) or not isinstance(value, Sequence):
-        try:
-            value = list(value)
-        except TypeError:
-            raise TypeError(
-                f"`{name}` must be a sequence of numbers (or None entries), got "
-                f"{value!r}"
-            ) from None
+    try:
+        value = list(value)
+    except TypeError:
+        raise TypeError(
+            f"`{name}` must be a sequence of numbers (or None entries), got {value!r}"
+        ) from None
     bounds: list[float | None] = []
     for i, v in enumerate(value):
         if v is None:

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from rlcourse.core.mazes import MOVES, move
 from rlcourse.core.planning import value_iteration
 from rlcourse.core.validation import check_range
 
@@ -49,12 +50,13 @@ MAP = (
 ROWS, COLUMNS = len(MAP), len(MAP[0])
 #: What a step into each ending cell pays.
 ENDINGS = {"1": 1.0, "T": 10.0, "C": -10.0}
-#: The actions, in CliffWalking's order, and the move ``(d_row, d_col)`` of each.
+#: The actions, in CliffWalking's order; the moves are the mazes' (``MOVES``).
 UP, RIGHT, DOWN, LEFT = 0, 1, 2, 3
-MOVES = ((-1, 0), (0, 1), (1, 0), (0, -1))
 START = next((r, c) for r, row in enumerate(MAP) for c, x in enumerate(row) if x == "S")
 #: The row next to the cliff: one slip there can fall in.
 CLIFF_SIDE = ROWS - 2
+#: How :func:`picture` draws each move.
+ARROWS = dict(zip(MOVES, "↑→↓←", strict=True))
 
 CLOSE_RISKY = "the close exit (+1), risking the cliff"
 CLOSE_SAFE = "the close exit (+1), avoiding the cliff"
@@ -111,15 +113,9 @@ def check_design(gamma: Any, noise: Any, living_reward: Any) -> tuple[float, ...
     return gamma, noise, float(living_reward)
 
 
-def _cell(state: int) -> tuple[int, int]:
-    return divmod(state, COLUMNS)
-
-
 def _moved(cell: tuple[int, int], action: int) -> tuple[int, int]:
     """Where ``action`` takes the agent from ``cell`` when it goes as meant."""
-    row, column = cell[0] + MOVES[action][0], cell[1] + MOVES[action][1]
-    inside = 0 <= row < ROWS and 0 <= column < COLUMNS
-    return (row, column) if inside and MAP[row][column] != "#" else cell
+    return divmod(move(MAP, cell[0] * COLUMNS + cell[1], action), COLUMNS)
 
 
 def transitions(noise: float, living_reward: float) -> dict:
@@ -134,7 +130,7 @@ def transitions(noise: float, living_reward: float) -> dict:
     _, noise, living_reward = check_design(0.0, noise, living_reward)
     P: dict = {}
     for state in range(ROWS * COLUMNS):
-        cell = _cell(state)
+        cell = divmod(state, COLUMNS)
         if MAP[cell[0]][cell[1]] not in ".S":
             P[state] = {a: [(1.0, state, 0.0, True)] for a in range(len(MOVES))}
             continue
@@ -272,6 +268,5 @@ def picture(cells: tuple[tuple[int, int], ...] = ()) -> str:
     rows = [[shown[x] for x in row] for row in MAP]
     for (r1, c1), (r2, c2) in zip(cells, cells[1:], strict=False):
         stays = (r1, c1) == (r2, c2)
-        rows[r1][c1] = "o" if stays else {(-1, 0): "↑", (0, 1): "→", (1, 0): "↓",
-                                          (0, -1): "←"}[(r2 - r1, c2 - c1)]  # fmt: skip
+        rows[r1][c1] = "o" if stays else ARROWS[(r2 - r1, c2 - c1)]
     return "\n".join("".join(f"{x:>4s}" for x in row) for row in rows)
