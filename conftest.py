@@ -16,55 +16,13 @@ would print the notebooks' "Compiling the fast engine ..." line, which its
 expected output cannot show (``pytest rlcourse`` on an empty numba cache).
 """
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-from rlcourse import fast
 from rlcourse.core import progress
 
 PACKAGE = Path(__file__).resolve().parent / "rlcourse"
-
-
-#: How long the fast engine's compile may take before the tests start anyway.
-WARM_UP_TIMEOUT_S = 300
-
-
-def pytest_configure(config):
-    """With pytest-xdist, compile the fast engine once before the workers start.
-
-    ``tests/warm_fast_engine.py`` says why. A part that fails or times out
-    is reported and the tests run anyway: they compile what they need.
-    """
-    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", 0):
-        return
-    if not fast.available():
-        return
-    from tests import warm_fast_engine
-
-    parts = [
-        subprocess.Popen(
-            [sys.executable, "-m", "tests.warm_fast_engine", part],
-            cwd=PACKAGE.parent,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        for part in warm_fast_engine.PARTS
-    ]
-    for part in parts:
-        try:
-            _, errors = part.communicate(timeout=WARM_UP_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            part.kill()
-            _, errors = part.communicate()
-        if part.returncode:
-            print(
-                f"(the fast engine's warm-up {part.args[-1]!r} failed: "
-                f"{errors.strip().splitlines()[-1:]}; the tests compile it)"
-            )
 
 
 def pytest_collection_modifyitems(config, items):

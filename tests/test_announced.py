@@ -55,10 +55,19 @@ def trusted(monkeypatch):
     monkeypatch.setenv(TRUST_VARIABLE, "1")
 
 
-@pytest.fixture
-def lesson(tmp_path, trusted):
-    path = tmp_path / "lesson.zip"
+@pytest.fixture(scope="module")
+def precomputed(tmp_path_factory) -> Path:
+    """:data:`SETTINGS` precomputed once for the module; tests get a copy."""
+    path = tmp_path_factory.mktemp("announced") / "lesson.zip"
     precompute(path, "CliffWalking-v1", SETTINGS, CLIFF, seeds=(0, 1), eval_episodes=1)
+    return path
+
+
+@pytest.fixture
+def lesson(tmp_path, trusted, precomputed):
+    """A copy of :func:`precomputed` in this test's own folder, mode 644."""
+    path = tmp_path / "lesson.zip"
+    shutil.copyfile(precomputed, path)
     os.chmod(path, 0o644)
     return path
 
