@@ -16,6 +16,7 @@ would print the notebooks' "Compiling the fast engine ..." line, which its
 expected output cannot show (``pytest rlcourse`` on an empty numba cache).
 """
 
+import signal
 from pathlib import Path
 
 import pytest
@@ -68,6 +69,19 @@ class _EveryKernel(set):
 
     def __contains__(self, kernel: object) -> bool:
         return True
+
+
+@pytest.fixture
+def ctrl_c_raises():
+    """A SIGINT raises KeyboardInterrupt, as in a terminal or a Jupyter kernel.
+
+    A process started in the background by a shell without job control
+    (``cmd &`` in a script) inherits SIGINT ignored; the tests that press
+    Ctrl-C for real would then see nothing happen.
+    """
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
 
 
 @pytest.fixture

@@ -294,7 +294,9 @@ def test_no_max_episode_steps_means_the_specs_limit_on_the_fast_engine():
     np.testing.assert_array_equal(on_fast.lengths, on_gym.lengths)
 
 
-def test_an_interrupted_fast_evaluation_raises_keyboard_interrupt_promptly():
+def test_an_interrupted_fast_evaluation_raises_keyboard_interrupt_promptly(
+    ctrl_c_raises,
+):
     """Ctrl-C while the fast engine plays: it stops after the running chunk.
 
     The interrupt is a real SIGINT, sent as the first chunk starts; the

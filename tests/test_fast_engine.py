@@ -258,7 +258,7 @@ def test_package_imports_without_numba():
     assert done.stdout.strip() == "(1.0, False)"
 
 
-def test_ctrl_c_during_a_chunk_waits_for_it_and_keeps_it():
+def test_ctrl_c_during_a_chunk_waits_for_it_and_keeps_it(ctrl_c_raises):
     """A real SIGINT while the workers run: the chunk finishes and is kept."""
     cfg = config_for("MountainCar-v0")  # 100,000 episodes: far more than we wait
     disc = Discretizer.from_space(
