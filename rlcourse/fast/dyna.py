@@ -109,9 +109,17 @@ def world(env_id: str, env_kwargs: dict[str, Any] | None) -> World:
         else:
             before = after = toytext.tables(inner)
             change_at = INT64_MAX
-    # probs ... n_outcomes, each before and after (a maze has one outcome per pair)
-    stacked = [np.stack(pair) for pair in zip(before[:5], after[:5], strict=True)]
-    return World._make([*stacked, before.initial, int(change_at), int(limit)])
+    # Each table before and after, by name (a maze has one outcome per pair).
+    stacked = {
+        name: np.stack([getattr(before, name), getattr(after, name)])
+        for name in ("probs", "next_states", "rewards", "terminals", "n_outcomes")
+    }
+    return World(
+        **stacked,
+        initial=before.initial,
+        change_at=int(change_at),
+        time_limit=int(limit),
+    )
 
 
 def _maze_tables(grid: Sequence[str]) -> toytext.Tables:
