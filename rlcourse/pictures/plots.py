@@ -208,6 +208,7 @@ def plot_sweep(
     """Compare configurations: each seed as a dot, each mean as a bar marker.
 
     Args:
+        labels: One label per configuration.
         seed_means: ``(n_configs, n_seeds)``: the greedy mean of each seed.
         threshold: Draws a dashed "solved" line at this return.
 
