@@ -24,8 +24,8 @@ environment-notes.md lists them. Colour contrast that axe cannot decide
 (text on an image, an element partly covered) is "incomplete" in axe's
 terms, and is printed, not failed. axe measures contrast only on what is on
 screen, so in JupyterLab the viewport is made tall (:func:`tall_viewport`, up
-to 16,000 px) and the notebook is scrolled through half a window at a time,
-contrast checked in each window; the log says on how many elements contrast
+to 16,000 px) and the notebook is scrolled through a window at a time (each
+overlapping the last by 600 px), contrast checked in each window; the log says on how many elements contrast
 was measured.
 """
 
@@ -111,8 +111,8 @@ def run_axe(
         chrome_by_rule: rule id -> a CSS selector of what is not the
             course's for that rule only.
         scan: a CSS selector of a scrolling box (JupyterLab's notebook) to
-            scroll through, half its height at a time, checking colour
-            contrast in each window: axe measures contrast only on what is on
+            scroll through, a window at a time (600 px of overlap),
+            checking colour contrast in each: axe measures contrast only on what is on
             screen, and a notebook with its figures is taller than any
             viewport.
 
@@ -128,6 +128,8 @@ def run_axe(
     return page.evaluate(
         """async ([tags, content, chrome, byRule, scan]) => {
             const options = {runOnly: {type: 'tag', values: tags}, elementRef: true};
+            // With a scroll box, contrast is measured window by window below.
+            if (scan) options.rules = {'color-contrast': {enabled: false}};
             const results = await axe.run(document, options);
             const inScan = (element) => !!scan && !!element && !!element.closest(scan);
             if (scan) {  // contrast again, window by window, each one on screen
@@ -136,7 +138,9 @@ def run_axe(
                                incomplete: new Map()};
                 const only = {runOnly: {type: 'rule', values: ['color-contrast']},
                               elementRef: true};
-                const step = Math.max(200, Math.floor(box.clientHeight / 2));
+                // Windows overlap by 600 px: a line of text cut by one
+                // window's edge is whole in the next.
+                const step = Math.max(200, box.clientHeight - 600);
                 for (let top = 0; ; top += step) {
                     box.scrollTop = top;
                     await new Promise((done) => setTimeout(done, 300));
