@@ -25,8 +25,8 @@ environment-notes.md lists them. Colour contrast that axe cannot decide
 terms, and is printed, not failed. axe measures contrast only on what is on
 screen, so in JupyterLab the viewport is made tall (:func:`tall_viewport`, up
 to 16,000 px) and the notebook is scrolled through a window at a time (each
-overlapping the last by 600 px), contrast checked in each window; the log says on how many elements contrast
-was measured.
+overlapping the last by 600 px), contrast checked in each window; the log
+says on how many elements contrast was measured.
 """
 
 from __future__ import annotations

@@ -16,6 +16,8 @@ JupyterLab's own menu, then asserts that
 
 and saves a full-page screenshot to ``artifacts/screenshots/NN_name.png``
 (plus ``NN_name-explorerK.png`` of each explorer after its slider moved).
+One page serves every notebook in turn: JupyterLab loads once, and each
+notebook is opened from File > Open from Path and closed unsaved.
 
 It runs only with ``RLCOURSE_BROWSER_TEST=1`` (``.ci/run`` sets it). Then it
 fails, rather than skips, when Chromium or the ``playwright`` package is
@@ -147,6 +149,57 @@ def _accept_dialogs(page, timeout_ms: int = 1500) -> None:
         return
     page.locator(".jp-Dialog .jp-Dialog-button.jp-mod-accept").first.click()
     dialog.first.wait_for(state="detached", timeout=10_000)
+
+
+def _load_lab(page, url: str) -> None:
+    """JupyterLab, afresh (``?reset``: no tab of an earlier run reopens)."""
+    page.goto(f"{url}/lab?reset")
+    page.locator(".jp-Launcher").first.wait_for(timeout=60_000)
+
+
+def _menu(page, menu: str, item: str) -> None:
+    """Click ``item`` (the start of its label) in the menu bar's ``menu``."""
+    page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(f"^{menu}$")).click()
+    page.locator(".lm-Menu-itemLabel", has_text=re.compile(f"^{item}")).click()
+
+
+def _open(page, notebook: Path) -> None:
+    """Open a notebook of the server's ``notebooks/`` from File > Open from Path."""
+    _menu(page, "File", "Open from Path")
+    dialog = page.locator(".jp-Dialog")
+    dialog.locator("input").fill(f"notebooks/{notebook.name}")
+    dialog.locator(".jp-Dialog-button.jp-mod-accept").click()
+    page.locator(".jp-Notebook .jp-Cell").first.wait_for(timeout=60_000)
+
+
+def _close_all(page, url: str) -> None:
+    """Close every tab without saving; on any trouble, load JupyterLab afresh."""
+    try:
+        page.keyboard.press("Escape")
+        _menu(page, "File", "Close All Tabs")
+        discard = page.locator(".jp-Dialog .jp-Dialog-button.jp-mod-warn").first
+        try:  # "Save your work": the run changed the notebook
+            discard.wait_for(timeout=5_000)
+            discard.click()
+        except Exception:
+            pass
+        page.wait_for_function(
+            "() => !document.querySelector('.jp-Notebook')", timeout=10_000
+        )
+    except Exception:
+        _load_lab(page, url)
+
+
+@pytest.fixture(scope="module")
+def lab_page(jupyterlab, browser):
+    """One JupyterLab page for every notebook of this module: the app loads once."""
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    page = context.new_page()
+    _load_lab(page, jupyterlab)
+    try:
+        yield page
+    finally:
+        context.close()
 
 
 def _must_run(data: dict) -> list[int]:
@@ -296,21 +349,24 @@ def _screenshot(page, notebook: Path) -> Path:
 
 @pytest.mark.parametrize("notebook", notebooks(), ids=lambda path: path.stem)
 @pytest.mark.timeout(RUN_ALL_TIMEOUT_S + AXE_TIMEOUT_S + 300)  # the waits fail first
-def test_notebook_in_jupyterlab(jupyterlab, browser, capsys, notebook):
+def test_notebook_in_jupyterlab(jupyterlab, lab_page, capsys, notebook):
     data = json.loads(notebook.read_text(encoding="utf-8"))
     must_run = _must_run(data)
     expected = _explorer_cells(notebook)
     scanned = notebook.stem in axe.NOTEBOOKS
     violations: list[str] = []  # axe's serious and critical ones, in the course's
 
-    context = browser.new_context(viewport={"width": 1280, "height": 900})
-    page = context.new_page()
+    page = lab_page
+    page.set_viewport_size({"width": 1280, "height": 900})
     page_errors: list[str] = []
-    page.on("pageerror", lambda error: page_errors.append(str(error)))
+
+    def on_error(error) -> None:
+        page_errors.append(str(error))
+
+    page.on("pageerror", on_error)
     started = time.monotonic()
     try:
-        page.goto(f"{jupyterlab}/lab/tree/notebooks/{notebook.name}?reset")
-        page.locator(".jp-Notebook .jp-Cell").first.wait_for(timeout=60_000)
+        _open(page, notebook)
         _accept_dialogs(page, timeout_ms=3000)  # "Select Kernel", if asked
         _wait_idle(page, timeout_s=60)
 
@@ -421,7 +477,8 @@ def test_notebook_in_jupyterlab(jupyterlab, browser, capsys, notebook):
             _screenshot(page, notebook)
         finally:
             _shut_down_kernels(page, jupyterlab)
-            context.close()
+            _close_all(page, jupyterlab)
+            page.remove_listener("pageerror", on_error)
     assert not page_errors, f"{notebook.name}: JavaScript errors: {page_errors}"
     assert not violations, (
         f"{notebook.stem} in JupyterLab: {len(violations)} serious or critical "
