@@ -171,14 +171,9 @@ def train_dyna(
 
     :func:`train` comes here when ``config.planning_steps > 0``; with
     ``planning_steps=0`` this runs Q-learning through Dyna-Q's loop (the same
-    numbers as ``train``'s). Seed ``s`` also seeds
+    numbers as ``train``'s), taking ``train``'s arguments. Seed ``s`` also seeds
     :func:`~rlcourse.core.dyna.planning_rng`. The fast engine
     (:mod:`rlcourse.fast.dyna`) runs the mazes and deterministic toy-text worlds.
-
-    Args:
-        env_id, config, seeds: As in :func:`train`.
-        **options: ``env_kwargs``, ``engine``, ``progress`` and
-            ``max_table_bytes``, as in :func:`train`.
 
     Raises:
         ValueError: For a stochastic world

@@ -40,22 +40,21 @@ class Experiment:
     evaluate_seconds: float = 0.0
 
     def summary(self) -> str:
-        """``trained 4 seeds x 2000 episodes (fast engine); greedy mean 500.0 over
-        20 episodes per seed, 4/4 seeds >= 475 (fast engine; ...)``."""
+        """What was trained and how it scored, as a student reads it: ``trained
+        4 seeds x 500 episodes; greedy mean 500 over 20 episodes per seed, 4/4
+        seeds ≥ 475`` (a mean to about three digits: ``-13``, ``0.775``, ``-1,000``)."""
         result, evaluation = self.result, self.evaluation
-        n = len(result.seeds)
-        episodes = evaluation.returns.shape[1]
+        n, episodes = len(result.seeds), evaluation.returns.shape[1]
+        mean = evaluation.mean
+        shown = f"{mean:,.0f}" if abs(mean) >= 100 else f"{mean:.3g}"
         line = (
-            f"trained {n} seed{'s' * (n > 1)} x {result.episodes} episodes "
-            f"({result.engine} engine); greedy mean {evaluation.mean:.1f} over "
-            f"{episodes} episode{'s' * (episodes > 1)} per seed"
+            f"trained {n} seed{'s' * (n > 1)} x {result.episodes} episodes; greedy "
+            f"mean {shown} over {episodes} episode{'s' * (episodes > 1)} per seed"
         )
-        if evaluation.threshold is not None:
-            line += (
-                f", {int(evaluation.solved.sum())}/{n} seeds >= "
-                f"{evaluation.threshold:g}"
-            )
-        return f"{line} ({evaluation.referee})"
+        if evaluation.threshold is None:
+            return line
+        solved = int(evaluation.solved.sum())
+        return f"{line}, {solved}/{n} seeds ≥ {evaluation.threshold:g}"
 
 
 def run_experiment(

@@ -82,6 +82,7 @@ def test_a_precomputed_result_equals_fresh_training_bit_for_bit(lesson):
         stored = found[key].experiment
         assert same_arrays(stored, fresh)
         assert stored.evaluation.referee == fresh.evaluation.referee
+        assert stored.result.engine == fresh.result.engine
         assert stored.summary() == fresh.summary()
 
 

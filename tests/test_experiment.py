@@ -47,9 +47,9 @@ def test_the_fast_engine_plays_and_the_real_env_referees():
     assert experiment.evaluation.engine == "fast"
     assert experiment.evaluation.referee_episodes >= 1
     summary = experiment.summary()
-    assert summary.startswith("trained 2 seeds x 20 episodes (fast engine); ")
-    assert f"greedy mean {experiment.evaluation.mean:.1f} over 3 episodes" in summary
-    assert "replayed on gym.make: identical" in summary
+    assert summary.startswith("trained 2 seeds x 20 episodes; greedy mean ")
+    assert " over 3 episodes per seed, " in summary
+    assert "replayed on gym.make: identical" in experiment.evaluation.referee
 
 
 def test_the_summary_counts_solved_seeds_against_the_threshold():
@@ -57,7 +57,7 @@ def test_the_summary_counts_solved_seeds_against_the_threshold():
         "CartPole-v1", CARTPOLE, seeds=(0, 1, 2), engine="gymnasium", eval_episodes=1
     )
     solved = int((experiment.evaluation.seed_means >= 475).sum())
-    assert f", {solved}/3 seeds >= 475 (" in experiment.summary()
+    assert experiment.summary().endswith(f", {solved}/3 seeds ≥ 475")
     cliff = run_experiment("CliffWalking-v1", CLIFF, seeds=0, eval_episodes=1)
-    assert "seeds >=" not in cliff.summary()  # CliffWalking has no threshold
+    assert "seeds ≥" not in cliff.summary()  # CliffWalking has no threshold
     assert "1 seed x 40 episodes" in cliff.summary()

@@ -271,7 +271,7 @@ def test_plots_leave_rcparams_alone():
 
 def test_a_long_run_draws_thinned_layers_that_keep_their_extremes():
     returns = np.random.default_rng(1).normal(size=(4, 200_000)).cumsum(axis=1)
-    ax = plots.plot_learning_curves(returns, window=500, max_points=1000)
+    ax = plots.plot_learning_curves(returns, window=500)  # at most 1000 points
     faint, mean = ax.lines[:2]
     assert len(faint.get_xdata()) <= 1000 and len(mean.get_xdata()) <= 1000
     full_mean = plots.smooth(returns.mean(axis=0), 500)
@@ -289,8 +289,8 @@ def test_a_long_run_draws_thinned_layers_that_keep_their_extremes():
 
 def test_td_errors_of_a_long_run_are_thinned_to_their_extremes():
     errors = np.random.default_rng(2).normal(size=50_000)
-    ax = plots.plot_td_errors(errors, window=100, max_points=500)
+    ax = plots.plot_td_errors(errors, window=100)
     faint, mean = ax.lines
-    assert len(faint.get_ydata()) <= 500 and len(mean.get_ydata()) <= 500
+    assert len(faint.get_ydata()) <= 1000 and len(mean.get_ydata()) <= 1000
     assert faint.get_ydata().max() == np.abs(errors).max()
     assert faint.get_ydata().min() == np.abs(errors).min()

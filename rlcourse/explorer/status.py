@@ -14,23 +14,11 @@ from rlcourse.experiment import Experiment
 
 
 def student_summary(experiment: Experiment) -> str:
-    """The status line a student reads: what was trained, and how it scored.
-
-    For example ``trained 4 seeds x 500 episodes; greedy mean -13 over 1
-    episode per seed``, then the seeds at or above the threshold (if there
-    is one) and the :func:`looping_note` (if any).
-    """
-    result, evaluation = experiment.result, experiment.evaluation
-    n, episodes = len(result.seeds), evaluation.returns.shape[1]
-    line = (
-        f"trained {n} seed{'s' * (n > 1)} x {result.episodes} episodes; greedy "
-        f"mean {_mean(evaluation.mean)} over {episodes} "
-        f"episode{'s' * (episodes > 1)} per seed"
-    )
-    if evaluation.threshold is not None:
-        solved = int(evaluation.solved.sum())
-        line += f", {solved}/{n} seeds ≥ {evaluation.threshold:g}"
+    """The status line a student reads: :meth:`Experiment.summary
+    <rlcourse.experiment.Experiment.summary>`, then the :func:`looping_note`
+    (if any)."""
     note = looping_note(experiment)
+    line = experiment.summary()
     return f"{line}; {note}" if note else line
 
 
@@ -81,11 +69,6 @@ def details_line(
         + timing.format(**seconds)
     )
     return f"{line}. {note}" if note else line
-
-
-def _mean(value: float) -> str:
-    """A mean return to about three digits: ``-13``, ``0.775``, ``-1,000``."""
-    return f"{value:,.0f}" if abs(value) >= 100 else f"{value:.3g}"
 
 
 def _listed(items: Sequence[object]) -> str:

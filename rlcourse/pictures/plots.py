@@ -26,7 +26,7 @@ from rlcourse.core.environments import (  # noqa: F401
     reward_threshold,
 )
 from rlcourse.core.exploration import epsilon_schedule
-from rlcourse.pictures.curves import MAX_POINTS, curve_layers, smooth, thin
+from rlcourse.pictures.curves import curve_layers, smooth, thin
 from rlcourse.pictures.figure_style import (  # noqa: F401
     LINESTYLES,
     MARKERS,
@@ -81,22 +81,21 @@ def plot_learning_curves(
     label: str | None = None,
     color: ColorType | None = None,
     threshold: float | None = None,
-    max_points: int = MAX_POINTS,
 ) -> Axes:
     """Training returns over episodes, summarised over seeds.
 
     Draws the per-episode seed mean (faint), its rolling mean, and a band over
-    the seeds' rolling means; long runs are thinned to ``max_points``
-    vertices (:func:`thin`). Each further call on one Axes takes the next
-    colour and line style.
+    the seeds' rolling means; long runs are thinned to 1,000 vertices
+    (:func:`thin`). Each further call on one Axes takes the next colour and
+    line style.
 
     Args:
         returns: ``(n_seeds, episodes)`` returns, or a
             :class:`~rlcourse.core.training.TrainingResult` (whose environment's
             ``reward_threshold`` is then the default ``threshold``).
         label, color: The mean line's legend label, and all layers' colour.
-        window: Episodes in the rolling mean.
-        threshold: Draws a dashed "solved" line at this return.
+        window, threshold: Episodes in the rolling mean; the return of a dashed
+            "solved" line.
 
     Example:
         >>> ax = plot_learning_curves([[0, 1, 2, 3], [2, 3, 4, 5]], window=2)
@@ -108,7 +107,7 @@ def plot_learning_curves(
             threshold = reward_threshold(returns.env_id)
         returns = returns.returns
     values = np.atleast_2d(np.asarray(returns, dtype=np.float64))
-    layers = curve_layers(values, window, max_points=max_points)
+    layers = curve_layers(values, window)
     ax = new_axes(ax)
     n_before = sum(line.get_gid() == _MEAN for line in ax.lines)
     color = colour(n_before) if color is None else color
@@ -262,7 +261,6 @@ def plot_td_errors(
     ax: Axes | None = None,
     *,
     window: int = 100,
-    max_points: int = MAX_POINTS,
 ) -> Axes:
     """The size of the TD error over updates: each one faintly, and its rolling mean.
 
@@ -279,7 +277,7 @@ def plot_td_errors(
         (size, 0.6, 0.25, None),
         (rolling, 2, 1.0, f"rolling mean of {window}"),
     ):
-        keep = thin(values, max_points)
+        keep = thin(values)
         ax.plot(
             x[keep],
             values[keep],

@@ -1,17 +1,12 @@
 """Announced settings: trained once by the instructor, shown by every explorer.
 
-"Now everyone try α = 0.3": rather than thirty kernels training the same
-seeded result, the instructor runs once::
-
-    python -m rlcourse.teaching.announced precompute lesson04.zip CartPole-v1 \\
-        '{"alpha": 0.3}' '{"alpha": 0.3, "gamma": 0.9}'
-
-and points the kernels at the zip (``RLCOURSE_ANNOUNCED``, or an explorer's
-``announced``): a setting found there is shown without training.
-:func:`load_announced` refuses a file this user could have planted (one it may
-write, or in a folder it may write: under Zero to JupyterHub every student is
-user 1000), then believes nothing: each field is checked, all members read
-within one budget of bytes, and each evaluation, training prefix and picture
+"Now everyone try α = 0.3": rather than thirty kernels training the same seeded
+result, the instructor runs ``python -m rlcourse.teaching.announced precompute
+lesson04.zip CartPole-v1 '{"alpha": 0.3}'`` once and points the kernels at the
+zip (``RLCOURSE_ANNOUNCED``, or an explorer's ``announced``). :func:`load_announced`
+refuses a file this user could have planted (under Zero to JupyterHub every
+student is user 1000), then believes nothing: each field is checked, all members
+read within one budget of bytes, each evaluation, training prefix and picture
 made again.
 
 Example:
@@ -582,7 +577,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         window=args.window,
     )
     for setting, experiment in zip(settings, experiments, strict=True):
-        print(f"{json.dumps(setting)}: {experiment.summary()}")
+        result, evaluation = experiment.result, experiment.evaluation
+        print(
+            f"{json.dumps(setting)}: {experiment.summary()} (trained on the "
+            f"{result.engine} engine; evaluated: {evaluation.referee})"
+        )
     print(f"wrote {len(experiments)} settings to {args.file}")
 
 
