@@ -15,12 +15,12 @@ import dataclasses
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any, TypedDict, cast
+from typing import Any, cast
 
 import numpy as np
 
 from rlcourse.core import dyna
-from rlcourse.core.config import QLearningConfig, planning_conflict
+from rlcourse.core.config import QLearningConfig
 from rlcourse.core.discretization import Discretizer
 from rlcourse.core.environments import (
     Resolved,
@@ -52,9 +52,6 @@ from rlcourse.core.validation import (
     check_seeds,
     table_shape,
 )
-
-if TYPE_CHECKING:  # typing.Unpack is Python 3.11's; annotations are not run
-    from typing import Unpack
 
 #: The engines a caller may ask for.
 ENGINES = ("auto", "gymnasium", "fast")
@@ -124,18 +121,20 @@ def train(
     :func:`~rlcourse.core.exploration.agent_rng`; a seed's result depends on
     nothing else, not the other seeds nor the engine. Interrupting the kernel
     stops training with a warning and returns the episodes finished so far.
-    With ``config.planning_steps > 0`` it trains Dyna-Q (:func:`train_dyna`).
+    With ``config.planning_steps > 0`` it trains Dyna-Q (or Dyna-Q+, S&B section
+    8.3), seed ``s`` also seeding :func:`~rlcourse.core.dyna.planning_rng`: the
+    fast engine (:mod:`rlcourse.fast.dyna`) runs the mazes and deterministic
+    toy-text worlds, and a stochastic world is refused
+    (:func:`~rlcourse.core.dyna.nondeterminism`).
 
     Args:
         env_id: A Gymnasium id with Discrete actions and Discrete or Box observations.
         config: The hyperparameters; None uses :func:`config_for(env_id)`.
         seeds: One seed, or a sequence of distinct seeds (ints in [0, 2**63 - 1]).
-        env_kwargs: Extra keyword arguments for ``gymnasium.make``.
         engine: ``"auto"``, ``"gymnasium"`` (reference) or ``"fast"``.
         progress: None shows a progress bar after 2 s, True at once, False never.
         max_table_bytes: Refuse, before allocating, a run whose arrays would
-            take more (:func:`~rlcourse.core.training.training_bytes`); None
-            lifts the limit.
+            take more (:func:`~rlcourse.core.training.training_bytes`); None: no limit.
 
     Example:
         >>> from rlcourse.core.config import QLearningConfig
@@ -152,51 +151,6 @@ def train(
     )
 
 
-class TrainOptions(TypedDict, total=False):
-    """The keyword arguments of :func:`train`, which :func:`train_dyna` takes too."""
-
-    env_kwargs: dict | None
-    engine: str
-    progress: bool | None
-    max_table_bytes: int | None
-
-
-def train_dyna(
-    env_id: str,
-    config: QLearningConfig | None = None,
-    seeds: int | Sequence[int] = (0,),
-    **options: Unpack[TrainOptions],
-) -> TrainingResult:
-    """Train Dyna-Q (or Dyna-Q+, S&B section 8.3) per seed: :func:`train` with a model.
-
-    :func:`train` comes here when ``config.planning_steps > 0``; with
-    ``planning_steps=0`` this runs Q-learning through Dyna-Q's loop (the same
-    numbers as ``train``'s), taking ``train``'s arguments. Seed ``s`` also seeds
-    :func:`~rlcourse.core.dyna.planning_rng`. The fast engine
-    (:mod:`rlcourse.fast.dyna`) runs the mazes and deterministic toy-text worlds.
-
-    Raises:
-        ValueError: For a stochastic world
-            (:func:`~rlcourse.core.dyna.nondeterminism`), or a config Dyna-Q
-            cannot plan with (``config.planning_conflict``).
-
-    Example:
-        >>> import dataclasses
-        >>> from rlcourse.core import mazes
-        >>> mazes.register()
-        >>> cfg = dataclasses.replace(dyna.DYNA_MAZE_CONFIG, planning_steps=5)
-        >>> result = train_dyna("rlcourse/DynaMaze-v0", cfg, seeds=(0, 1))
-        >>> result.q.shape, int(result.lengths[:, -1].max()) < 30
-        ((2, 54, 4), True)
-    """
-    env_id, config = config_or_preset(env_id, config)
-    # With planning_steps > 0 the config refused such a conflict when made.
-    conflict = None if config.planning_steps else planning_conflict(config)
-    if conflict is not None:
-        raise ValueError(f"Dyna-Q {conflict}")
-    return _train(env_id, config, seeds, True, **options)
-
-
 def _train(
     env_id: str,
     config: QLearningConfig,
@@ -207,7 +161,8 @@ def _train(
     progress: bool | None = None,
     max_table_bytes: int | None = MAX_TABLE_BYTES,
 ) -> TrainingResult:
-    """Check the rest, choose the engine, and run Q-learning's loop or Dyna-Q's."""
+    """Check the rest, choose the engine, and run Q-learning's loop or Dyna-Q's
+    (``dyna_q``; with ``planning_steps=0`` it gives Q-learning's numbers)."""
     seeds = check_seeds(seeds)
     if dyna_q:  # Dyna-Q's kernel says what the fast engine cannot run
         from rlcourse.fast import dyna as kernel  # numba loads only when used
@@ -296,7 +251,6 @@ def evaluate_tables(
         discretizer: The Discretizer; None for a Discrete space; the TileCoder
             of tile-coded weights ``(n_tables, n_features, n_actions)``.
         seeds: A label per table (the training seeds); default 0, 1, ...
-        episodes, seed: Episodes per table, and the first reset's seed.
         referee_episodes: With the fast engine, how many of each table's first
             episodes to replay on the real environment.
 

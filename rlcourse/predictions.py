@@ -16,10 +16,8 @@ import math
 import numbers
 from collections.abc import Iterable, Sequence
 
-#: Direction words (below, equal to, above a baseline) for a count, a return,
-#: and the default.
+#: Direction words (below, equal to, above a baseline) for a count, and the default.
 MORE_OR_FEWER = ("fewer", "as many", "more")
-BETTER_OR_WORSE = ("worse", "the same", "better")
 LOWER_OR_HIGHER = ("lower", "the same", "higher")
 
 Guess = float | int | str | None
@@ -151,19 +149,18 @@ def compare_prediction(
         shown += f" ({way} {than} the baseline, {_amount(base, singular, plural)})"
     if guess is None or (isinstance(guess, str) and not guess.strip()):
         return f"No guess recorded; measured: {shown}."
-    if allowed:
-        said = _choice("guess", guess, allowed)
-        verdict = "Right." if said == answer else "Not this time."
-        return f"You guessed {_as_written(guess)}; measured: {shown}. {verdict}"
-    if isinstance(guess, str):
-        if baseline is None:
-            raise TypeError(
-                f"`guess` must be a number (or None), got {guess!r}; a word such "
-                f"as {directions[0]!r} needs the `baseline` it compares with"
-            )
-        said = _choice("guess", guess, words, "a number or one of")
-        verdict = "Right." if said == way else "Not this time."
-        return f"You guessed {_as_written(guess)}; measured: {shown}. {verdict}"
+    if isinstance(guess, str) and not allowed and baseline is None:
+        raise TypeError(
+            f"`guess` must be a number (or None), got {guess!r}; a word such "
+            f"as {directions[0]!r} needs the `baseline` it compares with"
+        )
+    if allowed or isinstance(guess, str):  # a choice, or a direction word
+        if allowed:
+            said, right = _choice("guess", guess, allowed), answer
+        else:
+            said, right = _choice("guess", guess, words, "a number or one of"), way
+        verdict = "Right." if said == right else "Not this time."
+        return f"You guessed {str(guess).strip()!r}; measured: {shown}. {verdict}"
     value = _finite("guess", guess)
     line = f"You guessed {_amount(value, singular, plural)}; measured: {shown}. "
     off = _off(value, true, singular, plural)
@@ -251,11 +248,6 @@ def _match(value: str, allowed: tuple[str, ...]) -> str | None:
     """The one of ``allowed`` that ``value`` is, case and spaces aside; or None."""
     said = value.strip().casefold()
     return next((word for word in allowed if word.casefold() == said), None)
-
-
-def _as_written(word: object) -> str:
-    """A student's word as they wrote it, quoted: ``'1/N^0.6'``."""
-    return repr(str(word).strip())
 
 
 def _is_number(value: object) -> bool:

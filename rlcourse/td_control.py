@@ -60,7 +60,6 @@ def alpha_sweep(
     algorithms: Sequence[str] = ALGORITHMS,
     epsilon: float = 0.1,
     first_seed: int = 0,
-    env_id: str = "CliffWalking-v1",
 ) -> AlphaSweep:
     """Each run's mean return over its ``episodes``, for every algorithm and alpha.
 
@@ -86,7 +85,7 @@ def alpha_sweep(
         for algorithm, alpha, config in sweep:
             with warnings.catch_warnings():  # the sweep's own warning says it
                 warnings.filterwarnings("ignore", "Training interrupted")
-                result = train(env_id, config, seeds, env_kwargs=NO_LIMIT)
+                result = train("CliffWalking-v1", config, seeds, env_kwargs=NO_LIMIT)
             if result.interrupted:  # train caught the Ctrl-C
                 interrupted = True
                 break

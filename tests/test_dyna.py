@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import rlcourse  # noqa: F401  (registers MaximizationBias-v0)
-from rlcourse import train
+from rlcourse import engines, train
 from rlcourse.core import mazes
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.dyna import (
@@ -27,9 +27,14 @@ from rlcourse.core.dyna import (
 from rlcourse.core.exploration import agent_rng
 from rlcourse.core.training import train_one_episode
 from rlcourse.core.update import q_update
-from rlcourse.engines import train_dyna
 
 mazes.register()
+
+
+def through_dyna(env_id, config, seeds, **options):
+    """Train through Dyna-Q's loop even with ``planning_steps=0`` (train's own path)."""
+    return engines._train(env_id, config, seeds, True, **options)
+
 
 CLIFF = QLearningConfig(
     episodes=30, alpha=0.5, gamma=1.0, epsilon_start=0.1, epsilon_end=0.1,
@@ -167,10 +172,9 @@ def test_planning_steps_0_is_todays_q_learning_bit_for_bit(
 ):
     seeds = (0, 1, 2)
     today = train(env_id, config, seeds, env_kwargs=env_kwargs, engine=engine)
-    through_dyna = train_dyna(env_id, config, seeds, env_kwargs=env_kwargs,
-                              engine=engine)  # fmt: skip
-    same(today, through_dyna)
-    assert today.engine == through_dyna.engine == engine
+    planned = through_dyna(env_id, config, seeds, env_kwargs=env_kwargs, engine=engine)
+    same(today, planned)
+    assert today.engine == planned.engine == engine
 
 
 def test_the_readable_episode_with_n_0_is_train_one_episode():
@@ -293,8 +297,6 @@ def test_configs_a_model_cannot_replay_are_refused_by_name(fields, match):
     with pytest.raises(ValueError, match=r"`planning_steps`=3 \(Dyna-Q\) .*" + match):
         QLearningConfig(planning_steps=3, **fields)
     QLearningConfig(planning_steps=0, **fields)  # Q-learning: as before
-    with pytest.raises(ValueError, match="Dyna-Q .*" + match):
-        train_dyna("CliffWalking-v1", QLearningConfig(**fields))
 
 
 def test_planning_on_a_box_world_is_refused():
@@ -304,7 +306,7 @@ def test_planning_on_a_box_world_is_refused():
 
 def test_the_fast_engine_names_what_it_cannot_run():
     with pytest.raises(ValueError, match="engine='fast' cannot run 'CartPole-v1'"):
-        train_dyna("CartPole-v1", QLearningConfig(episodes=2), engine="fast")
+        through_dyna("CartPole-v1", QLearningConfig(episodes=2), (0,), engine="fast")
 
 
 def test_kappa_without_planning_is_q_learning():

@@ -11,15 +11,20 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from rlcourse import train
+from rlcourse import engines, train
 from rlcourse.core import mazes
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.dyna import DYNA_MAZE_CONFIG
 from rlcourse.core.exploration import epsilon_schedule
-from rlcourse.engines import train_dyna
 from rlcourse.fast import dyna as kernel
 
 mazes.register()
+
+
+def through_dyna(env_id, config, seeds, **options):
+    """Train through Dyna-Q's loop even with ``planning_steps=0`` (train's own path)."""
+    return engines._train(env_id, config, seeds, True, **options)
+
 
 BOOK = dataclasses.replace(DYNA_MAZE_CONFIG, planning_steps=5)
 CLIFF = QLearningConfig(
@@ -73,7 +78,7 @@ def test_n_0_on_the_kernel_is_q_learning(env_id):
                                  planning_steps=0, episodes=60)  # fmt: skip
     seeds = (3, 4)
     reference = train(env_id, config, seeds, engine="gymnasium")
-    same(reference, train_dyna(env_id, config, seeds, engine="fast"))
+    same(reference, through_dyna(env_id, config, seeds, engine="fast"))
 
 
 def test_a_time_limit_from_env_kwargs_is_kept():

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from rlcourse.predictions import (
-    BETTER_OR_WORSE,
     MORE_OR_FEWER,
     compare_prediction,
     record_guess,
@@ -117,7 +116,9 @@ def test_the_direction_of_an_equal_measure_and_a_blank_guess():
         line
         == "No guess recorded; measured: 4 seeds (as many as the baseline, 4 seeds)."
     )
-    worse = compare_prediction(-120, -150, baseline=-130, directions=BETTER_OR_WORSE)
+    worse = compare_prediction(
+        -120, -150, baseline=-130, directions=("worse", "the same", "better")
+    )
     assert worse.endswith("; the direction was worse, not better.")
 
 

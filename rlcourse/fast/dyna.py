@@ -235,7 +235,7 @@ def train_seeds(
     n_threads: int | None = None,
     chunk_seconds: float = 0.2,
 ) -> FastRun:
-    """Train Dyna-Q per seed as :func:`rlcourse.engines.train_dyna`'s reference
+    """Train Dyna-Q per seed as :func:`rlcourse.engines.train`'s reference
     engine would, on threads in chunks (see :func:`rlcourse.fast.train_seeds`)."""
     reason = unsupported_reason(env_id, env_kwargs)
     if reason is not None:
