@@ -40,9 +40,10 @@ class Experiment:
     evaluate_seconds: float = 0.0
 
     def summary(self) -> str:
-        """What was trained and how it scored, as a student reads it: ``trained
+        """What was trained and how it scored, the explorer's status line: ``trained
         4 seeds x 500 episodes; greedy mean 500 over 20 episodes per seed, 4/4
-        seeds ≥ 475`` (a mean to about three digits: ``-13``, ``0.775``, ``-1,000``)."""
+        seeds ≥ 475`` (a mean to about three digits: ``-13``, ``0.775``,
+        ``-1,000``), then the :meth:`looping_note` if there is one."""
         result, evaluation = self.result, self.evaluation
         n, episodes = len(result.seeds), evaluation.returns.shape[1]
         mean = evaluation.mean
@@ -51,10 +52,42 @@ class Experiment:
             f"trained {n} seed{'s' * (n > 1)} x {result.episodes} episodes; greedy "
             f"mean {shown} over {episodes} episode{'s' * (episodes > 1)} per seed"
         )
-        if evaluation.threshold is None:
-            return line
-        solved = int(evaluation.solved.sum())
-        return f"{line}, {solved}/{n} seeds ≥ {evaluation.threshold:g}"
+        if evaluation.threshold is not None:
+            solved = int(evaluation.solved.sum())
+            line += f", {solved}/{n} seeds ≥ {evaluation.threshold:g}"
+        note = self.looping_note()
+        return f"{line}; {note}" if note else line
+
+    def looping_note(self) -> str:
+        """Words for seeds whose greedy policy never ends an episode, else "".
+
+        A seed whose every greedy episode was cut by a time limit longer than
+        the number of states visited some state again and again: its policy
+        loops. Read from the evaluation's lengths and ``terminated``.
+        """
+        result, evaluation = self.result, self.evaluation
+        if getattr(result, "discretizer", None) is not None:  # not a table of states
+            return ""
+        ended = np.asarray(evaluation.terminated, dtype=bool).any(axis=1)
+        seeds = [result.seeds[i] for i in np.flatnonzero(~ended)]  # never ended
+        limit = int(evaluation.lengths.max())
+        if not seeds or limit <= np.shape(result.q)[1]:
+            return ""
+        who = (
+            "on every seed"
+            if len(seeds) == len(result.seeds)
+            else f"on seed{'s' * (len(seeds) > 1)} {_listed(seeds)}"
+        )
+        return (
+            f"{who} the greedy policy never reaches the goal: it loops until the "
+            f"{limit:,}-step limit"
+        )
+
+
+def _listed(items: Sequence[object]) -> str:
+    """``1``, ``1 and 3``, ``0, 1 and 3``."""
+    words = [str(item) for item in items]
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " and " + words[-1]
 
 
 def run_experiment(

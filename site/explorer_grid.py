@@ -516,7 +516,6 @@ def compute_chunk(description: Mapping, job: Sequence, folder: str) -> list[dict
         ValueError: If this process would draw otherwise than the kernel's
             explorer (another size, dpi or projector scale).
     """
-    from rlcourse.explorer.status import student_summary
     from rlcourse.pictures.experiment_figure import DPI, ExperimentFigure
     from rlcourse.teaching.announced import precompute
 
@@ -564,7 +563,7 @@ def compute_chunk(description: Mapping, job: Sequence, folder: str) -> list[dict
             {
                 "index": k,
                 "png": name,
-                "status": student_summary(experiment),  # as the kernel's explorer
+                "status": experiment.summary(),  # as the kernel's explorer
                 "alt": picture.description,
             }
         )

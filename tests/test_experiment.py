@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from rlcourse import fast
 from rlcourse.engines import evaluate, train
-from rlcourse.experiment import Experiment, run_experiment
+from rlcourse.experiment import Experiment, _listed, run_experiment
 from tests.configs import CARTPOLE, CLIFF
 
 needs_fast = pytest.mark.skipif(not fast.available(), reason="numba is not available")
@@ -61,3 +63,59 @@ def test_the_summary_counts_solved_seeds_against_the_threshold():
     cliff = run_experiment("CliffWalking-v1", CLIFF, seeds=0, eval_episodes=1)
     assert "seeds ≥" not in cliff.summary()  # CliffWalking has no threshold
     assert "1 seed x 40 episodes" in cliff.summary()
+
+
+@pytest.fixture(scope="module")
+def looping():
+    """CliffWalking after 40 episodes at alpha 0.5: both greedy walks go
+    round until the 1,000-step limit."""
+    experiment = run_experiment("CliffWalking-v1", CLIFF, (0, 1), "auto", 1)
+    assert experiment.evaluation.seed_means.tolist() == [-1000.0, -1000.0]
+    return experiment
+
+
+def test_the_students_line_says_what_was_trained_how_it_scored_and_why(looping):
+    assert looping.summary() == (
+        "trained 2 seeds x 40 episodes; greedy mean -1,000 over 1 episode per "
+        "seed; on every seed the greedy policy never reaches the goal: it loops "
+        "until the 1,000-step limit"
+    )
+
+
+def test_the_loop_is_read_from_the_evaluation_not_from_the_return(looping):
+    evaluation = dataclasses.replace(
+        looping.evaluation,
+        returns=np.full((2, 1), -37.0),  # falls: a return unlike -1000
+        lengths=np.full((2, 1), 250),
+        terminated=np.array([[True], [False]]),
+    )
+    experiment = dataclasses.replace(looping, evaluation=evaluation)
+    assert experiment.looping_note() == (
+        "on seed 1 the greedy policy never reaches the goal: it loops until the "
+        "250-step limit"
+    )
+    arrived = dataclasses.replace(evaluation, terminated=np.ones((2, 1), bool))
+    assert dataclasses.replace(looping, evaluation=arrived).looping_note() == ""
+
+
+def test_a_time_limit_reached_in_a_continuous_world_is_no_loop():
+    # CartPole's 500 steps are a success, and a box has no states to revisit.
+    experiment = run_experiment("CartPole-v1", CARTPOLE, (0,), "auto", 1)
+    experiment = dataclasses.replace(
+        experiment,
+        evaluation=dataclasses.replace(
+            experiment.evaluation,
+            lengths=np.full((1, 1), 500),
+            terminated=np.zeros((1, 1), bool),
+        ),
+    )
+    assert experiment.looping_note() == ""
+    assert "≥ 475" in experiment.summary()
+
+
+def test_seeds_are_listed_in_words():
+    assert [_listed(s) for s in ([1], [1, 3], [0, 1, 3])] == [
+        "1",
+        "1 and 3",
+        "0, 1 and 3",
+    ]

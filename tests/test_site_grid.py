@@ -31,7 +31,6 @@ widgets = pytest.importorskip("rlcourse.explorer.widgets", reason="needs ipywidg
 
 from rlcourse.core.config import QLearningConfig  # noqa: E402
 from rlcourse.explorer.controls import apply  # noqa: E402
-from rlcourse.explorer.status import student_summary  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SITE_DIR = ROOT / "site"
@@ -228,7 +227,7 @@ def test_each_site_figure_is_the_kernel_explorers_bit_for_bit(executed, tmp_path
         png = (tmp_path / row["png"]).read_bytes()
         assert png == kernel.png, settings[row["index"]]
         assert row["alt"] == kernel.picture.description
-        assert row["status"] == student_summary(kernel.experiment)
+        assert row["status"] == kernel.experiment.summary()
         pngs.add(png)
     assert len(pngs) == len(settings), "each setting draws its own figure"
     start = rows[explorer_grid.start_index(controls)]
@@ -387,7 +386,7 @@ def test_built_site_figures_are_the_kernel_explorers():
                 shown = (root / table["folder"] / png).read_bytes()
                 assert shown == kernel.png, (notebook.stem, values)
                 assert alt == kernel.picture.description, (notebook.stem, values)
-                expected = student_summary(kernel.experiment)
+                expected = kernel.experiment.summary()
                 assert status == expected, (notebook.stem, values)
                 checked += 1
     assert checked >= 2 * 6, checked

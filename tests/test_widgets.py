@@ -20,7 +20,8 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from rlcourse.core.config import QLearningConfig  # noqa: E402
-from rlcourse.explorer import status, widgets  # noqa: E402
+from rlcourse.experiment import run_experiment  # noqa: E402
+from rlcourse.explorer import widgets  # noqa: E402
 from rlcourse.explorer.controls import CONTROLS  # noqa: E402
 from rlcourse.pictures import tile_plots  # noqa: E402
 from rlcourse.pictures.plots import smooth  # noqa: E402
@@ -67,7 +68,7 @@ def test_explorer_trains_once_when_built(cliff):
     assert set(cliff.sliders) == {"alpha", "gamma"}
     assert cliff.config == CLIFF
     assert "trained 2 seeds x 40 episodes" in cliff.status.value
-    assert said(cliff).startswith(html.escape(status.student_summary(cliff.experiment)))
+    assert said(cliff).startswith(html.escape(cliff.experiment.summary()))
 
 
 def test_the_status_line_says_what_was_trained_and_how_it_scored_no_more():
@@ -484,3 +485,18 @@ def test_a_tile_explorer_has_a_tilings_control_and_draws_the_value_map():
         mesh.get_array(), -tile_plots.value_grid(panel.result.q[0], grid, 48)[2]
     )
     assert "seed 0's table" in panel.picture.description
+
+
+def test_the_details_name_the_engines_the_referee_and_the_time():
+    cliff = run_experiment("CliffWalking-v1", CLIFF, (0, 1), "auto", 1)
+    seconds = {"total": 0.5, "train": 0.25, "evaluate": 0.125, "draw": 0.0625}
+    assert widgets.details_line(cliff, "trained", seconds) == (
+        "trained on the fast engine; evaluated: fast engine; 1 of 1 episode per "
+        "seed replayed on gym.make: identical. 0.50 s: train 0.25, evaluate "
+        "0.12, draw 0.06"
+    )
+    line = widgets.details_line(cliff, "memory", seconds, "announced settings not used")
+    assert line.endswith(
+        "0.50 s: from memory, shown before in this kernel (no training). "
+        "announced settings not used"
+    )

@@ -40,7 +40,6 @@ from rlcourse.explorer.controls import (
     starting_values,
 )
 from rlcourse.explorer.result_cache import MAX_CACHE_BYTES, ResultCache
-from rlcourse.explorer.status import details_line, student_summary
 from rlcourse.pictures.descriptions import img_tag
 from rlcourse.pictures.experiment_figure import FIGSIZE, ExperimentFigure
 from rlcourse.teaching.announced import ENVIRONMENT_VARIABLE, Announced, load_announced
@@ -296,7 +295,7 @@ class Explorer(widgets.VBox):
         self.details = details_line(
             experiment, self.source, self.seconds, self.announced_note
         )
-        self._say(html.escape(student_summary(experiment)), details=self.details)
+        self._say(html.escape(experiment.summary()), details=self.details)
 
     def reset(self) -> None:
         """Put every control back to its default value, then retrain once."""
@@ -330,6 +329,29 @@ class Explorer(widgets.VBox):
         trace = "".join(traceback.format_exception(error))
         self.error.value = f"<pre>{html.escape(trace)}</pre>"
         self.image.layout.display = "none"  # not the figure of another setting
+
+
+def details_line(
+    experiment: Experiment, source: str, seconds: Mapping[str, float], note: str = ""
+) -> str:
+    """What instructors and tests read: engines, the referee, the time.
+
+    For example ``trained on the fast engine; evaluated: fast engine; 1 of 1
+    episode per seed replayed on gym.make: identical. 0.27 s: train 0.03,
+    evaluate 0.03, draw 0.20``, then ``note``.
+    """
+    timing = {
+        "trained": "train {train:.2f}, evaluate {evaluate:.2f}, draw {draw:.2f}",
+        "memory": "from memory, shown before in this kernel (no training)",
+        "announced": "announced by the instructor, trained beforehand; draw {draw:.2f}",
+    }[source]
+    line = (
+        f"trained on the {experiment.result.engine} engine; evaluated: "
+        f"{experiment.evaluation.referee}. "
+        + "{total:.2f} s: ".format(**seconds)
+        + timing.format(**seconds)
+    )
+    return f"{line}. {note}" if note else line
 
 
 def _shown_value(widget: widgets.Widget) -> Any:

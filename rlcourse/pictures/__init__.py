@@ -1,14 +1,11 @@
 """The figures: learning curves, maps, histograms, tiles, animations, alt text.
 
-- :mod:`~rlcourse.pictures.plots`: learning curves, schedules, sweeps (and,
-  importable from there, :mod:`~rlcourse.pictures.maps`,
-  :mod:`~rlcourse.pictures.histograms` and :mod:`~rlcourse.pictures.curves`);
-- :mod:`~rlcourse.pictures.tile_plots`: what tile coding looks like;
-- :mod:`~rlcourse.pictures.animation`: an episode, frame by frame;
-- :mod:`~rlcourse.pictures.experiment_figure`: the explorer's figure, and
-  :mod:`~rlcourse.pictures.limits`, its axis limits that stay put;
-- :mod:`~rlcourse.pictures.figure_style`, :mod:`~rlcourse.pictures.descriptions`:
-  the palette and line styles, and every figure's alt text.
+:mod:`~rlcourse.pictures.plots` (the maps, histograms and curves importable from
+it too), :mod:`~rlcourse.pictures.tile_plots`, :mod:`~rlcourse.pictures.animation`,
+the explorer's :mod:`~rlcourse.pictures.experiment_figure` with its steady
+:mod:`~rlcourse.pictures.limits`, and every figure's
+:mod:`~rlcourse.pictures.figure_style` and alt text
+(:mod:`~rlcourse.pictures.descriptions`).
 
 What it may import: matplotlib, the core (:mod:`rlcourse.core`) and
 :mod:`rlcourse.experiment`; never ipywidgets, the explorer, the teaching

@@ -174,8 +174,7 @@ def frames_to_gif(
 ) -> bytes:
     """Encode frames as an animated GIF (bytes), small enough for a notebook.
 
-    Arguments as for :func:`animate`: a long episode plays faster rather than
-    growing the file.
+    Arguments as for :func:`animate`: a long episode plays faster, not longer.
 
     Example:
         >>> frames = [np.full((40, 60, 3), v, dtype=np.uint8) for v in (0, 255)]
@@ -223,9 +222,8 @@ def animate(
     Args:
         frames: ``(height, width, 3)`` uint8 images, e.g. from :func:`record_episode`.
         alt: Its alt text (None: its frames); either way it ends with its timing.
-        fps: Frames shown per second.
-        scale: Downscaling factor, in (0, 1].
-        max_frames: At most this many frames are kept (evenly spaced).
+        fps, scale, max_frames: Frames shown per second; a downscaling factor in
+            (0, 1]; at most this many frames kept (evenly spaced).
     """
     gif = frames_to_gif(frames, fps=fps, scale=scale, max_frames=max_frames)
     shown = min(len(frames), max_frames)

@@ -74,12 +74,11 @@ COST_COLOURS = "magma_r"
 class ExperimentFigure:
     """The explorer's figure: learning curves beside each seed's greedy mean.
 
-    Left, the training returns, as :func:`plot_learning_curves` draws them.
-    Right, each seed's greedy mean return, a circle where it reaches the
-    threshold and a cross where it does not. Above both, one legend. With a
-    2-D tile coder, far right, the cost-to-go map. The first :meth:`draw`
-    builds the axes; later draws of a similar experiment (same seeds,
-    environment and projector scale) only move the data.
+    Left, the training returns (:func:`plot_learning_curves`); right, each
+    seed's greedy mean, a circle where it reaches the threshold and a cross
+    where not; far right, with a 2-D tile coder, the cost-to-go map; one legend
+    above. The first :meth:`draw` builds the axes; later draws of a similar
+    experiment (same seeds, environment and projector scale) move the data.
 
     Args:
         figsize, dpi: Width and height in inches; pixels per inch (of :meth:`png` too).
@@ -113,7 +112,7 @@ class ExperimentFigure:
         self.values: Axes | None = None  # a value map, if drawn
 
     def draw(self, experiment: Experiment, *, window: int = 100) -> Figure:
-        """Show ``experiment``; return the Matplotlib figure."""
+        """Show ``experiment`` (a rolling mean of ``window``); return the figure."""
         result, evaluation = experiment.result, experiment.evaluation
         coder = _map_coder(result, self.grid_maps)
         on_scale = _on_the_scale(

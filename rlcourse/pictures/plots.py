@@ -207,8 +207,8 @@ def plot_sweep(
     """Compare configurations: each seed as a dot, each mean as a bar marker.
 
     Args:
-        labels: One label per configuration.
-        seed_means: ``(n_configs, n_seeds)``: the greedy mean of each seed.
+        labels, seed_means: One label per configuration; ``(n_configs, n_seeds)``,
+            the greedy mean of each seed.
         threshold: Draws a dashed "solved" line at this return.
 
     Example:
@@ -301,8 +301,8 @@ def plot_alpha_sweep(
     """Performance against the step size, as in Sutton & Barto's Figure 6.3.
 
     Args:
-        alphas: The step sizes, on the x axis.
-        curves: ``{label: (means, standard errors)}`` per alpha; bars are 2 s.e.
+        alphas, curves: The step sizes (the x axis); ``{label: (means, standard
+            errors)}`` per alpha, the bars 2 standard errors.
 
     Example:
         >>> ax = plot_alpha_sweep([0.5, 1.0], {"Sarsa": ([-30, -40], [1, 2])})
