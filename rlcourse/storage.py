@@ -23,6 +23,7 @@ from rlcourse._io import open_regular_file, write_atomically
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.discretization import Discretizer
 from rlcourse.core.environments import Resolved, check_reproducible_env, resolve
+from rlcourse.core.evaluation import check_tables
 from rlcourse.core.tiles import TileCoder
 from rlcourse.core.training import TrainingResult
 from rlcourse.core.validation import (
@@ -81,7 +82,7 @@ def save(result: TrainingResult, path: str | os.PathLike) -> None:
     arrays["seeds"] = np.array([int(s) for s in result.seeds], dtype=np.int64)
     run = {name: getattr(result, name) for name in _RUN_FIELDS}
     _check_form(arrays, result.config, run)
-    _check_finite(arrays["q"])
+    check_tables(arrays["q"])  # finite
     meta = {
         "format": FORMAT,
         "version": VERSION,
@@ -137,11 +138,6 @@ def _check_form(arrays: dict, config, run: dict) -> None:
             f"returns hold {returns[1]} episodes per seed, but config.episodes is "
             f"{config.episodes} and interrupted is {interrupted}"
         )
-
-
-def _check_finite(q: np.ndarray) -> None:
-    if not np.isfinite(q).all():
-        raise ValueError("`q` holds NaN or infinite values")
 
 
 def _plain(value):
@@ -214,7 +210,7 @@ def _read(npz, file_size: int, max_bytes: int | None) -> TrainingResult:
     discretizer = _discretizer(env, config, meta.get("discretizer"))
     arrays = {name: npz[name] for name in _ARRAYS}
     seeds = check_seeds(tuple(int(s) for s in arrays["seeds"]))
-    _check_finite(arrays["q"])
+    check_tables(arrays["q"])  # finite
     run = {name: meta[name] for name in _RUN_FIELDS}
     result = TrainingResult(
         **{name: arrays[name] for name in ("returns", "lengths", "q")},

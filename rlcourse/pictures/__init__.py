@@ -2,8 +2,8 @@
 
 :mod:`~rlcourse.pictures.plots` (the maps, histograms and curves importable from
 it too), :mod:`~rlcourse.pictures.tile_plots`, :mod:`~rlcourse.pictures.animation`,
-the explorer's :mod:`~rlcourse.pictures.experiment_figure` with its steady
-:mod:`~rlcourse.pictures.limits`, and every figure's
+the explorer's :mod:`~rlcourse.pictures.experiment_figure` (its axis limits
+steady), and every figure's
 :mod:`~rlcourse.pictures.figure_style` and alt text
 (:mod:`~rlcourse.pictures.descriptions`).
 
