@@ -1,4 +1,4 @@
-"""Tests for rlcourse.explorer.result_cache, and an explorer going back to a setting."""
+"""Tests for the explorer's result cache, and an explorer going back to a setting."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from rlcourse.experiment import (
     run_experiment,  # noqa: E402
 )
 from rlcourse.explorer import widgets  # noqa: E402
-from rlcourse.explorer.result_cache import ResultCache
+from rlcourse.explorer.widgets import ResultCache
 from rlcourse.pictures.curves import curve_layers  # noqa: E402
 from tests.configs import CLIFF  # noqa: E402
 

@@ -14,7 +14,8 @@ import html
 import os
 import time
 import traceback
-from collections.abc import Mapping, Sequence
+from collections import OrderedDict
+from collections.abc import Hashable, Mapping, Sequence
 from typing import Any
 
 import ipywidgets as widgets
@@ -23,7 +24,7 @@ from rlcourse.core.config import QLearningConfig
 from rlcourse.core.environments import config_or_preset
 from rlcourse.core.evaluation import Evaluation
 from rlcourse.core.training import TrainingResult
-from rlcourse.core.validation import check_seeds
+from rlcourse.core.validation import check_int, check_seeds
 from rlcourse.experiment import (
     DEFAULT_EVAL_EPISODES,
     DEFAULT_SEEDS,
@@ -39,7 +40,6 @@ from rlcourse.explorer.controls import (
     check_controls,
     starting_values,
 )
-from rlcourse.explorer.result_cache import MAX_CACHE_BYTES, ResultCache
 from rlcourse.pictures.descriptions import img_tag
 from rlcourse.pictures.experiment_figure import FIGSIZE, ExperimentFigure
 from rlcourse.teaching.announced import ENVIRONMENT_VARIABLE, Announced, load_announced
@@ -105,6 +105,59 @@ def _columns(sliders: Mapping[str, widgets.Widget]) -> list[widgets.VBox]:
     if bins and names[0] in bins:
         columns.reverse()
     return [widgets.VBox(column) for column in columns]
+
+
+#: The memory an explorer's cache may hold: about 40 MountainCar results of
+#: 40 x 40 bins and 10,000 episodes, or 130 of the CartPole preset.
+MAX_CACHE_BYTES = 32 * 2**20
+
+
+class ResultCache:
+    """Results already shown, at most ``max_bytes`` of them, the least recently
+    used forgotten first (an LRU cache): training is seeded, so going back to a
+    setting needs no training. Keys are :func:`~rlcourse.experiment.result_key`'s.
+
+    Args:
+        max_bytes: The bound on the sum of the values' stated sizes. A value
+            larger than it is not kept at all.
+
+    Attributes:
+        bytes: The sizes of the values held now, summed.
+
+    Example:
+        >>> cache = ResultCache(max_bytes=100)
+        >>> cache.put("a", b"x" * 60, size=60)
+        >>> cache.put("b", b"y" * 60, size=60)  # over 100 bytes: "a" goes
+        >>> cache.get("a") is None, cache.get("b")[:2], cache.bytes
+        (True, b'yy', 60)
+    """
+
+    def __init__(self, max_bytes: int = MAX_CACHE_BYTES) -> None:
+        self.max_bytes = check_int("max_bytes", max_bytes, minimum=0)
+        self._items: OrderedDict[Hashable, tuple[Any, int]] = OrderedDict()
+        self.bytes = 0
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def get(self, key: Hashable) -> Any:
+        """The value under ``key`` (now the most recently used), or None."""
+        if key not in self._items:
+            return None
+        self._items.move_to_end(key)
+        return self._items[key][0]
+
+    def put(self, key: Hashable, value: Any, size: int) -> None:
+        """Keep ``value`` (of ``size`` bytes) under ``key``, forgetting old ones."""
+        size = check_int("size", size, minimum=0)
+        if key in self._items:
+            self.bytes -= self._items.pop(key)[1]
+        if size > self.max_bytes:
+            return
+        while self.bytes + size > self.max_bytes:
+            self.bytes -= self._items.popitem(last=False)[1][1]
+        self._items[key] = (value, size)
+        self.bytes += size
 
 
 class Explorer(widgets.VBox):
