@@ -164,15 +164,15 @@ def _train(
     """Check the rest, choose the engine, and run Q-learning's loop or Dyna-Q's
     (``dyna_q``; with ``planning_steps=0`` it gives Q-learning's numbers)."""
     seeds = check_seeds(seeds)
+    unsupported = None
     if dyna_q:  # Dyna-Q's kernel says what the fast engine cannot run
         from rlcourse.fast import dyna as kernel  # numba loads only when used
 
-        setup = resolve(env_id, env_kwargs)
-        chosen = choose_engine(engine, setup.env_id, setup.env_kwargs,
-                               unsupported=kernel.unsupported_reason)  # fmt: skip
-    else:
-        setup = resolve(env_id, env_kwargs, engine)
-        chosen = choose_engine(engine, setup.env_id, setup.env_kwargs)
+        unsupported = kernel.unsupported_reason
+    setup = resolve(env_id, env_kwargs, "auto" if dyna_q else engine)
+    chosen = choose_engine(
+        engine, setup.env_id, setup.env_kwargs, unsupported=unsupported
+    )
     setup = setup.fit(config)  # the config against the spaces: the last check
     check_training_memory(setup, config, seeds, chosen, max_table_bytes)
     coder = None if dyna_q else setup.coder(config)

@@ -194,15 +194,6 @@ def _within_reach(path: str | os.PathLike, why: str) -> str:
     )
 
 
-def check_mode(info: os.stat_result, path: str | os.PathLike) -> None:
-    """Refuse a file that others than its owner may write (``g+w``, ``o+w``)."""
-    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
-        raise PermissionError(
-            f"{os.fspath(path)!r} may be written by others than its owner (mode "
-            f"{stat.filemode(info.st_mode)}): run `chmod go-w` on it"
-        )
-
-
 def load_announced(
     path: str | os.PathLike,
     *,
@@ -230,7 +221,12 @@ def load_announced(
     with open_regular_file(real) as f:
         if not trust_own:
             check_out_of_reach(real)
-        check_mode(os.fstat(f.fileno()), path)
+        mode = os.fstat(f.fileno()).st_mode
+        if mode & (stat.S_IWGRP | stat.S_IWOTH):  # g+w, o+w
+            raise PermissionError(
+                f"{os.fspath(path)!r} may be written by others than its owner (mode "
+                f"{stat.filemode(mode)}): run `chmod go-w` on it"
+            )
         try:
             with zipfile.ZipFile(f) as archive:
                 return _read(_Budget(archive, max_bytes))
