@@ -131,6 +131,7 @@ def train(
         env_id: A Gymnasium id with Discrete actions and Discrete or Box observations.
         config: The hyperparameters; None uses :func:`config_for(env_id)`.
         seeds: One seed, or a sequence of distinct seeds (ints in [0, 2**63 - 1]).
+        env_kwargs: Extra keyword arguments for ``gymnasium.make``.
         engine: ``"auto"``, ``"gymnasium"`` (reference) or ``"fast"``.
         progress: None shows a progress bar after 2 s, True at once, False never.
         max_table_bytes: Refuse, before allocating, a run whose arrays would
@@ -164,15 +165,15 @@ def _train(
     """Check the rest, choose the engine, and run Q-learning's loop or Dyna-Q's
     (``dyna_q``; with ``planning_steps=0`` it gives Q-learning's numbers)."""
     seeds = check_seeds(seeds)
-    unsupported = None
     if dyna_q:  # Dyna-Q's kernel says what the fast engine cannot run
         from rlcourse.fast import dyna as kernel  # numba loads only when used
 
-        unsupported = kernel.unsupported_reason
-    setup = resolve(env_id, env_kwargs, "auto" if dyna_q else engine)
-    chosen = choose_engine(
-        engine, setup.env_id, setup.env_kwargs, unsupported=unsupported
-    )
+        setup = resolve(env_id, env_kwargs)
+        chosen = choose_engine(engine, setup.env_id, setup.env_kwargs,
+                               unsupported=kernel.unsupported_reason)  # fmt: skip
+    else:
+        setup = resolve(env_id, env_kwargs, engine)
+        chosen = choose_engine(engine, setup.env_id, setup.env_kwargs)
     setup = setup.fit(config)  # the config against the spaces: the last check
     check_training_memory(setup, config, seeds, chosen, max_table_bytes)
     coder = None if dyna_q else setup.coder(config)
@@ -251,6 +252,7 @@ def evaluate_tables(
         discretizer: The Discretizer; None for a Discrete space; the TileCoder
             of tile-coded weights ``(n_tables, n_features, n_actions)``.
         seeds: A label per table (the training seeds); default 0, 1, ...
+        episodes, seed: Episodes per table, and the first reset's seed.
         referee_episodes: With the fast engine, how many of each table's first
             episodes to replay on the real environment.
 
