@@ -1,17 +1,12 @@
 """Announced settings: trained once by the instructor, shown by every explorer.
 
-"Now everyone try α = 0.3": rather than thirty kernels training the same
-seeded result, the instructor runs once::
-
-    python -m rlcourse.teaching.announced precompute lesson04.zip CartPole-v1 \\
-        '{"alpha": 0.3}' '{"alpha": 0.3, "gamma": 0.9}'
-
-and points the kernels at the zip (``RLCOURSE_ANNOUNCED``, or an explorer's
-``announced``): a setting found there is shown without training.
-:func:`load_announced` refuses a file this user could have planted (one it may
-write, or in a folder it may write: under Zero to JupyterHub every student is
-user 1000), then believes nothing: each field is checked, all members read
-within one budget of bytes, and each evaluation, training prefix and picture
+"Now everyone try α = 0.3": rather than thirty kernels training the same seeded
+result, the instructor runs ``python -m rlcourse.teaching.announced precompute
+lesson04.zip CartPole-v1 '{"alpha": 0.3}'`` once and points the kernels at the
+zip (``RLCOURSE_ANNOUNCED``, or an explorer's ``announced``). :func:`load_announced`
+refuses a file this user could have planted (under Zero to JupyterHub every
+student is user 1000), then believes nothing: each field is checked, all members
+read within one budget of bytes, each evaluation, training prefix and picture
 made again.
 
 Example:
@@ -199,15 +194,6 @@ def _within_reach(path: str | os.PathLike, why: str) -> str:
     )
 
 
-def check_mode(info: os.stat_result, path: str | os.PathLike) -> None:
-    """Refuse a file that others than its owner may write (``g+w``, ``o+w``)."""
-    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
-        raise PermissionError(
-            f"{os.fspath(path)!r} may be written by others than its owner (mode "
-            f"{stat.filemode(info.st_mode)}): run `chmod go-w` on it"
-        )
-
-
 def load_announced(
     path: str | os.PathLike,
     *,
@@ -235,7 +221,12 @@ def load_announced(
     with open_regular_file(real) as f:
         if not trust_own:
             check_out_of_reach(real)
-        check_mode(os.fstat(f.fileno()), path)
+        mode = os.fstat(f.fileno()).st_mode
+        if mode & (stat.S_IWGRP | stat.S_IWOTH):  # g+w, o+w
+            raise PermissionError(
+                f"{os.fspath(path)!r} may be written by others than its owner (mode "
+                f"{stat.filemode(mode)}): run `chmod go-w` on it"
+            )
         try:
             with zipfile.ZipFile(f) as archive:
                 return _read(_Budget(archive, max_bytes))
@@ -582,7 +573,11 @@ def main(argv: Sequence[str] | None = None) -> None:
         window=args.window,
     )
     for setting, experiment in zip(settings, experiments, strict=True):
-        print(f"{json.dumps(setting)}: {experiment.summary()}")
+        result, evaluation = experiment.result, experiment.evaluation
+        print(
+            f"{json.dumps(setting)}: {experiment.summary()} (trained on the "
+            f"{result.engine} engine; evaluated: {evaluation.referee})"
+        )
     print(f"wrote {len(experiments)} settings to {args.file}")
 
 
