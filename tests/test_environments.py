@@ -5,7 +5,6 @@ from rlcourse.core.environments import (
     DEFAULT_MAX_STEPS,
     encoder,
     make_env,
-    n_actions,
     reward_threshold,
 )
 
@@ -38,7 +37,6 @@ def test_reward_thresholds_come_from_the_spec():
 def test_discrete_observations_are_their_own_state_index():
     encode, n_states = encoder(gym.make("FrozenLake-v1"), None)
     assert (encode(7), n_states) == (7, 16)
-    assert n_actions(gym.make("FrozenLake-v1")) == 4
 
 
 @pytest.mark.parametrize(

@@ -14,7 +14,6 @@ from rlcourse.core.maximization_bias import (
     A,
     B,
     MaximizationBiasEnv,
-    action_masks,
     true_q,
 )
 
@@ -65,7 +64,7 @@ def test_a_learner_ignoring_the_mask_is_stopped_by_the_time_limit():
 
 
 def test_the_masks_and_the_true_values():
-    assert action_masks(3).tolist() == [[1, 1, 0], [1, 1, 1]]
+    assert MaximizationBiasEnv(3).masks.tolist() == [[1, 1, 0], [1, 1, 1]]
     q = true_q(4, mean=[0.0, -0.3, 0.2, -0.1])
     assert q[B].tolist() == [0.0, -0.3, 0.2, -0.1]
     assert q[A, LEFT] == 0.2 and q[A, RIGHT] == 0.0

@@ -17,7 +17,6 @@ from rlcourse.core.planning import (
     reachable_states,
     start_distribution,
     start_value,
-    state_values,
     transition_arrays,
     value_iteration,
 )
@@ -99,14 +98,14 @@ def test_slippery_frozenlake_greedy_policy_is_worth_what_value_iteration_says(
     q_star = value_iteration(env, gamma)
     policy = greedy_actions(q_star)
     np.testing.assert_allclose(
-        policy_value(env, policy, gamma), state_values(q_star), atol=1e-8
+        policy_value(env, policy, gamma), q_star.max(axis=1), atol=1e-8
     )
 
 
 def test_no_policy_beats_the_slippery_frozenlake_optimum():
     env = gym.make("FrozenLake-v1", is_slippery=True)
     gamma = 0.99
-    v_star = state_values(value_iteration(env, gamma))
+    v_star = value_iteration(env, gamma).max(axis=1)
     rng = np.random.default_rng(0)
     best_policy = greedy_actions(value_iteration(env, gamma))
     for _ in range(200):

@@ -14,16 +14,16 @@ from rlcourse.engines import train
 
 
 @pytest.mark.parametrize(
-    ("closed", "text", "inside", "outside"),
+    ("low_open", "high_open", "text", "inside", "outside"),
     [
-        ("both", "[0, 1]", [0, 1, 0.5], [-0.1, 1.1]),
-        ("left", "[0, 1)", [0, 0.5], [1, -0.1]),
-        ("right", "(0, 1]", [1, 0.5], [0, 1.1]),
-        ("neither", "(0, 1)", [0.5], [0, 1]),
+        (False, False, "[0, 1]", [0, 1, 0.5], [-0.1, 1.1]),
+        (False, True, "[0, 1)", [0, 0.5], [1, -0.1]),
+        (True, False, "(0, 1]", [1, 0.5], [0, 1.1]),
+        (True, True, "(0, 1)", [0.5], [0, 1]),
     ],
 )
-def test_interval_ends(closed, text, inside, outside):
-    interval = Interval("x", float, 0, 1, closed=closed)
+def test_interval_ends(low_open, high_open, text, inside, outside):
+    interval = Interval("x", float, 0, 1, low_open=low_open, high_open=high_open)
     assert str(interval) == text
     assert all(v in interval for v in inside)
     assert not any(v in interval for v in outside)
@@ -45,11 +45,11 @@ def test_interval_int_kind_and_unbounded_ends():
         bounded.check(11)
 
 
-def test_interval_refuses_a_bad_definition():
-    with pytest.raises(TypeError, match="kind"):
-        Interval("x", complex, 0, 1)
-    with pytest.raises(ValueError, match="closed"):
-        Interval("x", float, 0, 1, closed="open")
+def test_interval_refuses_an_int_field_without_an_included_low():
+    with pytest.raises(ValueError, match="included `low`"):
+        Interval("n", int, None, 10)
+    with pytest.raises(ValueError, match="included `low`"):
+        Interval("n", int, 0, 10, low_open=True)
 
 
 # ---------------------------------------------------------------------------

@@ -23,12 +23,12 @@ CONSTRAINTS: dict[str, Interval] = {
     c.name: c
     for c in (
         Interval("episodes", int, 1, MAX_EPISODES),
-        Interval("alpha", float, 0, 1, closed="right"),
+        Interval("alpha", float, 0, 1, low_open=True),
         Interval("gamma", float, 0, 1),
         Interval("epsilon_start", float, 0, 1),
         Interval("epsilon_end", float, 0, 1),
-        Interval("epsilon_decay", float, 0, 1, closed="right"),
-        Interval("omega", float, 0.5, 1, closed="right"),
+        Interval("epsilon_decay", float, 0, 1, low_open=True),
+        Interval("omega", float, 0.5, 1, low_open=True),
         Interval("q_init", float, None, None),
         Interval("tilings", int, 1, MAX_TILINGS),
         Interval("planning_steps", int, 0, MAX_PLANNING_STEPS),

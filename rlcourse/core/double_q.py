@@ -25,7 +25,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rlcourse.core.config import QLearningConfig
-from rlcourse.core.environments import config_or_preset, make_env, n_actions
+from rlcourse.core.environments import config_or_preset, make_env
 from rlcourse.core.exploration import (
     action_mask,
     agent_rng,
@@ -33,7 +33,12 @@ from rlcourse.core.exploration import (
     epsilon_schedule,
     masks_actions,
 )
-from rlcourse.core.validation import check_env_kwargs, check_int, check_seeds
+from rlcourse.core.validation import (
+    check_action_space,
+    check_env_kwargs,
+    check_int,
+    check_seeds,
+)
 
 #: The settings of Sutton & Barto's Figure 6.5: 300 episodes, alpha 0.1, no
 #: discounting, and a constant epsilon of 0.1.
@@ -75,7 +80,7 @@ def double_q_update(
     if terminated:
         target = reward
     else:
-        # exploration.allowed_actions, inline: the fast engine compiles this.
+        # The allowed actions, inline: the fast engine compiles this.
         if next_mask is None:
             actions = np.arange(update.shape[1])
         else:
@@ -142,7 +147,9 @@ def train_double_q(
                 f"train_double_q needs a Discrete observation space starting at 0, "
                 f"but {env_id} has {space!r}"
             )
-        q1 = np.full((int(space.n), n_actions(env)), config.q_init)
+        q1 = np.full(
+            (int(space.n), check_action_space(env.action_space)), config.q_init
+        )
         q2 = q1.copy()
         for k in range(config.episodes):
             state, info = env.reset(seed=seed if k == 0 else None)

@@ -14,7 +14,6 @@ trajectory cannot depend on ``n`` until the values do.
 
 from __future__ import annotations
 
-import contextlib
 import math
 
 import gymnasium as gym
@@ -23,7 +22,6 @@ import numpy as np
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.environments import Resolved, encoder
 from rlcourse.core.exploration import agent_rng, epsilon_greedy, epsilon_schedule
-from rlcourse.core.mazes import MazeEnv
 from rlcourse.core.training import take_turns
 from rlcourse.core.update import q_update
 from rlcourse.core.validation import check_int, check_range
@@ -184,8 +182,8 @@ def train_dyna_episode(
 def nondeterminism(env: gym.Env) -> str | None:
     """Why a model that keeps one outcome per pair is wrong for ``env``, or None.
 
-    None for the mazes and for a toy-text world whose table ``P`` gives every
-    pair one outcome; otherwise the reason, naming a pair with several outcomes.
+    None for a world whose table ``P`` gives every pair one outcome (the mazes,
+    CliffWalking); otherwise the reason, naming a pair with several outcomes.
 
     Example:
         >>> print(nondeterminism(gym.make("FrozenLake-v1", is_slippery=False)))
@@ -194,8 +192,6 @@ def nondeterminism(env: gym.Env) -> str | None:
         state 0, action 0 has 2 outcomes: (0, 0.0, False), (4, 0.0, False)
     """
     world = env.unwrapped
-    if isinstance(world, MazeEnv):
-        return None
     table = getattr(world, "P", None)
     if not isinstance(table, dict):
         return (
@@ -255,7 +251,5 @@ def train_reference(
             config.planning_steps, rngs[i], plan_rngs[i], first, kappa=kappa,
         )  # fmt: skip
 
-    with contextlib.ExitStack() as opened:  # every env closed, whatever happens
-        envs = [opened.enter_context(setup.make()) for _ in seeds]
-        returns, lengths, done = take_turns(envs, seeds, config.episodes, bar, play)
+    returns, lengths, done = take_turns(setup, seeds, config.episodes, bar, play)
     return returns, lengths, q, done

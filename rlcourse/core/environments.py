@@ -20,10 +20,10 @@ from gymnasium import spaces
 
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.discretization import Discretizer
+from rlcourse.core.mazes import MOVES
 from rlcourse.core.tiles import TileCoder
 from rlcourse.core.validation import (
     INT64_MAX,
-    check_action_space,
     check_env_kwargs,
     check_int,
     table_shape,
@@ -36,10 +36,6 @@ DEFAULT_MAX_STEPS = 1000
 #: CartPole's bins: at the termination limits (x 2.4, theta 0.2095 rad) and
 #: at velocities that cover what an episode visits, as ``(low, high)``.
 CARTPOLE_BOUNDS = ((-2.4, -3.0, -0.21, -3.5), (2.4, 3.0, 0.21, 3.5))
-
-_LAKE_KWARGS = frozenset(
-    {"desc", "map_name", "is_slippery", "success_rate", "reward_schedule"}
-)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -68,20 +64,18 @@ class EnvFacts:
 
 
 _LAKE = EnvFacts(
-    # left, down, right, up
-    action_deltas=((0, -1), (1, 0), (0, 1), (-1, 0)),
+    action_deltas=MOVES[::-1],  # left, down, right, up
     fast="toytext",
-    fast_kwargs=_LAKE_KWARGS,
+    fast_kwargs=frozenset(
+        {"desc", "map_name", "is_slippery", "success_rate", "reward_schedule"}
+    ),
     fixed_map=True,
 )
+# CliffWalking and the mazes: up, right, down, left
 _CLIFF = EnvFacts(
-    # up, right, down, left
-    action_deltas=((-1, 0), (0, 1), (1, 0), (0, -1)),
-    fast="toytext",
-    fast_kwargs=frozenset({"is_slippery"}),
+    action_deltas=MOVES, fast="toytext", fast_kwargs=frozenset({"is_slippery"})
 )
-# rlcourse.core.mazes: up, right, down, left
-_MAZE = EnvFacts(action_deltas=((-1, 0), (0, 1), (1, 0), (0, -1)))
+_MAZE = EnvFacts(action_deltas=MOVES)
 _CARTPOLE = EnvFacts(
     observation_names=("cart position", "cart velocity", "pole angle",
                        "pole angular velocity"),
@@ -162,8 +156,6 @@ OBSERVATION_NAMES = {
 }
 ACTION_NAMES = {k: f.action_names for k, f in FACTS.items() if f.action_names}
 ACTION_DELTAS = {k: f.action_deltas for k, f in FACTS.items() if f.action_deltas}
-#: Every id the fast engine can run, for messages.
-FAST_SUPPORTED = tuple(k for k, f in FACTS.items() if f.fast)
 
 
 def resolve_env_id(env_id: str, stacklevel: int = 3) -> str:
@@ -279,11 +271,6 @@ def reward_threshold(env_id: str) -> float | None:
     return gym.spec(env_id).reward_threshold
 
 
-def n_actions(env: gym.Env) -> int:
-    """The number of actions, refusing anything but a ``Discrete`` space."""
-    return check_action_space(env.action_space)
-
-
 def _random_map(env_id: str, env_kwargs: dict) -> bool:
     """Whether ``gym.make(env_id, **env_kwargs)`` draws a new random map."""
     facts = FACTS.get(env_id)
@@ -311,7 +298,7 @@ def unsupported_reason(env_id: str, env_kwargs: dict[str, Any] | None) -> str | 
     env_kwargs = env_kwargs or {}
     facts = FACTS.get(env_id)
     if facts is None or facts.fast is None:
-        supported = list(FAST_SUPPORTED)
+        supported = [k for k, f in FACTS.items() if f.fast]
         return f"{env_id!r} is not one of the supported environments {supported}"
     extra = sorted(set(env_kwargs) - facts.fast_kwargs - {"max_episode_steps"})
     if extra and not facts.fast_kwargs:

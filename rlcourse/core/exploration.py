@@ -120,7 +120,7 @@ def epsilon_greedy(
         in_range = False
     if not in_range:
         check_range("epsilon", epsilon, 0, 1)  # raises, naming the value
-    actions = allowed_actions(len(q_values), mask)
+    actions = _allowed_actions(len(q_values), mask)
     values = q_values if mask is None else q_values[actions]
     best_value = values.max()  # NaN if any value is NaN
     if best_value != best_value:
@@ -135,13 +135,8 @@ def epsilon_greedy(
     return int(best[rng.integers(0, best.size)])
 
 
-def allowed_actions(n_actions: int, mask: np.ndarray | None = None) -> np.ndarray:
-    """The allowed actions, in increasing order: all of them when ``mask`` is None.
-
-    Example:
-        >>> allowed_actions(3, np.array([0, 1, 1])).tolist()
-        [1, 2]
-    """
+def _allowed_actions(n_actions: int, mask: np.ndarray | None) -> np.ndarray:
+    """The allowed actions, in increasing order: all of them when ``mask`` is None."""
     if mask is None:
         return np.arange(n_actions)
     if np.shape(mask) != (n_actions,):

@@ -43,13 +43,6 @@ MAX_EPISODE_STEPS = 10
 N_ACTIONS = 10
 
 
-def action_masks(n_actions: int = N_ACTIONS) -> np.ndarray:
-    """Every state's action mask, ``(2, n_actions)`` int8: row A allows 0 and 1."""
-    masks = np.ones((2, n_actions), dtype=np.int8)
-    masks[A, 2:] = 0
-    return masks
-
-
 def true_q(
     n_actions: int = N_ACTIONS, mean: float | Sequence[float] = -0.1
 ) -> np.ndarray:
@@ -102,7 +95,9 @@ class MaximizationBiasEnv(gym.Env):
         #: B's mean reward for each action, float64 ``(n_actions,)``.
         self.means = np.broadcast_to(means, (n_actions,)).copy()
         self.std = std
-        self.masks = action_masks(n_actions)
+        #: Every state's action mask, int8 ``(2, n_actions)``: A allows 0 and 1.
+        self.masks = np.ones((2, n_actions), dtype=np.int8)
+        self.masks[A, 2:] = 0
         self.state: int | None = None
 
     def action_mask(self, state: int) -> np.ndarray:

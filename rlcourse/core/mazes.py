@@ -91,16 +91,8 @@ MAZES: dict[str, dict] = {
 }
 
 
-def check_map(name: str, grid: Sequence[str]) -> tuple[str, ...]:
-    """Return ``grid`` as a tuple of rows, or raise naming what is wrong.
-
-    A map is 1 to 100 rows of one length (1 to 100) of ``.`` (free), ``#``
-    (wall), one ``S`` and one ``G``.
-
-    Example:
-        >>> check_map("before", ["S.#", "..G"])
-        ('S.#', '..G')
-    """
+def _check_map(name: str, grid: Sequence[str]) -> tuple[str, ...]:
+    """``grid`` as a tuple of rows, or raise naming what is wrong."""
     if isinstance(grid, str) or not isinstance(grid, Sequence):
         raise TypeError(
             f"`{name}` must be a sequence of strings, one per row, got {grid!r}"
@@ -210,14 +202,14 @@ def render_map(grid: Sequence[str], position: int | None = None) -> str:
 
 def _maps(before, after, change_at) -> tuple:
     """``(before, after, change_at)`` checked: ``after`` is ``before`` if None."""
-    before = check_map("before", before)
+    before = _check_map("before", before)
     if after is None:
         if change_at is not None:
             raise ValueError(
                 f"`change_at`={change_at!r} needs a map to change to: give `after`"
             )
         return before, before, None
-    after = check_map("after", after)
+    after = _check_map("after", after)
     if (len(after), len(after[0])) != (len(before), len(before[0])):
         raise ValueError(
             f"`after` must be as large as `before` ({len(before)} x "
@@ -235,7 +227,8 @@ class MazeEnv(gym.Env):
     """A grid maze, deterministic, that may change once after some steps.
 
     Args:
-        before: The map (rows of ``.``, ``#``, one ``S``, one ``G``).
+        before: The map: 1 to 100 rows of one length (1 to 100) of ``.``
+            (free), ``#`` (wall), one ``S`` and one ``G``.
         after: The map after the change, or None for a maze that never
             changes; ``S`` and ``G`` stay where they were.
         change_at: With ``after``, the number of steps after which it holds,

@@ -104,11 +104,6 @@ def value_iteration(
     )
 
 
-def state_values(q: np.ndarray) -> np.ndarray:
-    """The value of each state when acting greedily: ``v(s) = max_a q(s, a)``."""
-    return np.asarray(q).max(axis=-1)
-
-
 def start_distribution(env: Any) -> np.ndarray:
     """The probability of each state at ``env.reset()``: ``initial_state_distrib``.
 
@@ -139,7 +134,7 @@ def start_value(env: Any, q: np.ndarray) -> float:
         >>> round(value, 12)  # the goal is 6 steps away: reward 1 discounted 5 times
         0.59049
     """
-    return float(start_distribution(env) @ state_values(q))
+    return float(start_distribution(env) @ np.asarray(q).max(axis=-1))
 
 
 def reachable_states(env: Any) -> np.ndarray:

@@ -230,59 +230,58 @@ def train_reference(
     rngs = [agent_rng(seed) for seed in seeds]
     epsilons = epsilon_schedule(config)
     cut = config.truncation_is_terminal
+
+    def play(i: int, env: gym.Env, k: int, first: int | None) -> tuple[float, int]:
+        if tiled:
+            return train_one_tile_episode(
+                env, coder, q[i], epsilons[k], config.alpha, config.gamma,
+                rngs[i], first, truncation_is_terminal=cut,
+            )  # fmt: skip
+        return train_one_episode(
+            env, encoder(env, coder)[0], q[i], epsilons[k], config.alpha,
+            config.gamma, rngs[i], first, omega=config.omega, counts=counts[i],
+            truncation_is_terminal=cut, masked=masked, algorithm=config.algorithm,
+        )  # fmt: skip
+
     bar = progress_bar(
         progress, len(seeds) * config.episodes, f"Training {setup.env_id}"
     )
-    with contextlib.ExitStack() as opened:  # every env closed, whatever happens
-        if bar is not None:
-            opened.callback(bar.close)
-        envs = [opened.enter_context(setup.make()) for _ in seeds]
-        if not tiled:
-            encode = encoder(envs[0], coder)[0]
-
-        def play(i: int, env: gym.Env, k: int, first: int | None) -> tuple[float, int]:
-            if tiled:
-                return train_one_tile_episode(
-                    env, coder, q[i], epsilons[k], config.alpha, config.gamma,
-                    rngs[i], first, truncation_is_terminal=cut,
-                )  # fmt: skip
-            return train_one_episode(
-                env, encode, q[i], epsilons[k], config.alpha, config.gamma,
-                rngs[i], first, omega=config.omega, counts=counts[i],
-                truncation_is_terminal=cut, masked=masked,
-                algorithm=config.algorithm,
-            )  # fmt: skip
-
-        returns, lengths, done = take_turns(envs, seeds, config.episodes, bar, play)
+    returns, lengths, done = take_turns(setup, seeds, config.episodes, bar, play)
     steps = int(lengths[:, :done].sum())
     return training_result(setup, config, seeds, coder, returns[:, :done],
                            lengths[:, :done], q, steps, start, "gymnasium")  # fmt: skip
 
 
 def take_turns(
-    envs: Sequence[gym.Env], seeds: tuple[int, ...], episodes: int, bar, play
+    setup: Resolved, seeds: tuple[int, ...], episodes: int, bar, play
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """Play ``episodes`` episodes of every seed, the seeds taking turns, so that an
-    interruption leaves all with equal episodes: ``(returns, lengths, done)``.
+    """Play ``episodes`` episodes of every seed, each on its own environment, the
+    seeds taking turns, so that an interruption leaves all with equal episodes:
+    ``(returns, lengths, done)``. The environments and ``bar`` are closed here.
 
     ``play(i, env, k, first)`` plays seed ``i``'s episode ``k`` on ``env``
     (``first``: the seed for its first ``reset``, else None): (return, steps).
     """
     returns = np.zeros((len(seeds), episodes))
     lengths = np.zeros((len(seeds), episodes), dtype=np.int64)
-    for env, seed in zip(envs, seeds, strict=True):
-        env.action_space.seed(seed)
     done = 0  # episodes finished by every seed
-    try:
-        for k in range(episodes):
-            for i, (env, seed) in enumerate(zip(envs, seeds, strict=True)):
-                first = seed if k == 0 else None
-                returns[i, k], lengths[i, k] = play(i, env, k, first)
-            done = k + 1
-            if bar is not None:
-                bar.update(len(seeds))
-    except KeyboardInterrupt:
-        warn_interrupted(done, episodes, cut_short=True)
+    with contextlib.ExitStack() as opened:  # closed, whatever happens
+        if bar is not None:
+            opened.callback(bar.close)
+        envs = [opened.enter_context(setup.make()) for _ in seeds]
+        for env, seed in zip(envs, seeds, strict=True):
+            env.action_space.seed(seed)
+        try:
+            for k in range(episodes):
+                for i, (env, seed) in enumerate(zip(envs, seeds, strict=True)):
+                    returns[i, k], lengths[i, k] = play(
+                        i, env, k, seed if k == 0 else None
+                    )
+                done = k + 1
+                if bar is not None:
+                    bar.update(len(seeds))
+        except KeyboardInterrupt:
+            warn_interrupted(done, episodes, cut_short=True)
     return returns, lengths, done
 
 

@@ -10,7 +10,7 @@ import dataclasses
 import math
 import numbers
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -19,9 +19,17 @@ from gymnasium import spaces
 INT64_MAX = 2**63 - 1
 
 
-def _int(n: int) -> str:
-    """An int as a reader wants it: ``2**63 - 1``, ``50_000_000``."""
-    return "2**63 - 1" if n == INT64_MAX else f"{n:_}"
+def _ints(minimum: int, maximum: int | None) -> str:
+    """The ints allowed, as a reader wants them: ``int in [1, 2**63 - 1]``."""
+    if maximum is None:
+        return f"int >= {minimum}"
+    top = "2**63 - 1" if maximum == INT64_MAX else f"{maximum:_}"
+    return f"int in [{minimum}, {top}]"
+
+
+def _interval(low: float, high: float, low_open: bool, high_open: bool) -> str:
+    """An interval in the usual notation: ``(0, 1]``."""
+    return f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
 
 
 def check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -> int:
@@ -34,14 +42,14 @@ def check_int(name: str, value: Any, minimum: int, maximum: int | None = None) -
         ...
         ValueError: `steps` must be an int in [1, 2**63 - 1], got 9223372036854775808
     """
-    allowed = f">= {minimum}" if maximum is None else f"in [{minimum}, {_int(maximum)}]"
+    allowed = _ints(minimum, maximum)
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise TypeError(
-            f"`{name}` must be an int {allowed}, got {value!r} ({type(value).__name__})"
+            f"`{name}` must be an {allowed}, got {value!r} ({type(value).__name__})"
         )
     number = int(value)
     if number < minimum or (maximum is not None and number > maximum):
-        raise ValueError(f"`{name}` must be an int {allowed}, got {value!r}")
+        raise ValueError(f"`{name}` must be an {allowed}, got {value!r}")
     return number
 
 
@@ -63,7 +71,7 @@ def check_range(
         ...
         ValueError: `alpha` must be in (0, 1], got 0
     """
-    interval = f"{'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+    interval = _interval(low, high, low_open, high_open)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(
             f"`{name}` must be a number in {interval}, got {value!r} "
@@ -116,10 +124,10 @@ class Interval:
         name: The field's name, quoted in error messages.
         kind: ``int`` (from an included ``low``) or ``float``, the type stored.
         low, high: The ends, or None for none.
-        closed: ``"both"``, ``"left"``, ``"right"`` or ``"neither"`` end included.
+        low_open, high_open: Whether ``low``, ``high`` are excluded.
 
     Example:
-        >>> alpha = Interval("alpha", float, 0, 1, closed="right")
+        >>> alpha = Interval("alpha", float, 0, 1, low_open=True)
         >>> str(alpha), alpha.check(np.float64(0.5)), 0 in alpha
         ('(0, 1]', 0.5, False)
     """
@@ -128,39 +136,35 @@ class Interval:
     kind: type
     low: float | None
     high: float | None
-    closed: str = "both"
+    low_open: bool = False
+    high_open: bool = False
 
     def __post_init__(self) -> None:
-        if self.kind not in (int, float):
-            raise TypeError(f"`kind` must be int or float, got {self.kind!r}")
         if self.kind is int and (self.low is None or self.low_open):
             raise ValueError(f"an int field needs an included `low`, got {self!r}")
-        if self.closed not in ("both", "left", "right", "neither"):
-            raise ValueError(
-                f"`closed` must be 'both', 'left', 'right' or 'neither', got "
-                f"{self.closed!r}"
-            )
 
-    @property
-    def low_open(self) -> bool:
-        """Whether ``low`` itself is excluded."""
-        return self.closed in ("right", "neither")
-
-    @property
-    def high_open(self) -> bool:
-        """Whether ``high`` itself is excluded."""
-        return self.closed in ("left", "neither")
+    def _ends(self) -> tuple:
+        """``(minimum, maximum)`` for :func:`check_int`, else the four ends of
+        :func:`check_range` (a missing end is an open infinite one)."""
+        if self.kind is int:
+            top = None if self.high is None else int(self.high) - self.high_open
+            return int(cast(float, self.low)), top
+        low = -math.inf if self.low is None else self.low
+        high = math.inf if self.high is None else self.high
+        return (
+            low,
+            high,
+            self.low_open or self.low is None,
+            self.high_open or self.high is None,
+        )
 
     def check(self, value: Any) -> int | float:
         """Return ``value`` as ``kind``, or raise naming the field and the range."""
-        if self.kind is int and self.low is not None:  # an int has an included low
-            top = None if self.high is None else int(self.high) - self.high_open
-            return check_int(self.name, value, minimum=int(self.low), maximum=top)
-        low = -math.inf if self.low is None else self.low
-        high = math.inf if self.high is None else self.high
+        if self.kind is int:
+            return check_int(self.name, value, *self._ends())
+        low, high, low_open, high_open = self._ends()
         return check_range(self.name, value, low, high,
-                           low_open=self.low_open or self.low is None,
-                           high_open=self.high_open or self.high is None)  # fmt: skip
+                           low_open=low_open, high_open=high_open)  # fmt: skip
 
     def __contains__(self, value) -> bool:
         try:
@@ -170,15 +174,7 @@ class Interval:
         return True
 
     def __str__(self) -> str:
-        if self.kind is int:
-            if self.high is None:
-                return f"int >= {self.low:g}"
-            return f"int in [{self.low:g}, {_int(int(self.high) - self.high_open)}]"
-        low = "-inf" if self.low is None else f"{self.low:g}"
-        high = "inf" if self.high is None else f"{self.high:g}"
-        left = "(" if self.low_open or self.low is None else "["
-        right = ")" if self.high_open or self.high is None else "]"
-        return f"{left}{low}, {high}{right}"
+        return _ints(*self._ends()) if self.kind is int else _interval(*self._ends())
 
 
 #: The largest Q-tables :func:`rlcourse.train` allocates (and :func:`rlcourse.load`
