@@ -161,8 +161,8 @@ def test_a_per_pair_start_is_the_reference_loop_from_that_table(method):
         assert np.array_equal(runs.q[i], q)
 
 
-def test_differing_means_in_b_are_the_reference_too():
-    kwargs = {"mean": np.linspace(-0.5, 0.4, 10).tolist(), "std": 2.0}
+def test_another_spread_in_b_is_the_reference_too():
+    kwargs = {"std": 2.0}
     config = dataclasses.replace(BOOK_CONFIG, episodes=80)
     runs = maximization_bias_runs("q_learning", config, (0, 5), env_kwargs=kwargs)
     ref = rlcourse.train(ENV_ID, config, (0, 5), env_kwargs=kwargs, engine="gymnasium")

@@ -64,21 +64,21 @@ def test_a_learner_ignoring_the_mask_is_stopped_by_the_time_limit():
 
 
 def test_the_masks_and_the_true_values():
-    assert MaximizationBiasEnv(3).masks.tolist() == [[1, 1, 0], [1, 1, 1]]
-    q = true_q(4, mean=[0.0, -0.3, 0.2, -0.1])
-    assert q[B].tolist() == [0.0, -0.3, 0.2, -0.1]
-    assert q[A, LEFT] == 0.2 and q[A, RIGHT] == 0.0
+    assert MaximizationBiasEnv().masks.tolist() == [[1, 1] + [0] * 8, [1] * 10]
+    q = true_q()
+    assert (q[B] == -0.1).all() and q[A, LEFT] == -0.1
+    assert (q[A, RIGHT:] == 0.0).all()
 
 
-def test_bs_actions_may_have_different_means():
-    env = MaximizationBiasEnv(n_actions=3, mean=[5.0, -5.0, 0.0], std=0.01)
+def test_bs_rewards_have_the_mean_and_the_spread_asked_for():
+    env = MaximizationBiasEnv(std=0.01)
     env.reset(seed=0)
     rewards = []
-    for action in (0, 1, 2):
+    for action in (0, 1, 9):
         env.reset()
         env.step(LEFT)
         rewards.append(env.step(action)[1])
-    assert np.allclose(rewards, [5.0, -5.0, 0.0], atol=0.05)
+    assert np.allclose(rewards, -0.1, atol=0.05)
     check_env(env, skip_render_check=True)
 
 
@@ -105,14 +105,6 @@ def test_bad_actions_and_arguments_are_refused():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="action"):
         env.step(10)
-    with pytest.raises(ValueError, match="n_actions"):
-        MaximizationBiasEnv(n_actions=1)
-    with pytest.raises(ValueError, match="mean"):
-        MaximizationBiasEnv(n_actions=4, mean=[0.0, 1.0])
-    with pytest.raises(ValueError, match="mean"):
-        MaximizationBiasEnv(mean=float("nan"))
-    with pytest.raises(TypeError, match="n_actions"):
-        MaximizationBiasEnv(n_actions=2.0)
     with pytest.raises(ValueError, match="std"):
         MaximizationBiasEnv(std=0.0)
 

@@ -1,17 +1,15 @@
 """The maximization-bias world of Sutton & Barto, Example 6.7, as a Gymnasium env.
 
-Two non-terminal states, A (where every episode starts) and B::
+Two non-terminal states, **A = 0** (where every episode starts) and **B = 1**::
 
         end  <--any of B's-- B <--left-- A --right--> end
              N(-0.1, 1)                0            0
 
-In A, :data:`LEFT` moves to B and :data:`RIGHT` ends the episode, both with
-reward 0; each of B's *many* actions (10 here, as in ShangtongZhang's
-reproduction) ends it with a reward ``N(-0.1, 1)``. Left is worth -0.1, right
-0, but ``max_a Q(B, a)`` picks whichever of B's actions paid well so far, so
-Q-learning goes left far too often (Figure 6.5; :mod:`rlcourse.core.double_q`).
-Observations: **0 is A, 1 is B**. ``info["action_mask"]`` (int8, as Taxi's)
-allows only 0 and 1 in A; every learner honours it (elsewhere a no-op).
+B has *many* actions (10 here, as in ShangtongZhang's reproduction). Left is
+worth -0.1, right 0, but ``max_a Q(B, a)`` picks whichever of B's actions paid
+well so far, so Q-learning goes left far too often (Figure 6.5;
+:mod:`rlcourse.core.double_q`). ``info["action_mask"]`` (int8, as Taxi's)
+allows only :data:`LEFT` and :data:`RIGHT` in A; every learner honours it.
 
 Example:
     >>> import rlcourse  # registers the environment
@@ -25,13 +23,11 @@ Example:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from rlcourse.core.validation import check_env_step, check_int, check_range
+from rlcourse.core.validation import check_env_step, check_range
 
 #: The observations of A (the start) and B, and A's two actions.
 A, B = 0, 1
@@ -39,26 +35,22 @@ LEFT, RIGHT = 0, 1
 ENV_ID = "rlcourse/MaximizationBias-v0"
 #: The registered time limit (episodes last one or two steps).
 MAX_EPISODE_STEPS = 10
-#: The number of B's actions, and so of the action space, by default.
-N_ACTIONS = 10
+#: The number of B's actions, and so of the action space, and their mean reward.
+N_ACTIONS, MEAN = 10, -0.1
 
 
-def true_q(
-    n_actions: int = N_ACTIONS, mean: float | Sequence[float] = -0.1
-) -> np.ndarray:
-    """The true action values ``q*`` (``gamma = 1``), ``(2, n_actions)``: B's mean
-    rewards, their best for ``(A, left)``, 0 for A's others. Starting a learner
-    at ``q*`` leaves nothing to optimism: any drift left is the bias alone.
+def true_q() -> np.ndarray:
+    """The true action values ``q*`` (``gamma = 1``), ``(2, N_ACTIONS)``: B's
+    mean reward, for ``(A, left)`` too, 0 for A's others. Starting a learner at
+    ``q*`` leaves nothing to optimism: any drift left is the bias alone.
 
     Example:
-        >>> true_q(3).tolist()
+        >>> true_q()[:, :3].tolist()
         [[-0.1, 0.0, 0.0], [-0.1, -0.1, -0.1]]
     """
-    means = np.broadcast_to(np.asarray(mean, dtype=np.float64), (n_actions,))
-    q = np.zeros((2, n_actions))
-    q[B] = means
-    q[A, LEFT] = means.max()
-    q[A, RIGHT] = 0.0
+    q = np.zeros((2, N_ACTIONS))
+    q[B] = MEAN
+    q[A, LEFT] = MEAN  # left leads to B
     return q
 
 
@@ -66,37 +58,20 @@ class MaximizationBiasEnv(gym.Env):
     """Sutton & Barto's Example 6.7: start in A; left leads to B and a noisy end.
 
     Args:
-        n_actions: The number of B's actions (the action space), an int >= 2.
-        mean: B's mean reward (the book: -0.1), one number or one per action.
-        std: Its standard deviation, > 0 (the book: 1).
+        std: The standard deviation of B's rewards, > 0 (the book: 1).
     """
 
     metadata = {"render_modes": []}
 
-    def __init__(
-        self,
-        n_actions: int = N_ACTIONS,
-        mean: float | Sequence[float] = -0.1,
-        std: float = 1.0,
-    ):
-        n_actions = check_int("n_actions", n_actions, minimum=2)
-        allowed = f"`mean` must be a number or {n_actions} numbers, got {mean!r}"
-        try:
-            means = np.asarray(mean, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise TypeError(allowed) from None
-        if means.ndim > 1 or (means.ndim == 1 and means.size != n_actions):
-            raise ValueError(allowed)
-        if not np.isfinite(means).all():
-            raise ValueError(f"`mean` must be finite, got {mean!r}")
+    def __init__(self, std: float = 1.0):
         std = check_range("std", std, 0, np.inf, low_open=True, high_open=True)
         self.observation_space = spaces.Discrete(2)
-        self.action_space = spaces.Discrete(n_actions)
-        #: B's mean reward for each action, float64 ``(n_actions,)``.
-        self.means = np.broadcast_to(means, (n_actions,)).copy()
+        self.action_space = spaces.Discrete(N_ACTIONS)
+        #: B's mean reward for each action, float64 ``(N_ACTIONS,)``.
+        self.means = np.full(N_ACTIONS, MEAN)
         self.std = std
-        #: Every state's action mask, int8 ``(2, n_actions)``: A allows 0 and 1.
-        self.masks = np.ones((2, n_actions), dtype=np.int8)
+        #: Every state's action mask, int8 ``(2, N_ACTIONS)``: A allows 0 and 1.
+        self.masks = np.ones((2, N_ACTIONS), dtype=np.int8)
         self.masks[A, 2:] = 0
         self.state: int | None = None
 

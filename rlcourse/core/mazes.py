@@ -48,36 +48,22 @@ DYNA_MAZE = (
     ".....#...",
     ".........",
 )
+# fmt: on
+
+
+def _room(wall: str) -> tuple[str, ...]:
+    """Examples 8.2 and 8.3's room: G top right, S below a wall with gaps."""
+    return ("........G", ".........", ".........", wall, ".........", "...S.....")
+
+
 #: Example 8.2 (Figure 8.4), for the first 1,000 steps: the gap is on the right.
-BLOCKING_MAZE = (
-    "........G",
-    ".........",
-    ".........",
-    "########.",
-    ".........",
-    "...S.....",
-)
+BLOCKING_MAZE = _room("########.")
 #: ... and after them: the gap has moved to the left end.
-BLOCKING_MAZE_CHANGED = (
-    "........G",
-    ".........",
-    ".........",
-    ".########",
-    ".........",
-    "...S.....",
-)
+BLOCKING_MAZE_CHANGED = _room(".########")
 #: Example 8.3 (Figure 8.5), for the first 3,000 steps: the gap is on the left.
 SHORTCUT_MAZE = BLOCKING_MAZE_CHANGED
 #: ... and after them: a second gap, on the right.
-SHORTCUT_MAZE_CHANGED = (
-    "........G",
-    ".........",
-    ".........",
-    ".#######.",
-    ".........",
-    "...S.....",
-)
-# fmt: on
+SHORTCUT_MAZE_CHANGED = _room(".#######.")
 
 #: Each registered id and the :class:`MazeEnv` keywords it is made with.
 MAZES: dict[str, dict] = {
