@@ -247,8 +247,6 @@ def test_differing_means_double_underestimates_the_max():
 def test_max_estimates_refuses_bad_input():
     with pytest.raises(ValueError, match="means"):
         max_estimates([1.0])
-    with pytest.raises(ValueError, match="std"):
-        max_estimates([0.0, 1.0], std=0)
     with pytest.raises(ValueError, match="samples"):
         max_estimates([0.0, 1.0], samples=0)
 

@@ -103,7 +103,6 @@ def test_gymnasiums_env_checker_passes(env_id):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # not even a warning
         check_env(gym.make(env_id).unwrapped)
-        check_env(gym.make(env_id, render_mode="ansi").unwrapped)
 
 
 def test_registered_with_a_time_limit_and_idempotently():
@@ -241,14 +240,6 @@ def test_p_is_the_map_in_force_and_agrees_with_step():
             assert world.step(action)[:3] == (s2, r, t)
 
 
-def test_render_shows_the_agent():
-    env = MazeEnv(render_mode="ansi")
-    env.reset()
-    env.step(RIGHT)
-    assert env.render().splitlines()[2] == "SA#....#."
-    assert MazeEnv().render() is None
-
-
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
     [
@@ -265,7 +256,6 @@ def test_render_shows_the_agent():
           "change_at": -1}, ValueError, "`change_at` must be an int >= 0, got -1"),
         ({"before": ["S.G"], "after": ["S.G", "..."], "change_at": 1}, ValueError,
          "as large as `before`"),
-        ({"render_mode": "human"}, ValueError, "`render_mode` must be None or 'ansi'"),
     ],
 )  # fmt: skip
 def test_bad_mazes_are_refused_by_name(kwargs, error, match):

@@ -199,14 +199,13 @@ class MaxEstimates:
 
 def max_estimates(
     means: Sequence[float],
-    std: float = 1.0,
     samples: int = 10,
     trials: int = 100_000,
     rng: np.random.Generator | None = None,
 ) -> MaxEstimates:
     """Estimate ``max_a q(a)`` the single way and the double way, over many trials.
 
-    Each trial draws two sets of ``samples`` rewards ``N(means[a], std)`` per
+    Each trial draws two sets of ``samples`` rewards ``N(means[a], 1)`` per
     action. The *single estimator* ``max_a mean_1(a)`` picks and values with the
     same averages: ``E[single] >= max_a q(a)`` (S&B section 6.7). The *double
     estimator* ``mean_2(argmax_a mean_1(a))`` is unbiased for the action it
@@ -221,13 +220,11 @@ def max_estimates(
     true = np.asarray(means, dtype=np.float64)
     if true.ndim != 1 or true.size < 2 or not np.isfinite(true).all():
         raise ValueError(f"`means` must be two or more finite numbers, got {means!r}")
-    if not (np.isfinite(std) and std > 0):
-        raise ValueError(f"`std` must be a finite number > 0, got {std!r}")
     samples = check_int("samples", samples, minimum=1)
     trials = check_int("trials", trials, minimum=2)
     rng = np.random.default_rng(0) if rng is None else rng
-    # The mean of `samples` normal draws is N(mean, std / sqrt(samples)).
-    scale = std / np.sqrt(samples)
+    # The mean of `samples` normal draws is N(mean, 1 / sqrt(samples)).
+    scale = 1 / np.sqrt(samples)
     first = rng.normal(true, scale, size=(trials, true.size))
     second = rng.normal(true, scale, size=(trials, true.size))
     single = first.max(axis=1)

@@ -171,19 +171,15 @@ def shortest_path(grid: Sequence[str]) -> int:
     raise ValueError(f"no path leads from S to G in {tuple(grid)!r}")
 
 
-def render_map(grid: Sequence[str], position: int | None = None) -> str:
-    """The map as text, one row a line, with ``A`` where the agent stands.
+def render_map(grid: Sequence[str]) -> str:
+    """The map as text, one row a line.
 
     Example:
-        >>> print(render_map(["S.#", "..G"], position=1))
-        SA#
+        >>> print(render_map(["S.#", "..G"]))
+        S.#
         ..G
     """
-    cells = list("".join(grid))
-    if position is not None:
-        cells[position] = "A"
-    width = len(grid[0])
-    return "\n".join("".join(cells[i : i + width]) for i in range(0, len(cells), width))
+    return "\n".join(grid)
 
 
 def _maps(before, after, change_at) -> tuple:
@@ -219,28 +215,21 @@ class MazeEnv(gym.Env):
             changes; ``S`` and ``G`` stay where they were.
         change_at: With ``after``, the number of steps after which it holds,
             counted since the environment was made (an int >= 0).
-        render_mode: None, or ``"ansi"`` (:meth:`render` returns the map).
 
     Attributes:
         total_steps: The steps taken since the environment was made, across
             episodes: the clock of the change.
     """
 
-    metadata = {"render_modes": ["ansi"], "render_fps": 4}
+    metadata = {"render_modes": []}
 
     def __init__(
         self,
         before: Sequence[str] = DYNA_MAZE,
         after: Sequence[str] | None = None,
         change_at: int | None = None,
-        render_mode: str | None = None,
     ):
         self.before, self.after, self.change_at = _maps(before, after, change_at)
-        if render_mode not in (None, "ansi"):
-            raise ValueError(
-                f"`render_mode` must be None or 'ansi', got {render_mode!r}"
-            )
-        self.render_mode = render_mode
         self.observation_space = spaces.Discrete(len(self.before) * len(self.before[0]))
         self.action_space = spaces.Discrete(len(MOVES))
         self.start, self.goal = find(self.before, "S"), find(self.before, "G")
@@ -287,12 +276,6 @@ class MazeEnv(gym.Env):
         terminated = reached == self.goal
         self.position = None if terminated else reached
         return reached, 1.0 if terminated else 0.0, terminated, False, {}
-
-    def render(self) -> str | None:
-        """The map in force as text, ``A`` on the agent (``render_mode="ansi"``)."""
-        if self.render_mode != "ansi":
-            return None
-        return render_map(self.grid, self.position)
 
 
 def register() -> None:

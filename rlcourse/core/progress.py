@@ -22,13 +22,10 @@ COMPILE_SECONDS = 5
 _announced: set[str] = set()  # kernels this process has already named
 
 
-def progress_bar(progress: bool | None, total: int, desc: str, unit: str = "episode"):
-    """A ``tqdm.auto`` bar for ``total`` steps of work, or None for no bar.
-
-    Args:
-        progress: True: at once; None: after :data:`DELAY_SECONDS`; False: never.
-        total, desc, unit: The work's size (an int >= 0), label and unit.
-    """
+def progress_bar(progress: bool | None, total: int, desc: str):
+    """A ``tqdm.auto`` bar for ``total`` episodes of work (an int >= 0) labelled
+    ``desc``, or None: ``progress`` True shows it at once, None after
+    :data:`DELAY_SECONDS`, False never."""
     if progress is not None and not isinstance(progress, bool):
         raise TypeError(
             f"`progress` must be True, False or None (show after 2 s), got {progress!r}"
@@ -39,7 +36,7 @@ def progress_bar(progress: bool | None, total: int, desc: str, unit: str = "epis
     from tqdm.auto import tqdm
 
     delay = 0.0 if progress else DELAY_SECONDS
-    return tqdm(total=total, desc=desc, unit=unit, delay=delay)
+    return tqdm(total=total, desc=desc, unit="episode", delay=delay)
 
 
 def is_compiled_or_cached(kernel: Any) -> bool:
