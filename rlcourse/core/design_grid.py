@@ -206,8 +206,8 @@ def route_of(q: np.ndarray, tie: float = TIE * 10.0) -> Route:
 def optimal_route(gamma: float, noise: float, living_reward: float) -> Route:
     """The route of ``q_*`` for ``(gamma, noise, living_reward)`` (raises as
     :func:`solve`)."""
-    scale = max(10.0, abs(check_design(gamma, noise, living_reward)[2]))
-    return route_of(solve(gamma, noise, living_reward), tie=TIE * scale)
+    q_star = solve(gamma, noise, living_reward)  # checks the choice, once
+    return route_of(q_star, tie=TIE * max(10.0, abs(living_reward)))
 
 
 def _name(ending: str, walked: bool) -> str:

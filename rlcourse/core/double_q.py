@@ -12,8 +12,7 @@ two tables, one picks while the other evaluates; a coin chooses which to update:
     \\cdot (1 - \\text{terminated}) - Q_1(s, a)\\bigr]
 
 and the same with 1 and 2 swapped (Sutton & Barto 2nd ed., equation 6.10).
-The agent acts epsilon-greedily on ``Q_1 + Q_2``. The double target in turn
-*underestimates* the max (van Hasselt 2010): :func:`max_estimates` shows both.
+:func:`max_estimates` shows the bias, and the double target's underestimate.
 """
 
 from __future__ import annotations

@@ -79,13 +79,12 @@ MAZES: dict[str, dict] = {
 
 def _check_map(name: str, grid: Sequence[str]) -> tuple[str, ...]:
     """``grid`` as a tuple of rows, or raise naming what is wrong."""
-    if isinstance(grid, str) or not isinstance(grid, Sequence):
-        raise TypeError(
-            f"`{name}` must be a sequence of strings, one per row, got {grid!r}"
-        )
-    rows = tuple(grid)
+    listed = isinstance(grid, Sequence) and not isinstance(grid, str)
+    rows = tuple(grid) if listed else ()
     if not 1 <= len(rows) <= 100 or not all(isinstance(r, str) for r in rows):
-        raise TypeError(f"`{name}` must be 1 to 100 strings, one per row, got {grid!r}")
+        raise TypeError(
+            f"`{name}` must be a sequence of 1 to 100 strings (rows), got {grid!r}"
+        )
     if not 1 <= len(rows[0]) <= 100 or any(len(r) != len(rows[0]) for r in rows):
         raise ValueError(
             f"`{name}` must have rows of one length (1 to 100), got {rows!r}"

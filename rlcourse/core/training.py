@@ -255,13 +255,10 @@ def train_reference(
 def take_turns(
     setup: Resolved, seeds: tuple[int, ...], episodes: int, bar, play
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """Play ``episodes`` episodes of every seed, each on its own environment, the
-    seeds taking turns, so that an interruption leaves all with equal episodes:
-    ``(returns, lengths, done)``. The environments and ``bar`` are closed here.
-
-    ``play(i, env, k, first)`` plays seed ``i``'s episode ``k`` on ``env``
-    (``first``: the seed for its first ``reset``, else None): (return, steps).
-    """
+    """Play ``episodes`` episodes of every seed on its own environment, taking
+    turns, so that an interruption leaves all with equal episodes: ``(returns,
+    lengths, done)``. ``play(i, env, k, first)`` plays seed ``i``'s episode ``k``
+    (``first``: the seed of its first ``reset``, else None): (return, steps)."""
     returns = np.zeros((len(seeds), episodes))
     lengths = np.zeros((len(seeds), episodes), dtype=np.int64)
     done = 0  # episodes finished by every seed

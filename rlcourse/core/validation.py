@@ -144,8 +144,7 @@ class Interval:
             raise ValueError(f"an int field needs an included `low`, got {self!r}")
 
     def _ends(self) -> tuple:
-        """``(minimum, maximum)`` for :func:`check_int`, else the four ends of
-        :func:`check_range` (a missing end is an open infinite one)."""
+        """:func:`check_int`'s ends, or :func:`check_range`'s (None: infinite)."""
         if self.kind is int:
             top = None if self.high is None else int(self.high) - self.high_open
             return int(cast(float, self.low)), top
