@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from rlcourse.core.validation import check_int, check_range
@@ -80,7 +81,6 @@ def value_iteration(
     episodes). After ``max_iterations`` sweeps it raises RuntimeError.
 
     Example:
-        >>> import gymnasium as gym
         >>> q_star = value_iteration(gym.make("CliffWalking-v1"), gamma=1.0)
         >>> float(q_star[36].max())  # the start: 13 steps from the goal
         -13.0
@@ -104,11 +104,10 @@ def value_iteration(
     )
 
 
-def start_distribution(env: Any) -> np.ndarray:
+def start_distribution(env: gym.Env) -> np.ndarray:
     """The probability of each state at ``env.reset()``: ``initial_state_distrib``.
 
     Example:
-        >>> import gymnasium as gym
         >>> start = start_distribution(gym.make("CliffWalking-v1"))
         >>> start.shape, int(start.argmax()), float(start.max())
         ((48,), 36, 1.0)
@@ -123,12 +122,11 @@ def start_distribution(env: Any) -> np.ndarray:
     return np.asarray(distribution, dtype=np.float64)
 
 
-def start_value(env: Any, q: np.ndarray) -> float:
+def start_value(env: gym.Env, q: np.ndarray) -> float:
     """The expected value of the start state, ``sum_s start(s) * max_a q(s, a)``:
     for ``q_*``, the best expected return from ``env.reset()``.
 
     Example:
-        >>> import gymnasium as gym
         >>> env = gym.make("FrozenLake-v1", is_slippery=False)
         >>> value = start_value(env, value_iteration(env, gamma=0.9))
         >>> round(value, 12)  # the goal is 6 steps away: reward 1 discounted 5 times
@@ -137,12 +135,11 @@ def start_value(env: Any, q: np.ndarray) -> float:
     return float(start_distribution(env) @ np.asarray(q).max(axis=-1))
 
 
-def reachable_states(env: Any) -> np.ndarray:
+def reachable_states(env: gym.Env) -> np.ndarray:
     """The states the agent can ever act in, sorted: the start states and every
     state a *non-terminal* transition can reach (others are never updated).
 
     Example:
-        >>> import gymnasium as gym
         >>> states = reachable_states(gym.make("CliffWalking-v1"))
         >>> len(states), 37 in states, 47 in states  # 48 cells minus cliff and goal
         (37, False, False)
