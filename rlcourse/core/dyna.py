@@ -35,11 +35,8 @@ DYNA_MAZE_CONFIG = QLearningConfig(
 
 
 def planning_rng(seed: int) -> np.random.Generator:
-    """The generator that draws the planning pairs, for a training seed.
-
-    Seeded with ``(seed, 2)``: apart from the world's (``seed``) and the
-    agent's (:func:`~rlcourse.core.exploration.agent_rng`, ``(seed, 1)``).
-    """
+    """The generator that draws the planning pairs for a training seed, seeded
+    with ``(seed, 2)``: apart from the world's and the agent's (``(seed, 1)``)."""
     return np.random.default_rng([seed, 2])
 
 
@@ -157,11 +154,8 @@ def train_dyna_episode(
     *,
     kappa: float = 0.0,
 ) -> tuple[float, int]:
-    """Play one epsilon-greedy episode of Dyna-Q: (return, steps).
-
-    :func:`~rlcourse.core.training.train_one_episode`'s Q-learning with
-    :func:`dyna_q_step` as the update; ``plan_rng`` draws the planned pairs.
-    """
+    """Play one epsilon-greedy episode of Dyna-Q: (return, steps). Q-learning's
+    loop with :func:`dyna_q_step` as the update; ``plan_rng`` draws the plans."""
     encode, _ = encoder(env, None)
     obs, _ = env.reset(seed=seed)
     state = encode(obs)

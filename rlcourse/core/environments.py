@@ -173,8 +173,7 @@ def resolve_env_id(env_id: str, stacklevel: int = 3) -> str:
 
 
 def config_for(env_id: str) -> QLearningConfig:
-    """Return the tuned configuration for a Gymnasium environment id (else a
-    ValueError listing the ids that have one).
+    """The tuned configuration of a Gymnasium id (else a ValueError listing them).
 
     Example:
         >>> config_for("CartPole-v1").bins
@@ -358,12 +357,9 @@ def encoder(
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Resolved:
-    """An environment resolved once per call: what training and evaluation need.
-
-    Made by :func:`resolve` at the entry (``train``, ``evaluate_tables``) and
-    handed down, so that nothing below checks it again; :meth:`fit` adds a
-    config, checked once against the spaces, and its table's ``shape``.
-    """
+    """An environment checked once, by :func:`resolve` at the entry (``train``,
+    ``evaluate_tables``), and handed down so that nothing below checks it again;
+    :meth:`fit` adds a config, checked once against the spaces, and its shape."""
 
     env_id: str
     env_kwargs: dict[str, Any]

@@ -3,10 +3,8 @@
 With probability ``epsilon`` the agent tries a uniformly random action,
 otherwise the one its Q-table rates best. Ties are broken at random: in a zero
 table every action ties, and ``np.argmax`` would push CartPole left forever.
-
-Where not every action is allowed in every state, Gymnasium returns an
-``info["action_mask"]`` (int8, 1 = allowed); given a ``mask``, choices and
-the updates' max use the allowed actions only (:func:`masks_actions`).
+Where an ``info["action_mask"]`` says which actions are allowed, choices and
+the updates' max use those only (:func:`masks_actions`).
 """
 
 from __future__ import annotations
@@ -103,9 +101,8 @@ def epsilon_greedy(
 
     One ``rng.random()`` draw always comes first, even at ``epsilon`` 0, so
     runs with different epsilons stay comparable; then one ``rng.integers``
-    picks among the allowed actions, or among tied best ones (none if one is best).
-    ``q_values`` are the state's, ``mask`` None or its action mask (nonzero =
-    allowed). An ``epsilon`` outside [0, 1] and a NaN value are refused.
+    picks among the allowed actions (``mask``: None, or nonzero = allowed), or
+    among tied best ones (none if one is best). NaN values are refused.
 
     Example:
         >>> rng = np.random.default_rng(0)
@@ -180,9 +177,8 @@ def epsilon_schedule_values(
 
 
 def epsilon_schedule(config: QLearningConfig) -> np.ndarray:
-    """The epsilon of every training episode of ``config`` (checked when made).
-
-    Both training engines read this one array, so they agree to the last bit.
+    """The epsilon of every training episode of ``config`` (checked when made):
+    both engines read this one array, so they agree to the last bit.
 
     Example:
         >>> cfg = QLearningConfig(episodes=3, epsilon_start=1.0, epsilon_end=0.0,

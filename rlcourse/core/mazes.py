@@ -278,10 +278,8 @@ class MazeEnv(gym.Env):
 
 
 def register() -> None:
-    """Register the ids of :data:`MAZES` with Gymnasium, once each.
-
-    Each has a time limit of :data:`MAX_EPISODE_STEPS`, so that nothing hangs.
-    """
+    """Register the ids of :data:`MAZES` with Gymnasium, once each, with the
+    time limit :data:`MAX_EPISODE_STEPS` so that nothing hangs."""
     for env_id, kwargs in MAZES.items():
         if env_id not in gym.registry:
             gym.register(

@@ -1,11 +1,9 @@
 """Training tabular Q-learning agents: the readable reference loops.
 
 :func:`train_one_episode` is the whole algorithm, on the real environment;
-:func:`train_one_tile_episode` the same with tile coding. The rest is the
-bookkeeping of many seeds, what a run keeps (:class:`TrainingResult`) and what
-it would allocate (:func:`training_bytes`). :func:`rlcourse.train` runs these
-loops, or their compiled twin in :mod:`rlcourse.fast`, which gives *identical*
-Q-tables and returns for the same seed.
+:func:`train_one_tile_episode` the same with tile coding; the rest is the
+bookkeeping of many seeds. :func:`rlcourse.train` runs these loops, or their
+compiled twin in :mod:`rlcourse.fast`: *identical* Q-tables for the same seed.
 """
 
 from __future__ import annotations
@@ -185,12 +183,9 @@ def train_one_tile_episode(
     truncation_is_terminal: bool = False,
 ) -> tuple[float, int]:
     """:func:`train_one_episode` with tile coding, updating ``weights``
-    ``(coder.n_features, n_actions)`` in place.
-
-    A state's row is replaced by its active tiles: Q(s, .) is
-    :func:`~rlcourse.core.tiles.tile_values`, the update
-    :func:`~rlcourse.core.tiles.semi_gradient_q_update`.
-    """
+    ``(coder.n_features, n_actions)`` in place: a state's row is replaced by its
+    active tiles (:func:`~rlcourse.core.tiles.tile_values`), the update is
+    :func:`~rlcourse.core.tiles.semi_gradient_q_update`."""
     obs, _ = env.reset(seed=seed)
     features = coder.index(obs)
     total_reward, steps = 0.0, 0
