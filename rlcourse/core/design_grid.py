@@ -204,8 +204,7 @@ def route_of(q: np.ndarray, tie: float = TIE * 10.0) -> Route:
 
 
 def optimal_route(gamma: float, noise: float, living_reward: float) -> Route:
-    """The route of ``q_*`` for ``(gamma, noise, living_reward)`` (raises as
-    :func:`solve`)."""
+    """The route of ``q_*`` for ``(gamma, noise, living_reward)``; raises as solve."""
     q_star = solve(gamma, noise, living_reward)  # checks the choice, once
     return route_of(q_star, tie=TIE * max(10.0, abs(living_reward)))
 
@@ -238,11 +237,9 @@ def _greedy_path(q: np.ndarray) -> tuple[tuple[int, int], ...]:
     cells = [START]
     while MAP[cells[-1][0]][cells[-1][1]] not in ENDINGS:
         row, column = cells[-1]
-        cell = _moved(cells[-1], int(np.argmax(q[row * COLUMNS + column])))
-        if cell in cells:
-            cells.append(cell)  # the first repeat: from here it goes round
-            break
-        cells.append(cell)
+        cells.append(_moved(cells[-1], int(np.argmax(q[row * COLUMNS + column]))))
+        if cells[-1] in cells[:-1]:
+            break  # the first repeat: from here it goes round
     return tuple(cells)
 
 
@@ -257,8 +254,7 @@ def picture(cells: tuple[tuple[int, int], ...] = ()) -> str:
            →   →   ↑   .   .
          -10 -10 -10 -10 -10
     """
-    shown = {"#": "#", "1": "+1", "T": "+10", "C": "-10", ".": ".", "S": "S"}
-    rows = [[shown[x] for x in row] for row in MAP]
+    rows = [[f"{ENDINGS[x]:+g}" if x in ENDINGS else x for x in row] for row in MAP]
     for (r1, c1), (r2, c2) in zip(cells, cells[1:], strict=False):
         stays = (r1, c1) == (r2, c2)
         rows[r1][c1] = "o" if stays else ARROWS[(r2 - r1, c2 - c1)]

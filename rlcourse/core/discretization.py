@@ -207,8 +207,7 @@ class Discretizer:
 
 
 def _interior_edges(low: float, high: float, bins: int, dim: int) -> np.ndarray:
-    """The ``bins - 1`` edges that cut ``[low, high]`` into equal bins, refused
-    unless they strictly increase (too many bins repeat an edge in float64)."""
+    """The ``bins - 1`` edges of equal bins, refused unless strictly increasing."""
     with np.errstate(over="ignore", invalid="ignore"):  # NaN is refused below
         cuts = np.linspace(low, high, bins + 1)
     if not (cuts[1:] > cuts[:-1]).all():

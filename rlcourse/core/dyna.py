@@ -229,8 +229,8 @@ def check_deterministic(setup: Resolved) -> None:
 def train_reference(
     setup: Resolved, config: QLearningConfig, seeds: tuple[int, ...], bar
 ) -> tuple:
-    """Dyna-Q on the real environment, the arguments checked by ``train``:
-    ``(returns, lengths, q, done)``, ``done`` the episodes every seed finished."""
+    """Dyna-Q on the real environment, as ``train`` checked it: ``(returns,
+    lengths, q, done)``."""
     n_states, n_actions = setup.table_shape(config)
     q = np.full((len(seeds), n_states, n_actions), config.q_init)
     kappa = config.kappa or 0.0

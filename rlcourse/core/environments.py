@@ -292,8 +292,7 @@ def check_reproducible_env(env_id: str, env_kwargs: dict) -> None:
 
 
 def unsupported_reason(env_id: str, env_kwargs: dict[str, Any] | None) -> str | None:
-    """Why the fast engine cannot reproduce ``gym.make(env_id, **env_kwargs)``,
-    or None if it can."""
+    """Why the fast engine cannot reproduce this ``gym.make``, or None if it can."""
     env_kwargs = env_kwargs or {}
     facts = FACTS.get(env_id)
     if facts is None or facts.fast is None:
@@ -386,8 +385,7 @@ class Resolved:
         return dataclasses.replace(self, config=config, shape=self.table_shape(config))
 
     def table_shape(self, config: QLearningConfig) -> tuple[int, int]:
-        """``(n_states, n_actions)`` of ``config``'s table: rows are states,
-        grid cells or tile features. Checked unless :meth:`fit` checked ``config``."""
+        """``(n_states, n_actions)`` of ``config``'s table, checked unless fitted."""
         if self.shape is not None and config == self.config:
             return self.shape
         return table_shape(

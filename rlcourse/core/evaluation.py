@@ -110,8 +110,7 @@ class Evaluation:
 
 
 def _digits(value: float) -> str:
-    """About three significant digits, and every digit before the point:
-    ``0.886``, ``-13.5``, ``-138``, ``-1000``."""
+    """About three significant digits, all before the point: ``0.886``, ``-1000``."""
     return f"{value:.0f}" if abs(value) >= 1000 else f"{value:.3g}"
 
 

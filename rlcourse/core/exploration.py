@@ -41,14 +41,12 @@ MASKS_ACTIONS: dict[str, bool] = {
 
 
 def masks_actions(env_id: str) -> bool:
-    """Whether training honours ``env_id``'s ``info["action_mask"]``
-    (:data:`MASKS_ACTIONS`; False for any id not listed)."""
+    """Whether training honours ``env_id``'s mask (:data:`MASKS_ACTIONS`)."""
     return MASKS_ACTIONS.get(env_id, False)
 
 
 def state_masks(env: Any) -> np.ndarray | None:
-    """Every state's action mask, ``(n_states, n_actions)``, from the unwrapped
-    env's ``action_mask(state)``; None unless :func:`masks_actions` says so."""
+    """Every state's action mask, or None unless :func:`masks_actions` says so."""
     if env.spec is None or not masks_actions(env.spec.id):
         return None
     n_states = int(env.observation_space.n)

@@ -313,11 +313,10 @@ def cumulative_reward(
     gathered = np.zeros((returns.shape[0], horizon))
     for row, (paid, took) in enumerate(zip(returns, lengths, strict=True)):
         ends = np.cumsum(took)  # the time step of each episode's end
-        if ends.size == 0 or ends[-1] < horizon:
-            total = int(ends[-1]) if ends.size else 0
+        if took.sum() < horizon:
             raise ValueError(
-                f"row {row} took {total} steps in {took.size} episodes, fewer "
-                f"than `horizon`={horizon}: train more episodes"
+                f"row {row} took {int(took.sum())} steps in {took.size} episodes, "
+                f"fewer than `horizon`={horizon}: train more episodes"
             )
         inside = ends <= horizon
         np.add.at(gathered[row], ends[inside] - 1, paid[inside])

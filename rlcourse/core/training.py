@@ -43,12 +43,12 @@ from rlcourse.core.update import (
     step_size,
 )
 from rlcourse.core.validation import (
+    EDGE_BYTES,
     MAX_TABLE_BYTES,
     check_bins,
     check_int,
-    coder_bytes,
+    coder_edges,
     format_bytes,
-    packed_edges_bytes,
     table_shape,
 )
 
@@ -208,8 +208,7 @@ def train_one_tile_episode(
 def train_reference(
     setup: Resolved, config: QLearningConfig, seeds: tuple[int, ...], coder, progress
 ) -> TrainingResult:
-    """Train every seed on the real environment (the ``"gymnasium"`` engine):
-    ``setup``, ``config``, ``seeds`` and ``coder`` come checked by ``train``."""
+    """Train every seed on the real environment, as ``train`` checked it."""
     start = time.perf_counter()
     masked = masks_actions(setup.env_id)
     if masked and config.algorithm == "expected_sarsa":
@@ -332,12 +331,12 @@ def training_bytes(
         parts["visit counts"] = table
     parts["returns and lengths"] = (2 * n_seeds + 1) * config.episodes * 8
     if isinstance(observation_space, spaces.Box):
-        parts["discretizer"] = coder_bytes(
-            observation_space, config.bins, config.tilings
-        )
-        if engine == "fast":
-            bins = check_bins(config.bins, n_dims=math.prod(observation_space.shape))
-            parts["fast engine's edges"] = packed_edges_bytes(bins, config.tilings)
+        bins = check_bins(config.bins, n_dims=math.prod(observation_space.shape))
+        parts["discretizer"] = EDGE_BYTES * coder_edges(bins, config.tilings)
+        if engine == "fast":  # rlcourse.fast.agent.pack_edges: padded float64 rows
+            tiled = 2 * config.tilings * max(bins)  # and, packing, each tiling's
+            width = max(1, max(bins) - 1) if config.tilings == 1 else tiled
+            parts["fast engine's edges"] = 8 * len(bins) * width
     return parts
 
 
@@ -348,8 +347,7 @@ def check_training_memory(
     engine: str,
     max_bytes: int | None = MAX_TABLE_BYTES,
 ) -> None:
-    """Refuse a training run over ``max_bytes`` (:func:`training_bytes`) before it
-    starts, saying what each part would take."""
+    """Refuse a run over ``max_bytes`` before it starts, saying what takes what."""
     if max_bytes is None:
         return
     check_int("max_table_bytes", max_bytes, minimum=1)

@@ -312,14 +312,6 @@ def check_coder_size(bins: Sequence[int], tilings: int = 1) -> None:
         )
 
 
-def packed_edges_bytes(bins: Sequence[int], tilings: int = 1) -> int:
-    """The fast engine's copy of the edges (:func:`rlcourse.fast.agent.pack_edges`):
-    padded float64 rows, and while packing tilings each tiling's rows too."""
-    if tilings == 1:
-        return 8 * len(bins) * max(1, max(bins) - 1)
-    return 2 * 8 * tilings * len(bins) * max(bins)
-
-
 def check_seeds(seeds: Any) -> tuple[int, ...]:
     """Return ``seeds`` (one int, or several) as a tuple of distinct ints in
     [0, 2**63 - 1], what a saved file's int64 array holds.
