@@ -75,8 +75,7 @@ class Discretizer:
                 f"dimensions {dims} have low={low[dims].tolist()}, "
                 f"high={high[dims].tolist()}"
             )
-        self.low = low
-        self.high = high
+        self.low, self.high = low, high
         self.bins = check_bins(bins, n_dims=low.size)
         check_coder_size(self.bins)  # before the edges take the memory
         self.shape = self.bins

@@ -9,13 +9,6 @@ only the step into G pays (1) and ends the episode. An observation is the cell
 ``row * 9 + column``, walls included, so the numbers never change when a wall
 moves. The maps agree with ShangtongZhang's reproduction
 (github.com/ShangtongZhang/reinforcement-learning-an-introduction).
-
-Example:
-    >>> env = MazeEnv(BLOCKING_MAZE, BLOCKING_MAZE_CHANGED, change_at=1000)
-    >>> env.reset(seed=0)[0] == env.start, divmod(env.start, COLUMNS)
-    (True, (5, 3))
-    >>> env.step(UP)[:3]  # one row up: cell (4, 3), no reward yet
-    (39, 0.0, False)
 """
 
 from __future__ import annotations
@@ -218,6 +211,11 @@ class MazeEnv(gym.Env):
     Attributes:
         total_steps: The steps taken since the environment was made, across
             episodes: the clock of the change.
+
+    Example:
+        >>> env = MazeEnv(BLOCKING_MAZE, BLOCKING_MAZE_CHANGED, change_at=1000)
+        >>> divmod(env.reset(seed=0)[0], COLUMNS), env.step(UP)[:3]  # up to (4, 3)
+        ((5, 3), (39, 0.0, False))
     """
 
     metadata = {"render_modes": []}
