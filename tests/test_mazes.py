@@ -103,7 +103,6 @@ def test_gymnasiums_env_checker_passes(env_id):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # not even a warning
         check_env(gym.make(env_id).unwrapped)
-        check_env(gym.make(env_id, render_mode="ansi").unwrapped)
 
 
 def test_registered_with_a_time_limit_and_idempotently():
@@ -241,22 +240,15 @@ def test_p_is_the_map_in_force_and_agrees_with_step():
             assert world.step(action)[:3] == (s2, r, t)
 
 
-def test_render_shows_the_agent():
-    env = MazeEnv(render_mode="ansi")
-    env.reset()
-    env.step(RIGHT)
-    assert env.render().splitlines()[2] == "SA#....#."
-    assert MazeEnv().render() is None
-
-
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
     [
         ({"before": ["S.#", "..."]}, ValueError, "one 'S' and one 'G', got 1 'S'"),
         ({"before": ["S.G", ".."]}, ValueError, "rows of one length"),
         ({"before": ["S.X", "..G"]}, ValueError, "only '.', '#', 'S' and 'G'"),
-        ({"before": "S.G"}, TypeError, "sequence of strings"),
-        ({"before": [1, 2]}, TypeError, "1 to 100 strings"),
+        ({"before": "S.G"}, TypeError, "a sequence of 1 to 100 strings"),
+        ({"before": [1, 2]}, TypeError, "a sequence of 1 to 100 strings"),
+        ({"before": 5}, TypeError, "a sequence of 1 to 100 strings"),
         ({"after": mazes.BLOCKING_MAZE}, ValueError, "`after` must keep 'S'"),
         ({"before": mazes.BLOCKING_MAZE, "after": mazes.BLOCKING_MAZE_CHANGED},
          ValueError, "needs `change_at`"),
@@ -265,7 +257,6 @@ def test_render_shows_the_agent():
           "change_at": -1}, ValueError, "`change_at` must be an int >= 0, got -1"),
         ({"before": ["S.G"], "after": ["S.G", "..."], "change_at": 1}, ValueError,
          "as large as `before`"),
-        ({"render_mode": "human"}, ValueError, "`render_mode` must be None or 'ansi'"),
     ],
 )  # fmt: skip
 def test_bad_mazes_are_refused_by_name(kwargs, error, match):

@@ -1,21 +1,14 @@
 """A grid for designing an MDP: which discount, slip and living reward give which route.
 
-After the "discount grid" of UC Berkeley's CS188, project 3 (question 3)::
-
-       .   .   .   .   .
-       .   #   .   .   .
-       .   #  +1   # +10
-       S   .   .   .   .
-     -10 -10 -10 -10 -10
-
-``S`` is the start, ``+1`` a close exit, ``+10`` a distant one, ``#`` a wall
-and the bottom row a cliff. A step into an exit or the cliff pays its number
-and ends the episode; every other step pays the **living reward**. A move
-goes as meant with probability ``1 - noise`` and slips to each side with
-``noise / 2``. The actions move up, right, down and left; a cell is
-``row * 5 + column``. The **route** of ``(gamma, noise, living_reward)`` is
-the path the greedy policy of ``q_*`` *means* to take from S, named by how it
-ends (:data:`ROUTES`) and whether it walks beside the cliff.
+After the "discount grid" of UC Berkeley's CS188, project 3 (question 3), drawn
+by :func:`picture`: from the start ``S``, a close exit (+1), a distant one
+(+10), walls ``#`` and a bottom row of cliff (-10). A step into an exit or the
+cliff pays its number and ends the episode; every other step pays the **living
+reward**. A move goes as meant with probability ``1 - noise`` and slips to each
+side with ``noise / 2``; a cell is ``row * 5 + column``. The **route** of
+``(gamma, noise, living_reward)`` is the path the greedy policy of ``q_*``
+*means* to take from S, named by how it ends (:data:`ROUTES`) and whether it
+walks beside the cliff.
 
 Example:
     >>> found = optimal_route(gamma=0.9, noise=0.0, living_reward=0.0)
@@ -211,10 +204,9 @@ def route_of(q: np.ndarray, tie: float = TIE * 10.0) -> Route:
 
 
 def optimal_route(gamma: float, noise: float, living_reward: float) -> Route:
-    """The route of ``q_*`` for ``(gamma, noise, living_reward)`` (raises as
-    :func:`solve`)."""
-    scale = max(10.0, abs(check_design(gamma, noise, living_reward)[2]))
-    return route_of(solve(gamma, noise, living_reward), tie=TIE * scale)
+    """The route of ``q_*`` for ``(gamma, noise, living_reward)``; raises as solve."""
+    q_star = solve(gamma, noise, living_reward)  # checks the choice, once
+    return route_of(q_star, tie=TIE * max(10.0, abs(living_reward)))
 
 
 def _name(ending: str, walked: bool) -> str:
@@ -245,11 +237,9 @@ def _greedy_path(q: np.ndarray) -> tuple[tuple[int, int], ...]:
     cells = [START]
     while MAP[cells[-1][0]][cells[-1][1]] not in ENDINGS:
         row, column = cells[-1]
-        cell = _moved(cells[-1], int(np.argmax(q[row * COLUMNS + column])))
-        if cell in cells:
-            cells.append(cell)  # the first repeat: from here it goes round
-            break
-        cells.append(cell)
+        cells.append(_moved(cells[-1], int(np.argmax(q[row * COLUMNS + column]))))
+        if cells[-1] in cells[:-1]:
+            break  # the first repeat: from here it goes round
     return tuple(cells)
 
 
@@ -264,8 +254,7 @@ def picture(cells: tuple[tuple[int, int], ...] = ()) -> str:
            →   →   ↑   .   .
          -10 -10 -10 -10 -10
     """
-    shown = {"#": "#", "1": "+1", "T": "+10", "C": "-10", ".": ".", "S": "S"}
-    rows = [[shown[x] for x in row] for row in MAP]
+    rows = [[f"{ENDINGS[x]:+g}" if x in ENDINGS else x for x in row] for row in MAP]
     for (r1, c1), (r2, c2) in zip(cells, cells[1:], strict=False):
         stays = (r1, c1) == (r2, c2)
         rows[r1][c1] = "o" if stays else ARROWS[(r2 - r1, c2 - c1)]

@@ -75,8 +75,7 @@ class Discretizer:
                 f"dimensions {dims} have low={low[dims].tolist()}, "
                 f"high={high[dims].tolist()}"
             )
-        self.low = low
-        self.high = high
+        self.low, self.high = low, high
         self.bins = check_bins(bins, n_dims=low.size)
         check_coder_size(self.bins)  # before the edges take the memory
         self.shape = self.bins
@@ -207,8 +206,7 @@ class Discretizer:
 
 
 def _interior_edges(low: float, high: float, bins: int, dim: int) -> np.ndarray:
-    """The ``bins - 1`` edges that cut ``[low, high]`` into equal bins, refused
-    unless they strictly increase (too many bins repeat an edge in float64)."""
+    """The ``bins - 1`` edges of equal bins, refused unless strictly increasing."""
     with np.errstate(over="ignore", invalid="ignore"):  # NaN is refused below
         cuts = np.linspace(low, high, bins + 1)
     if not (cuts[1:] > cuts[:-1]).all():

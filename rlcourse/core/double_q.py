@@ -12,8 +12,7 @@ two tables, one picks while the other evaluates; a coin chooses which to update:
     \\cdot (1 - \\text{terminated}) - Q_1(s, a)\\bigr]
 
 and the same with 1 and 2 swapped (Sutton & Barto 2nd ed., equation 6.10).
-The agent acts epsilon-greedily on ``Q_1 + Q_2``. The double target in turn
-*underestimates* the max (van Hasselt 2010): :func:`max_estimates` shows both.
+:func:`max_estimates` shows the bias, and the double target's underestimate.
 """
 
 from __future__ import annotations
@@ -25,7 +24,7 @@ import numpy as np
 from gymnasium import spaces
 
 from rlcourse.core.config import QLearningConfig
-from rlcourse.core.environments import config_or_preset, make_env, n_actions
+from rlcourse.core.environments import config_or_preset, make_env
 from rlcourse.core.exploration import (
     action_mask,
     agent_rng,
@@ -33,7 +32,12 @@ from rlcourse.core.exploration import (
     epsilon_schedule,
     masks_actions,
 )
-from rlcourse.core.validation import check_env_kwargs, check_int, check_seeds
+from rlcourse.core.validation import (
+    check_action_space,
+    check_env_kwargs,
+    check_int,
+    check_seeds,
+)
 
 #: The settings of Sutton & Barto's Figure 6.5: 300 episodes, alpha 0.1, no
 #: discounting, and a constant epsilon of 0.1.
@@ -75,7 +79,7 @@ def double_q_update(
     if terminated:
         target = reward
     else:
-        # exploration.allowed_actions, inline: the fast engine compiles this.
+        # The allowed actions, inline: the fast engine compiles this.
         if next_mask is None:
             actions = np.arange(update.shape[1])
         else:
@@ -142,7 +146,9 @@ def train_double_q(
                 f"train_double_q needs a Discrete observation space starting at 0, "
                 f"but {env_id} has {space!r}"
             )
-        q1 = np.full((int(space.n), n_actions(env)), config.q_init)
+        q1 = np.full(
+            (int(space.n), check_action_space(env.action_space)), config.q_init
+        )
         q2 = q1.copy()
         for k in range(config.episodes):
             state, info = env.reset(seed=seed if k == 0 else None)
@@ -192,14 +198,13 @@ class MaxEstimates:
 
 def max_estimates(
     means: Sequence[float],
-    std: float = 1.0,
     samples: int = 10,
     trials: int = 100_000,
     rng: np.random.Generator | None = None,
 ) -> MaxEstimates:
     """Estimate ``max_a q(a)`` the single way and the double way, over many trials.
 
-    Each trial draws two sets of ``samples`` rewards ``N(means[a], std)`` per
+    Each trial draws two sets of ``samples`` rewards ``N(means[a], 1)`` per
     action. The *single estimator* ``max_a mean_1(a)`` picks and values with the
     same averages: ``E[single] >= max_a q(a)`` (S&B section 6.7). The *double
     estimator* ``mean_2(argmax_a mean_1(a))`` is unbiased for the action it
@@ -214,13 +219,11 @@ def max_estimates(
     true = np.asarray(means, dtype=np.float64)
     if true.ndim != 1 or true.size < 2 or not np.isfinite(true).all():
         raise ValueError(f"`means` must be two or more finite numbers, got {means!r}")
-    if not (np.isfinite(std) and std > 0):
-        raise ValueError(f"`std` must be a finite number > 0, got {std!r}")
     samples = check_int("samples", samples, minimum=1)
     trials = check_int("trials", trials, minimum=2)
     rng = np.random.default_rng(0) if rng is None else rng
-    # The mean of `samples` normal draws is N(mean, std / sqrt(samples)).
-    scale = std / np.sqrt(samples)
+    # The mean of `samples` normal draws is N(mean, 1 / sqrt(samples)).
+    scale = 1 / np.sqrt(samples)
     first = rng.normal(true, scale, size=(trials, true.size))
     second = rng.normal(true, scale, size=(trials, true.size))
     single = first.max(axis=1)

@@ -14,7 +14,6 @@ trajectory cannot depend on ``n`` until the values do.
 
 from __future__ import annotations
 
-import contextlib
 import math
 
 import gymnasium as gym
@@ -23,7 +22,6 @@ import numpy as np
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.environments import Resolved, encoder
 from rlcourse.core.exploration import agent_rng, epsilon_greedy, epsilon_schedule
-from rlcourse.core.mazes import MazeEnv
 from rlcourse.core.training import take_turns
 from rlcourse.core.update import q_update
 from rlcourse.core.validation import check_int, check_range
@@ -37,11 +35,8 @@ DYNA_MAZE_CONFIG = QLearningConfig(
 
 
 def planning_rng(seed: int) -> np.random.Generator:
-    """The generator that draws the planning pairs, for a training seed.
-
-    Seeded with ``(seed, 2)``: apart from the world's (``seed``) and the
-    agent's (:func:`~rlcourse.core.exploration.agent_rng`, ``(seed, 1)``).
-    """
+    """The generator that draws the planning pairs for a training seed, seeded
+    with ``(seed, 2)``: apart from the world's and the agent's (``(seed, 1)``)."""
     return np.random.default_rng([seed, 2])
 
 
@@ -159,11 +154,8 @@ def train_dyna_episode(
     *,
     kappa: float = 0.0,
 ) -> tuple[float, int]:
-    """Play one epsilon-greedy episode of Dyna-Q: (return, steps).
-
-    :func:`~rlcourse.core.training.train_one_episode`'s Q-learning with
-    :func:`dyna_q_step` as the update; ``plan_rng`` draws the planned pairs.
-    """
+    """Play one epsilon-greedy episode of Dyna-Q: (return, steps). Q-learning's
+    loop with :func:`dyna_q_step` as the update; ``plan_rng`` draws the plans."""
     encode, _ = encoder(env, None)
     obs, _ = env.reset(seed=seed)
     state = encode(obs)
@@ -184,8 +176,8 @@ def train_dyna_episode(
 def nondeterminism(env: gym.Env) -> str | None:
     """Why a model that keeps one outcome per pair is wrong for ``env``, or None.
 
-    None for the mazes and for a toy-text world whose table ``P`` gives every
-    pair one outcome; otherwise the reason, naming a pair with several outcomes.
+    None for a world whose table ``P`` gives every pair one outcome (the mazes,
+    CliffWalking); otherwise the reason, naming a pair with several outcomes.
 
     Example:
         >>> print(nondeterminism(gym.make("FrozenLake-v1", is_slippery=False)))
@@ -194,8 +186,6 @@ def nondeterminism(env: gym.Env) -> str | None:
         state 0, action 0 has 2 outcomes: (0, 0.0, False), (4, 0.0, False)
     """
     world = env.unwrapped
-    if isinstance(world, MazeEnv):
-        return None
     table = getattr(world, "P", None)
     if not isinstance(table, dict):
         return (
@@ -239,8 +229,8 @@ def check_deterministic(setup: Resolved) -> None:
 def train_reference(
     setup: Resolved, config: QLearningConfig, seeds: tuple[int, ...], bar
 ) -> tuple:
-    """Dyna-Q on the real environment, the arguments checked by ``train``:
-    ``(returns, lengths, q, done)``, ``done`` the episodes every seed finished."""
+    """Dyna-Q on the real environment, as ``train`` checked it: ``(returns,
+    lengths, q, done)``."""
     n_states, n_actions = setup.table_shape(config)
     q = np.full((len(seeds), n_states, n_actions), config.q_init)
     kappa = config.kappa or 0.0
@@ -255,7 +245,5 @@ def train_reference(
             config.planning_steps, rngs[i], plan_rngs[i], first, kappa=kappa,
         )  # fmt: skip
 
-    with contextlib.ExitStack() as opened:  # every env closed, whatever happens
-        envs = [opened.enter_context(setup.make()) for _ in seeds]
-        returns, lengths, done = take_turns(envs, seeds, config.episodes, bar, play)
+    returns, lengths, done = take_turns(setup, seeds, config.episodes, bar, play)
     return returns, lengths, q, done

@@ -3,10 +3,8 @@
 With probability ``epsilon`` the agent tries a uniformly random action,
 otherwise the one its Q-table rates best. Ties are broken at random: in a zero
 table every action ties, and ``np.argmax`` would push CartPole left forever.
-
-Where not every action is allowed in every state, Gymnasium returns an
-``info["action_mask"]`` (int8, 1 = allowed); given a ``mask``, choices and
-the updates' max use the allowed actions only (:func:`masks_actions`).
+Where an ``info["action_mask"]`` says which actions are allowed, choices and
+the updates' max use those only (:func:`masks_actions`).
 """
 
 from __future__ import annotations
@@ -43,14 +41,12 @@ MASKS_ACTIONS: dict[str, bool] = {
 
 
 def masks_actions(env_id: str) -> bool:
-    """Whether training honours ``env_id``'s ``info["action_mask"]``
-    (:data:`MASKS_ACTIONS`; False for any id not listed)."""
+    """Whether training honours ``env_id``'s mask (:data:`MASKS_ACTIONS`)."""
     return MASKS_ACTIONS.get(env_id, False)
 
 
 def state_masks(env: Any) -> np.ndarray | None:
-    """Every state's action mask, ``(n_states, n_actions)``, from the unwrapped
-    env's ``action_mask(state)``; None unless :func:`masks_actions` says so."""
+    """Every state's action mask, or None unless :func:`masks_actions` says so."""
     if env.spec is None or not masks_actions(env.spec.id):
         return None
     n_states = int(env.observation_space.n)
@@ -103,9 +99,8 @@ def epsilon_greedy(
 
     One ``rng.random()`` draw always comes first, even at ``epsilon`` 0, so
     runs with different epsilons stay comparable; then one ``rng.integers``
-    picks among the allowed actions, or among tied best ones (none if one is best).
-    ``q_values`` are the state's, ``mask`` None or its action mask (nonzero =
-    allowed). An ``epsilon`` outside [0, 1] and a NaN value are refused.
+    picks among the allowed actions (``mask``: None, or nonzero = allowed), or
+    among tied best ones (none if one is best). NaN values are refused.
 
     Example:
         >>> rng = np.random.default_rng(0)
@@ -120,7 +115,7 @@ def epsilon_greedy(
         in_range = False
     if not in_range:
         check_range("epsilon", epsilon, 0, 1)  # raises, naming the value
-    actions = allowed_actions(len(q_values), mask)
+    actions = _allowed_actions(len(q_values), mask)
     values = q_values if mask is None else q_values[actions]
     best_value = values.max()  # NaN if any value is NaN
     if best_value != best_value:
@@ -135,13 +130,8 @@ def epsilon_greedy(
     return int(best[rng.integers(0, best.size)])
 
 
-def allowed_actions(n_actions: int, mask: np.ndarray | None = None) -> np.ndarray:
-    """The allowed actions, in increasing order: all of them when ``mask`` is None.
-
-    Example:
-        >>> allowed_actions(3, np.array([0, 1, 1])).tolist()
-        [1, 2]
-    """
+def _allowed_actions(n_actions: int, mask: np.ndarray | None) -> np.ndarray:
+    """The allowed actions, in increasing order: all of them when ``mask`` is None."""
     if mask is None:
         return np.arange(n_actions)
     if np.shape(mask) != (n_actions,):
@@ -185,9 +175,8 @@ def epsilon_schedule_values(
 
 
 def epsilon_schedule(config: QLearningConfig) -> np.ndarray:
-    """The epsilon of every training episode of ``config`` (checked when made).
-
-    Both training engines read this one array, so they agree to the last bit.
+    """The epsilon of every training episode of ``config`` (checked when made):
+    both engines read this one array, so they agree to the last bit.
 
     Example:
         >>> cfg = QLearningConfig(episodes=3, epsilon_start=1.0, epsilon_end=0.0,

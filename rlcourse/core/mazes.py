@@ -9,13 +9,6 @@ only the step into G pays (1) and ends the episode. An observation is the cell
 ``row * 9 + column``, walls included, so the numbers never change when a wall
 moves. The maps agree with ShangtongZhang's reproduction
 (github.com/ShangtongZhang/reinforcement-learning-an-introduction).
-
-Example:
-    >>> env = MazeEnv(BLOCKING_MAZE, BLOCKING_MAZE_CHANGED, change_at=1000)
-    >>> env.reset(seed=0)[0] == env.start, divmod(env.start, COLUMNS)
-    (True, (5, 3))
-    >>> env.step(UP)[:3]  # one row up: cell (4, 3), no reward yet
-    (39, 0.0, False)
 """
 
 from __future__ import annotations
@@ -48,36 +41,22 @@ DYNA_MAZE = (
     ".....#...",
     ".........",
 )
+# fmt: on
+
+
+def _room(wall: str) -> tuple[str, ...]:
+    """Examples 8.2 and 8.3's room: G top right, S below a wall with gaps."""
+    return ("........G", ".........", ".........", wall, ".........", "...S.....")
+
+
 #: Example 8.2 (Figure 8.4), for the first 1,000 steps: the gap is on the right.
-BLOCKING_MAZE = (
-    "........G",
-    ".........",
-    ".........",
-    "########.",
-    ".........",
-    "...S.....",
-)
+BLOCKING_MAZE = _room("########.")
 #: ... and after them: the gap has moved to the left end.
-BLOCKING_MAZE_CHANGED = (
-    "........G",
-    ".........",
-    ".........",
-    ".########",
-    ".........",
-    "...S.....",
-)
+BLOCKING_MAZE_CHANGED = _room(".########")
 #: Example 8.3 (Figure 8.5), for the first 3,000 steps: the gap is on the left.
 SHORTCUT_MAZE = BLOCKING_MAZE_CHANGED
 #: ... and after them: a second gap, on the right.
-SHORTCUT_MAZE_CHANGED = (
-    "........G",
-    ".........",
-    ".........",
-    ".#######.",
-    ".........",
-    "...S.....",
-)
-# fmt: on
+SHORTCUT_MAZE_CHANGED = _room(".#######.")
 
 #: Each registered id and the :class:`MazeEnv` keywords it is made with.
 MAZES: dict[str, dict] = {
@@ -91,23 +70,14 @@ MAZES: dict[str, dict] = {
 }
 
 
-def check_map(name: str, grid: Sequence[str]) -> tuple[str, ...]:
-    """Return ``grid`` as a tuple of rows, or raise naming what is wrong.
-
-    A map is 1 to 100 rows of one length (1 to 100) of ``.`` (free), ``#``
-    (wall), one ``S`` and one ``G``.
-
-    Example:
-        >>> check_map("before", ["S.#", "..G"])
-        ('S.#', '..G')
-    """
-    if isinstance(grid, str) or not isinstance(grid, Sequence):
-        raise TypeError(
-            f"`{name}` must be a sequence of strings, one per row, got {grid!r}"
-        )
-    rows = tuple(grid)
+def _check_map(name: str, grid: Sequence[str]) -> tuple[str, ...]:
+    """``grid`` as a tuple of rows, or raise naming what is wrong."""
+    listed = isinstance(grid, Sequence) and not isinstance(grid, str)
+    rows = tuple(grid) if listed else ()
     if not 1 <= len(rows) <= 100 or not all(isinstance(r, str) for r in rows):
-        raise TypeError(f"`{name}` must be 1 to 100 strings, one per row, got {grid!r}")
+        raise TypeError(
+            f"`{name}` must be a sequence of 1 to 100 strings (rows), got {grid!r}"
+        )
     if not 1 <= len(rows[0]) <= 100 or any(len(r) != len(rows[0]) for r in rows):
         raise ValueError(
             f"`{name}` must have rows of one length (1 to 100), got {rows!r}"
@@ -193,31 +163,27 @@ def shortest_path(grid: Sequence[str]) -> int:
     raise ValueError(f"no path leads from S to G in {tuple(grid)!r}")
 
 
-def render_map(grid: Sequence[str], position: int | None = None) -> str:
-    """The map as text, one row a line, with ``A`` where the agent stands.
+def render_map(grid: Sequence[str]) -> str:
+    """The map as text, one row a line.
 
     Example:
-        >>> print(render_map(["S.#", "..G"], position=1))
-        SA#
+        >>> print(render_map(["S.#", "..G"]))
+        S.#
         ..G
     """
-    cells = list("".join(grid))
-    if position is not None:
-        cells[position] = "A"
-    width = len(grid[0])
-    return "\n".join("".join(cells[i : i + width]) for i in range(0, len(cells), width))
+    return "\n".join(grid)
 
 
 def _maps(before, after, change_at) -> tuple:
     """``(before, after, change_at)`` checked: ``after`` is ``before`` if None."""
-    before = check_map("before", before)
+    before = _check_map("before", before)
     if after is None:
         if change_at is not None:
             raise ValueError(
                 f"`change_at`={change_at!r} needs a map to change to: give `after`"
             )
         return before, before, None
-    after = check_map("after", after)
+    after = _check_map("after", after)
     if (len(after), len(after[0])) != (len(before), len(before[0])):
         raise ValueError(
             f"`after` must be as large as `before` ({len(before)} x "
@@ -235,33 +201,32 @@ class MazeEnv(gym.Env):
     """A grid maze, deterministic, that may change once after some steps.
 
     Args:
-        before: The map (rows of ``.``, ``#``, one ``S``, one ``G``).
+        before: The map: 1 to 100 rows of one length (1 to 100) of ``.``
+            (free), ``#`` (wall), one ``S`` and one ``G``.
         after: The map after the change, or None for a maze that never
             changes; ``S`` and ``G`` stay where they were.
         change_at: With ``after``, the number of steps after which it holds,
             counted since the environment was made (an int >= 0).
-        render_mode: None, or ``"ansi"`` (:meth:`render` returns the map).
 
     Attributes:
         total_steps: The steps taken since the environment was made, across
             episodes: the clock of the change.
+
+    Example:
+        >>> env = MazeEnv(BLOCKING_MAZE, BLOCKING_MAZE_CHANGED, change_at=1000)
+        >>> divmod(env.reset(seed=0)[0], COLUMNS), env.step(UP)[:3]  # up to (4, 3)
+        ((5, 3), (39, 0.0, False))
     """
 
-    metadata = {"render_modes": ["ansi"], "render_fps": 4}
+    metadata = {"render_modes": []}
 
     def __init__(
         self,
         before: Sequence[str] = DYNA_MAZE,
         after: Sequence[str] | None = None,
         change_at: int | None = None,
-        render_mode: str | None = None,
     ):
         self.before, self.after, self.change_at = _maps(before, after, change_at)
-        if render_mode not in (None, "ansi"):
-            raise ValueError(
-                f"`render_mode` must be None or 'ansi', got {render_mode!r}"
-            )
-        self.render_mode = render_mode
         self.observation_space = spaces.Discrete(len(self.before) * len(self.before[0]))
         self.action_space = spaces.Discrete(len(MOVES))
         self.start, self.goal = find(self.before, "S"), find(self.before, "G")
@@ -309,18 +274,10 @@ class MazeEnv(gym.Env):
         self.position = None if terminated else reached
         return reached, 1.0 if terminated else 0.0, terminated, False, {}
 
-    def render(self) -> str | None:
-        """The map in force as text, ``A`` on the agent (``render_mode="ansi"``)."""
-        if self.render_mode != "ansi":
-            return None
-        return render_map(self.grid, self.position)
-
 
 def register() -> None:
-    """Register the ids of :data:`MAZES` with Gymnasium, once each.
-
-    Each has a time limit of :data:`MAX_EPISODE_STEPS`, so that nothing hangs.
-    """
+    """Register the ids of :data:`MAZES` with Gymnasium, once each, with the
+    time limit :data:`MAX_EPISODE_STEPS` so that nothing hangs."""
     for env_id, kwargs in MAZES.items():
         if env_id not in gym.registry:
             gym.register(
@@ -354,11 +311,10 @@ def cumulative_reward(
     gathered = np.zeros((returns.shape[0], horizon))
     for row, (paid, took) in enumerate(zip(returns, lengths, strict=True)):
         ends = np.cumsum(took)  # the time step of each episode's end
-        if ends.size == 0 or ends[-1] < horizon:
-            total = int(ends[-1]) if ends.size else 0
+        if took.sum() < horizon:
             raise ValueError(
-                f"row {row} took {total} steps in {took.size} episodes, fewer "
-                f"than `horizon`={horizon}: train more episodes"
+                f"row {row} took {int(took.sum())} steps in {took.size} episodes, "
+                f"fewer than `horizon`={horizon}: train more episodes"
             )
         inside = ends <= horizon
         np.add.at(gathered[row], ends[inside] - 1, paid[inside])

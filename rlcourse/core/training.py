@@ -1,11 +1,9 @@
 """Training tabular Q-learning agents: the readable reference loops.
 
 :func:`train_one_episode` is the whole algorithm, on the real environment;
-:func:`train_one_tile_episode` the same with tile coding. The rest is the
-bookkeeping of many seeds, what a run keeps (:class:`TrainingResult`) and what
-it would allocate (:func:`training_bytes`). :func:`rlcourse.train` runs these
-loops, or their compiled twin in :mod:`rlcourse.fast`, which gives *identical*
-Q-tables and returns for the same seed.
+:func:`train_one_tile_episode` the same with tile coding; the rest is the
+bookkeeping of many seeds. :func:`rlcourse.train` runs these loops, or their
+compiled twin in :mod:`rlcourse.fast`: *identical* Q-tables for the same seed.
 """
 
 from __future__ import annotations
@@ -45,12 +43,12 @@ from rlcourse.core.update import (
     step_size,
 )
 from rlcourse.core.validation import (
+    EDGE_BYTES,
     MAX_TABLE_BYTES,
     check_bins,
     check_int,
-    coder_bytes,
+    coder_edges,
     format_bytes,
-    packed_edges_bytes,
     table_shape,
 )
 
@@ -185,12 +183,9 @@ def train_one_tile_episode(
     truncation_is_terminal: bool = False,
 ) -> tuple[float, int]:
     """:func:`train_one_episode` with tile coding, updating ``weights``
-    ``(coder.n_features, n_actions)`` in place.
-
-    A state's row is replaced by its active tiles: Q(s, .) is
-    :func:`~rlcourse.core.tiles.tile_values`, the update
-    :func:`~rlcourse.core.tiles.semi_gradient_q_update`.
-    """
+    ``(coder.n_features, n_actions)`` in place: a state's row is replaced by its
+    active tiles (:func:`~rlcourse.core.tiles.tile_values`), the update is
+    :func:`~rlcourse.core.tiles.semi_gradient_q_update`."""
     obs, _ = env.reset(seed=seed)
     features = coder.index(obs)
     total_reward, steps = 0.0, 0
@@ -213,8 +208,7 @@ def train_one_tile_episode(
 def train_reference(
     setup: Resolved, config: QLearningConfig, seeds: tuple[int, ...], coder, progress
 ) -> TrainingResult:
-    """Train every seed on the real environment (the ``"gymnasium"`` engine):
-    ``setup``, ``config``, ``seeds`` and ``coder`` come checked by ``train``."""
+    """Train every seed on the real environment, as ``train`` checked it."""
     start = time.perf_counter()
     masked = masks_actions(setup.env_id)
     if masked and config.algorithm == "expected_sarsa":
@@ -230,59 +224,55 @@ def train_reference(
     rngs = [agent_rng(seed) for seed in seeds]
     epsilons = epsilon_schedule(config)
     cut = config.truncation_is_terminal
+
+    def play(i: int, env: gym.Env, k: int, first: int | None) -> tuple[float, int]:
+        if tiled:
+            return train_one_tile_episode(
+                env, coder, q[i], epsilons[k], config.alpha, config.gamma,
+                rngs[i], first, truncation_is_terminal=cut,
+            )  # fmt: skip
+        return train_one_episode(
+            env, encoder(env, coder)[0], q[i], epsilons[k], config.alpha,
+            config.gamma, rngs[i], first, omega=config.omega, counts=counts[i],
+            truncation_is_terminal=cut, masked=masked, algorithm=config.algorithm,
+        )  # fmt: skip
+
     bar = progress_bar(
         progress, len(seeds) * config.episodes, f"Training {setup.env_id}"
     )
-    with contextlib.ExitStack() as opened:  # every env closed, whatever happens
-        if bar is not None:
-            opened.callback(bar.close)
-        envs = [opened.enter_context(setup.make()) for _ in seeds]
-        if not tiled:
-            encode = encoder(envs[0], coder)[0]
-
-        def play(i: int, env: gym.Env, k: int, first: int | None) -> tuple[float, int]:
-            if tiled:
-                return train_one_tile_episode(
-                    env, coder, q[i], epsilons[k], config.alpha, config.gamma,
-                    rngs[i], first, truncation_is_terminal=cut,
-                )  # fmt: skip
-            return train_one_episode(
-                env, encode, q[i], epsilons[k], config.alpha, config.gamma,
-                rngs[i], first, omega=config.omega, counts=counts[i],
-                truncation_is_terminal=cut, masked=masked,
-                algorithm=config.algorithm,
-            )  # fmt: skip
-
-        returns, lengths, done = take_turns(envs, seeds, config.episodes, bar, play)
+    returns, lengths, done = take_turns(setup, seeds, config.episodes, bar, play)
     steps = int(lengths[:, :done].sum())
     return training_result(setup, config, seeds, coder, returns[:, :done],
                            lengths[:, :done], q, steps, start, "gymnasium")  # fmt: skip
 
 
 def take_turns(
-    envs: Sequence[gym.Env], seeds: tuple[int, ...], episodes: int, bar, play
+    setup: Resolved, seeds: tuple[int, ...], episodes: int, bar, play
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """Play ``episodes`` episodes of every seed, the seeds taking turns, so that an
-    interruption leaves all with equal episodes: ``(returns, lengths, done)``.
-
-    ``play(i, env, k, first)`` plays seed ``i``'s episode ``k`` on ``env``
-    (``first``: the seed for its first ``reset``, else None): (return, steps).
-    """
+    """Play ``episodes`` episodes of every seed on its own environment, taking
+    turns, so that an interruption leaves all with equal episodes: ``(returns,
+    lengths, done)``. ``play(i, env, k, first)`` plays seed ``i``'s episode ``k``
+    (``first``: the seed of its first ``reset``, else None): (return, steps)."""
     returns = np.zeros((len(seeds), episodes))
     lengths = np.zeros((len(seeds), episodes), dtype=np.int64)
-    for env, seed in zip(envs, seeds, strict=True):
-        env.action_space.seed(seed)
     done = 0  # episodes finished by every seed
-    try:
-        for k in range(episodes):
-            for i, (env, seed) in enumerate(zip(envs, seeds, strict=True)):
-                first = seed if k == 0 else None
-                returns[i, k], lengths[i, k] = play(i, env, k, first)
-            done = k + 1
-            if bar is not None:
-                bar.update(len(seeds))
-    except KeyboardInterrupt:
-        warn_interrupted(done, episodes, cut_short=True)
+    with contextlib.ExitStack() as opened:  # closed, whatever happens
+        if bar is not None:
+            opened.callback(bar.close)
+        envs = [opened.enter_context(setup.make()) for _ in seeds]
+        for env, seed in zip(envs, seeds, strict=True):
+            env.action_space.seed(seed)
+        try:
+            for k in range(episodes):
+                for i, (env, seed) in enumerate(zip(envs, seeds, strict=True)):
+                    returns[i, k], lengths[i, k] = play(
+                        i, env, k, seed if k == 0 else None
+                    )
+                done = k + 1
+                if bar is not None:
+                    bar.update(len(seeds))
+        except KeyboardInterrupt:
+            warn_interrupted(done, episodes, cut_short=True)
     return returns, lengths, done
 
 
@@ -341,12 +331,12 @@ def training_bytes(
         parts["visit counts"] = table
     parts["returns and lengths"] = (2 * n_seeds + 1) * config.episodes * 8
     if isinstance(observation_space, spaces.Box):
-        parts["discretizer"] = coder_bytes(
-            observation_space, config.bins, config.tilings
-        )
-        if engine == "fast":
-            bins = check_bins(config.bins, n_dims=math.prod(observation_space.shape))
-            parts["fast engine's edges"] = packed_edges_bytes(bins, config.tilings)
+        bins = check_bins(config.bins, n_dims=math.prod(observation_space.shape))
+        parts["discretizer"] = EDGE_BYTES * coder_edges(bins, config.tilings)
+        if engine == "fast":  # rlcourse.fast.agent.pack_edges: padded float64 rows
+            tiled = 2 * config.tilings * max(bins)  # and, packing, each tiling's
+            width = max(1, max(bins) - 1) if config.tilings == 1 else tiled
+            parts["fast engine's edges"] = 8 * len(bins) * width
     return parts
 
 
@@ -357,8 +347,7 @@ def check_training_memory(
     engine: str,
     max_bytes: int | None = MAX_TABLE_BYTES,
 ) -> None:
-    """Refuse a training run over ``max_bytes`` (:func:`training_bytes`) before it
-    starts, saying what each part would take."""
+    """Refuse a run over ``max_bytes`` before it starts, saying what takes what."""
     if max_bytes is None:
         return
     check_int("max_table_bytes", max_bytes, minimum=1)
