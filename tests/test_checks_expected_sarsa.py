@@ -4,8 +4,14 @@ import numpy as np
 import pytest
 
 from rlcourse.checks import ExerciseError, check_expected_sarsa_update
-from rlcourse.checks.update import EXPECTED_SARSA_HINTS as MISTAKE_HINTS
+from rlcourse.checks.update import EXPECTED_SARSA_MISTAKES
 from rlcourse.core.update import expected_sarsa_update, q_update
+
+KEYS = ["max", "uniform", "epsilon split among the others", "terminal bootstrap"]
+KEYS.append("no alpha")
+MISTAKE_HINTS = {
+    key: hint for key, (_, hint) in zip(KEYS, EXPECTED_SARSA_MISTAKES, strict=True)
+}
 
 
 def with_a_loop(

@@ -77,12 +77,8 @@ def _run_check(
     check: str | None = None,
     answers: Iterable[object] = (),
 ) -> Verdict:
-    """Run the cases in order, each under a time limit, refusing ``answers``.
-
-    ``check`` names the check to call (``check_<name>`` unless given). A false
-    :class:`Verdict` if ``fn`` is not written yet (under nbgrader, which gives
-    full marks to a cell that does not raise, an :class:`ExerciseError`).
-    """
+    """Run the cases in order, each under a time limit, refusing ``answers``;
+    ``check`` is the check's name, if not ``check_<name>``."""
     check = check or f"check_{name}"
     if not callable(fn):
         raise TypeError(
@@ -104,6 +100,7 @@ def _run_check(
     except _NotWritten:
         message = f"✗ {name} is not written yet: "
         message += "replace the `raise NotImplementedError` in the exercise cell"
+        # nbgrader gives full marks to a cell that does not raise.
         if graded_by_nbgrader():
             raise ExerciseError(message) from None
         return Verdict(False, message)
@@ -223,13 +220,13 @@ RETRY_INTERVAL_S = 0.01
 #: After this many caught time-outs the check says it cannot stop the code.
 GIVE_UP_AFTER = 300
 
-_GIVE_UP_MESSAGE = (
-    "✗ {name}: your function has caught the check's time-out {n} times and "
-    "goes on running: a bare `except:` (or `except BaseException:`) catches "
-    "everything, the time-out and Ctrl-C too, so neither this check nor "
-    "'Interrupt the kernel' can stop it. Restart the kernel (Kernel > Restart "
-    "Kernel), then catch only the exceptions you expect (`except ValueError:`)"
-)
+_BARE_EXCEPT = "a bare `except:` (or `except BaseException:`) catches the time-out "
+_BARE_EXCEPT += "and Ctrl-C too"
+_CATCH_FEWER = "catch only the exceptions you expect (`except ValueError:`)"
+_GIVE_UP = "✗ {name}: your function has caught the check's time-out {n} times and "
+_GIVE_UP += f"goes on running: {_BARE_EXCEPT}, so neither this check nor 'Interrupt "
+_GIVE_UP += "the kernel' can stop it. Restart the kernel (Kernel > Restart Kernel), "
+_GIVE_UP += f"then {_CATCH_FEWER}"
 
 
 @contextlib.contextmanager
@@ -237,10 +234,8 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
     """Stop the block after ``seconds`` with an :class:`ExerciseError`.
 
     ``SIGALRM``: main thread on POSIX only (elsewhere the environments cap
-    steps). A caught time-out comes back every :data:`RETRY_INTERVAL_S` with a
-    trace function raising at the next line; :data:`GIVE_UP_AFTER` catches on,
-    it says to restart the kernel.
-    """
+    steps). A caught time-out comes back every :data:`RETRY_INTERVAL_S`, raised
+    by a trace function at the next line."""
     usable = (
         hasattr(signal, "setitimer")
         and threading.current_thread() is threading.main_thread()
@@ -249,27 +244,26 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
         yield
         return
 
-    armed = [True]  # cleared as soon as the block has stopped
-    fired = [0]  # time-outs raised; all but the last were caught
-    traced = [False]
+    # armed: cleared once the block has stopped; fired: time-outs raised.
+    state = types.SimpleNamespace(armed=True, fired=0, traced=False)
 
     def raise_on_next_line(frame: types.FrameType, event: str, arg: object) -> Any:
-        if not armed[0] or _is_checks_frame(frame):
+        if not state.armed or _is_checks_frame(frame):
             return None
         if event == "line":
             raise _TimedOut()
         return raise_on_next_line
 
     def stop(signum: int, frame: types.FrameType | None) -> None:
-        if not armed[0]:
+        if not state.armed:
             return
-        fired[0] += 1
-        caught = fired[0] - 1
+        state.fired += 1
+        caught = state.fired - 1  # all time-outs but the last were caught
         if caught:
             if caught == 1:
                 signal.setitimer(signal.ITIMER_REAL, RETRY_INTERVAL_S, RETRY_INTERVAL_S)
             elif caught == GIVE_UP_AFTER:
-                print(_GIVE_UP_MESSAGE.format(name=name, n=caught), flush=True)
+                print(_GIVE_UP.format(name=name, n=caught), flush=True)
                 signal.setitimer(signal.ITIMER_REAL, seconds, seconds)
             # Trace the frames between the check and this line, and new ones.
             while frame is not None and frame.f_code is not _run_check.__code__:
@@ -277,7 +271,7 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
                     frame.f_trace = raise_on_next_line
                     frame.f_trace_lines = True
                 frame = frame.f_back
-            traced[0] = True
+            state.traced = True
             sys.settrace(raise_on_next_line)
         raise _TimedOut()
 
@@ -287,24 +281,22 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
     try:
         yield
     except _TimedOut:
-        armed[0] = False
+        state.armed = False
         message = f"{name}: your function did not return within {seconds:g} s on case "
         message += f"{case + 1} ({_CURRENT_CASE.get(name, 'see the check')}); it was "
         message += "stopped. Look for a loop that never ends: an episode loop must "
         message += "stop when `terminated or truncated` is True"
-        if fired[0] > 1:
+        if state.fired > 1:
             message += (
-                f". Something in it caught the check's time-out {fired[0] - 1} time(s) "
-                "first: a bare `except:` (or `except BaseException:`) catches the "
-                "time-out and Ctrl-C too; catch only the exceptions you expect "
-                "(`except ValueError:`)"
+                f". Something in it caught the check's time-out {state.fired - 1}"
             )
+            message += f" time(s) first: {_BARE_EXCEPT}; {_CATCH_FEWER}"
         raise ExerciseError(message) from None
     finally:
-        armed[0] = False
+        state.armed = False
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
-        if traced[0]:
+        if state.traced:
             sys.settrace(previous_trace)
         if before[0] > 0:  # someone else's timer: give it its remaining time back
             signal.setitimer(signal.ITIMER_REAL, *before)
@@ -341,8 +333,7 @@ class Case:
         crash_hint: Callable[[Exception], str | None] | None = None,
         **kwargs: Any,
     ) -> Any:
-        """``fn(*args, **kwargs)``, its crashes reported as this case's, with the
-        hint ``crash_hint(exception)`` if that gives one."""
+        """``fn(*args, **kwargs)``; a crash fails this case, hint ``crash_hint(it)``."""
         name, case = self.exercise, self.name
         _CURRENT_CASE[name] = repr(case)
         try:
@@ -404,6 +395,19 @@ def _diagnose(
             if matches(buggy):
                 return hint
     return default
+
+
+def _replaced(fn: Callable[..., Any], **swaps: Any) -> Callable[..., Any]:
+    """``fn`` with some arguments replaced: by a value, or by a function of all
+    the arguments by name (a classic mistake, for :func:`_diagnose`)."""
+    signature = inspect.signature(fn)
+
+    def buggy(*args: Any) -> Any:
+        given = signature.bind(*args).arguments
+        made = {k: swap(given) if callable(swap) else swap for k, swap in swaps.items()}
+        return fn(**given | made)
+
+    return buggy
 
 
 def _run_update_check(

@@ -18,7 +18,14 @@ from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Case, Verdict, _diagnose, _run_check, _run_table
+from rlcourse.checks._framework import (
+    Case,
+    Verdict,
+    _diagnose,
+    _replaced,
+    _run_check,
+    _run_table,
+)
 from rlcourse.checks._scripted import BanditEnv, ContextEnv, ScriptedEnv, TableEnv
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.exploration import epsilon_greedy, epsilon_schedule
@@ -45,21 +52,17 @@ def _right(q, s, a, r, s2, terminated, truncated, alpha, gamma) -> float:
 
 #: The classic bugs, as buggy versions of :func:`_right`, with their hints.
 MISTAKES = [
-    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
-     q_update(q, s, a, r, s2, term or trunc, alpha, gamma),
+    (_replaced(_right, terminated=lambda x: x["terminated"] or x["truncated"]),
      "bootstrapping cut on truncation: the update got `terminated or truncated`. "
      "A time limit is not an end: pass `terminated` alone, so the last step of a "
      "truncated episode still bootstraps"),
-    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
-     q_update(q, s2, a, r, s2, term, alpha, gamma),
+    (_replaced(_right, s=lambda x: x["s2"]),
      "updating with the next state in place of the current one: the update must "
      "change q[state, action] for the state the action was taken in; move on with "
      "`state = next_state` only after the update"),
-    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
-     q_update(q, s, a, r, s2, term, alpha, 1.0),
+    (_replaced(_right, gamma=1.0),
      "gamma ignored: the target is reward + config.gamma * max(q[next_state])"),
-    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
-     q_update(q, s, a, r, s2, False, alpha, gamma),
+    (_replaced(_right, terminated=False),
      "a terminated step bootstrapped: pass `terminated` to the update, whose "
      "target is then the reward alone"),
 ]  # fmt: skip

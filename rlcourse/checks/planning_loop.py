@@ -20,6 +20,7 @@ from rlcourse.checks._framework import (
     Verdict,
     _arguments,
     _diagnose,
+    _replaced,
     _run_check,
 )
 from rlcourse.core import dyna
@@ -62,16 +63,16 @@ def _learn(model: dict, state, action, reward, next_state, terminated) -> None:
     model.setdefault(state, {})[action] = (reward, next_state, terminated)
 
 
-def _plan(q, model, n, alpha, gamma, rng, change=lambda step: step) -> None:
-    """Step (f): ``n`` Q-learning updates on pairs drawn from the model; ``change``
-    may alter each update's arguments, to replay a bug."""
+def _plan(q, model, n, alpha, gamma, rng, update=q_update) -> None:
+    """Step (f): ``n`` Q-learning updates on pairs drawn from the model (``update``
+    may replay a bug)."""
     for _ in range(n):
         states = list(model)
         s = states[rng.integers(len(states))]
         actions = list(model[s])
         a = actions[rng.integers(len(actions))]
         r, s_next, ended = model[s][a]
-        q_update(q, *change((s, a, r, s_next, ended, alpha, gamma)))
+        update(q, s, a, r, s_next, ended, alpha, gamma)
 
 
 def reference_dyna_q_step(q, model, state, action, reward, next_state, terminated,
@@ -99,14 +100,14 @@ def _model_after_planning(q, model, state, action, reward, next_state, terminate
     _learn(model, state, action, reward, next_state, terminated)
 
 
-def _planning(n_extra: int = 0, change=lambda step: step) -> Callable[..., None]:
-    """The reference with ``n + n_extra`` planning updates, each through ``change``."""
+def _planning(n_extra: int = 0, update=q_update) -> Callable[..., None]:
+    """The reference with ``n + n_extra`` planning updates, each by ``update``."""
 
     def buggy(q, model, state, action, reward, next_state, terminated, n, alpha,
               gamma, rng) -> None:  # fmt: skip
         q_update(q, state, action, reward, next_state, terminated, alpha, gamma)
         _learn(model, state, action, reward, next_state, terminated)
-        _plan(q, model, max(0, n + n_extra), alpha, gamma, rng, change)
+        _plan(q, model, max(0, n + n_extra), alpha, gamma, rng, update)
 
     return buggy
 
@@ -116,9 +117,9 @@ MISTAKES = [
     (_model_after_planning, HINTS["model after"]),
     (_planning(-1), HINTS["count"]),
     (_planning(+1), HINTS["count"]),
-    (_planning(change=lambda u: (*u[:4], False, *u[5:])), HINTS["terminal"]),
-    (_planning(change=lambda u: (*u[:6], 1.0)), HINTS["gamma"]),
-    (_planning(change=lambda u: (*u[:5], 1.0, u[6])), HINTS["gamma"]),
+    (_planning(update=_replaced(q_update, terminated=False)), HINTS["terminal"]),
+    (_planning(update=_replaced(q_update, gamma=1.0)), HINTS["gamma"]),
+    (_planning(update=_replaced(q_update, alpha=1.0)), HINTS["gamma"]),
 ]
 
 

@@ -17,6 +17,7 @@ from rlcourse.checks._framework import (
     _diagnose,
     _is_int,
     _observations,
+    _replaced,
     _run_table,
     _run_update_check,
 )
@@ -267,14 +268,12 @@ def _single_max(w: np.ndarray, f: list[int], a: int, r: float, *rest: Any) -> No
 
 #: The usual mistakes of the update, as buggy versions of it, with their hints.
 UPDATE_MISTAKES: list[Mistake] = [
-    (lambda w, f, a, r, nf, t, alpha, g:
-     semi_gradient_q_update(w, f, a, r, nf, t, alpha * len(f), g),
+    (_replaced(semi_gradient_q_update, alpha=lambda x: x["alpha"] * len(x["features"])),
      "divide alpha by the number of tilings: each of the n active weights moves "
      "(alpha / n) * delta, so that Q(s, a) moves alpha * delta"),
     (_recomputed, "compute delta once, before any weight moves: each active weight "
      "moves by the same (alpha / n) * delta"),
-    (lambda w, f, a, r, nf, t, alpha, g:
-     semi_gradient_q_update(w, f, a, r, nf, False, alpha, g),
+    (_replaced(semi_gradient_q_update, terminated=False),
      "a terminal transition has no future: the target is just the reward"),
     (_single_max, "bootstrap from max over a' of Q(s', a'), each Q(s', a') the SUM of "
      "the next features' weights of a', not the largest single weight"),

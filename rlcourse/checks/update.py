@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from rlcourse.checks._framework import Verdict, _run_update_check
+from rlcourse.checks._framework import Verdict, _replaced, _run_update_check
 from rlcourse.core.update import expected_sarsa_update, sarsa_update
 from rlcourse.core.update import q_update as reference_q_update
 
@@ -46,8 +46,7 @@ def _adds_the_target(q, s, a, r, s2, terminated, alpha, gamma) -> None:
 
 #: The usual mistakes, as buggy versions of the package's update.
 Q_MISTAKES = [
-    (lambda q, s, a, r, s2, terminated, alpha, gamma:
-     reference_q_update(q, s, a, r, s2, False, alpha, gamma),
+    (_replaced(reference_q_update, terminated=False),
      "a terminal transition has no future: the target is just the reward (do not "
      "add gamma * max Q(next_state))"),
     (_adds_the_target,
@@ -92,30 +91,18 @@ SARSA_CASES: list[tuple[Any, ...]] = [
      0, 1, 2.0, 1, 0, False, 1.0, 0.0),
 ]  # fmt: skip
 
-_ARGS = ("q", "state", "action", "reward", "next_state", "next_action",
-         "terminated", "alpha", "gamma")  # fmt: skip
-
-
-def _buggy(**swaps: Callable[[dict[str, Any]], Any]) -> Callable[..., float]:
-    """:func:`sarsa_update` with some arguments swapped for ones made from all."""
-
-    def update(*args: Any) -> float:
-        given = dict(zip(_ARGS, args, strict=True))
-        return sarsa_update(**given | {k: swap(given) for k, swap in swaps.items()})
-
-    return update
-
-
 #: The classic mistakes: buggy versions of the package's update, with their hints.
 SARSA_MISTAKES = [
-    (_buggy(next_action=lambda x: int(np.argmax(x["q"][x["next_state"]]))),
+    (_replaced(sarsa_update,
+               next_action=lambda x: int(np.argmax(x["q"][x["next_state"]]))),
      "that is Q-learning's target: SARSA bootstraps from the action chosen next, "
      "q[next_state, next_action], not from max(q[next_state])"),
-    (_buggy(next_action=lambda x: x["action"]), "bootstrap from the NEXT action: "
-     "q[next_state, next_action], not q[next_state, action]"),
-    (_buggy(terminated=lambda x: False), "a terminal transition has no future: the "
-     "target is just the reward (no gamma * q[next_state, next_action])"),
-    (_buggy(state=lambda x: x["next_state"], action=lambda x: x["next_action"]),
+    (_replaced(sarsa_update, next_action=lambda x: x["action"]), "bootstrap from the "
+     "NEXT action: q[next_state, next_action], not q[next_state, action]"),
+    (_replaced(sarsa_update, terminated=False), "a terminal transition has no future: "
+     "the target is just the reward (no gamma * q[next_state, next_action])"),
+    (_replaced(sarsa_update, state=lambda x: x["next_state"],
+               action=lambda x: x["next_action"]),
      "update the pair the reward came from, q[state, action], not "
      "q[next_state, next_action]"),
 ]  # fmt: skip
@@ -137,32 +124,26 @@ def check_sarsa_update(fn: Callable[..., Any]) -> Verdict:
     return _run_update_check(fn, SARSA_CASES, sarsa_update, SARSA_MISTAKES, rule)
 
 
-#: The classic mistakes of Expected Sarsa, with their hints.
-EXPECTED_SARSA_HINTS = {
-    "max": "that is Q-learning's target (a greedy policy): average q[next_state] over "
-    "the epsilon-greedy policy instead",
-    "uniform": "a plain average weighs every action 1/n, as if epsilon were 1: the "
-    "best action(s) also share 1 - epsilon",
-    "epsilon split among the others": "epsilon-greedy explores among ALL n "
-    "actions, the best included: each action gets epsilon / n, and the best share "
-    "1 - epsilon on top",
-    "terminal bootstrap": "a terminal transition has no future: the target is just "
-    "the reward",
-    "no alpha": "move only alpha of the way: q[state, action] += alpha * td_error",
-}
-
-#: The next value under each mistake, from the next row and epsilon.
-_WRONG_FUTURE = {
-    "max": lambda row, eps: row.max(),
-    "uniform": lambda row, eps: row.mean(),
-    "epsilon split among the others": lambda row, eps: (
-        (1 - eps) * row.max() + eps * (row.sum() - row.max()) / (row.size - 1)
-    ),
-}
+def _split_among_the_others(q, s, a, r, s2, terminated, alpha, gamma, eps) -> None:
+    """Epsilon shared by the actions other than the best one alone."""
+    row = q[s2]
+    future = (1 - eps) * row.max() + eps * (row.sum() - row.max()) / (row.size - 1)
+    q[s, a] += alpha * ((r if terminated else r + gamma * future) - q[s, a])
 
 
-def _RIGHT_FUTURE(row, eps):
-    return eps * row.mean() + (1 - eps) * row.max()
+#: The classic mistakes of Expected Sarsa, as buggy updates, with their hints.
+EXPECTED_SARSA_MISTAKES = [
+    (_replaced(expected_sarsa_update, epsilon=0.0), "that is Q-learning's target (a "
+     "greedy policy): average q[next_state] over the epsilon-greedy policy instead"),
+    (_replaced(expected_sarsa_update, epsilon=1.0), "a plain average weighs every "
+     "action 1/n, as if epsilon were 1: the best action(s) also share 1 - epsilon"),
+    (_split_among_the_others, "epsilon-greedy explores among ALL n actions, the best "
+     "included: each action gets epsilon / n, and the best share 1 - epsilon on top"),
+    (_replaced(expected_sarsa_update, terminated=False), "a terminal transition has "
+     "no future: the target is just the reward"),
+    (_replaced(expected_sarsa_update, alpha=1.0), "move only alpha of the way: "
+     "q[state, action] += alpha * td_error"),
+]  # fmt: skip
 
 
 # (case, table rows, state, action, reward, next_state, terminated, alpha,
@@ -205,23 +186,5 @@ def check_expected_sarsa_update(fn: Callable) -> Verdict:
     """
     rule = "target = reward + gamma * (epsilon * mean(q[next_state]) + (1 - epsilon) "
     rule += "* max(q[next_state])), or just reward when terminated"
-    mistakes = [
-        (_with(mistake), hint) for mistake, hint in EXPECTED_SARSA_HINTS.items()
-    ]
-    return _run_update_check(
-        fn, EXPECTED_SARSA_CASES, expected_sarsa_update, mistakes, rule
-    )
-
-
-def _with(mistake: str) -> Callable[..., None]:
-    """The update, in place, with one classic ``mistake``."""
-
-    def update(q, state, action, reward, next_state, terminated, alpha, gamma,
-               epsilon) -> None:  # fmt: skip
-        future = _WRONG_FUTURE.get(mistake, _RIGHT_FUTURE)(q[next_state], epsilon)
-        if terminated and mistake != "terminal bootstrap":
-            future = 0.0
-        step = 1.0 if mistake == "no alpha" else alpha
-        q[state, action] += step * (reward + gamma * future - q[state, action])
-
-    return update
+    cases, mistakes = EXPECTED_SARSA_CASES, EXPECTED_SARSA_MISTAKES
+    return _run_update_check(fn, cases, expected_sarsa_update, mistakes, rule)
