@@ -5,7 +5,6 @@ import signal
 import time
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -160,7 +159,7 @@ def test_the_time_out_names_the_case_that_hung(monkeypatch):
     monkeypatch.setitem(vars(_framework), "CASE_TIME_LIMIT_S", 0.2)
 
     def hangs_on_long_episodes(env, policy, seed):
-        if isinstance(env, gym.Wrapper):  # the real CartPole case
+        if env.spec is not None:  # the real CartPole case
             while True:
                 pass
         return run_episode(env, policy, seed)
@@ -179,7 +178,7 @@ def test_a_loop_that_restarts_episodes_forever_is_stopped_by_the_env():
                 obs, _, terminated, truncated, _ = env.step(policy(obs))
 
     message = assert_rejected(checks.check_episode_return, restarts_forever)
-    assert "more than 100 env.reset calls" in message
+    assert "at most 100 env.reset calls" in message
 
 
 def test_an_evaluation_that_never_stops_resetting_is_stopped_by_the_env():

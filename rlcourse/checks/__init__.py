@@ -2,19 +2,17 @@
 
 An exercise cell is followed by ``checks.check_q_update(q_update)`` (the
 function itself, not a call of it). Each check runs the function on cases
-whose answers come from the package (:func:`rlcourse.q_update`, ...) and
-returns a true :class:`Verdict` (``✓ q_update passes all 8 checks``); raises
-:class:`ExerciseError` naming the case, the input, the expected and the got,
-with a hint (also when ``fn`` is, wraps or calls the package's answer); or,
-while ``fn`` still raises ``NotImplementedError``, returns a false Verdict
-(under nbgrader, which sets ``NBGRADER_EXECUTION``, an ExerciseError). Each
-case runs under a 10 s time limit, and the modules refuse new values. A
-determined student can still cheat: read the submissions that surprise you.
+whose answers come from the package and returns a true :class:`Verdict`
+(``✓ q_update passes all 8 checks``); raises :class:`ExerciseError` naming the
+case, the input, the expected and the got, with a hint (also when ``fn`` is,
+wraps or calls the package's answer); or, while ``fn`` still raises
+``NotImplementedError``, returns a false Verdict (an ExerciseError under
+nbgrader). Each case has 10 s; the modules refuse new values; a determined
+student can still cheat.
 
-One module per exercise (notebook 02's update rules share one), their shared
-machinery in :mod:`._framework`. It may import the core, the fast engine and
-:mod:`rlcourse.engines`; never the pictures, the explorer or the teaching
-tools (``lint-imports``).
+One module per exercise, their machinery in :mod:`._framework`. They may import
+the core, the fast engine and :mod:`rlcourse.engines`; never the pictures, the
+explorer or the teaching tools (``lint-imports``).
 """
 
 import sys
@@ -26,12 +24,7 @@ from rlcourse.checks.by_hand import (
     check_schedule_by_hand,
     check_td_by_hand,
 )
-from rlcourse.checks.discretization import (
-    MOUNTAINCAR_BINS,
-    MOUNTAINCAR_HIGH,
-    MOUNTAINCAR_LOW,
-    check_mountaincar_discretize,
-)
+from rlcourse.checks.discretization import check_mountaincar_discretize
 from rlcourse.checks.double_q import check_double_q_action, check_double_q_update
 from rlcourse.checks.episode import check_episode_return
 from rlcourse.checks.evaluation import check_evaluate_agent, check_fair_sweep
@@ -48,9 +41,6 @@ from rlcourse.checks.update import (
 from rlcourse.checks.value_iteration import check_value_iteration
 
 __all__ = [
-    "MOUNTAINCAR_BINS",
-    "MOUNTAINCAR_HIGH",
-    "MOUNTAINCAR_LOW",
     "ExerciseError",
     "Verdict",
     "check_counted_q_learning",

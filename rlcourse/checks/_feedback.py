@@ -1,9 +1,8 @@
 """How a failed check looks in IPython and Jupyter: its message, not the framework.
 
-IPython asks an exception for its lines through ``_render_traceback_``, so an
-:class:`ExerciseError` returns its message alone, without the checks' 50 lines
-of frames; after the student's own traceback, trimmed to the student's frames,
-when the student's code raised. ``except ExerciseError`` still catches it.
+IPython asks an exception for its lines (``_render_traceback_``): an
+:class:`ExerciseError` gives its message, after the student's own frames of
+the traceback when the student's code raised, without the checks' frames.
 """
 
 from __future__ import annotations
@@ -51,8 +50,7 @@ class ExerciseError(AssertionError):
     __module__ = "rlcourse.checks"
 
     def _render_traceback_(self) -> list[str]:
-        """The lines IPython shows: the student's error if any, the message, the
-        line the check stopped at. Never raises (IPython would show its own)."""
+        """The lines IPython shows; never raises (IPython would show its own)."""
         try:
             return _feedback(self)
         except Exception:

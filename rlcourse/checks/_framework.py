@@ -1,10 +1,9 @@
 """The machinery shared by every exercise check.
 
 A check is a list of *cases*, functions of no arguments that each call the
-student's function on one known input and judge the answer. :func:`_run_check`
-refuses the package's own answer and runs the cases under a time limit; a
-:class:`Case` fails in one shape (input, expected, got, hint); :func:`_diagnose`
-names a mistake by the small buggy function that gives the same answer.
+student's function on one known input and judge it (:class:`Case`), run by
+:func:`_run_check`; :func:`_diagnose` names a mistake by the buggy function
+that gives the same answer.
 """
 
 from __future__ import annotations
@@ -231,11 +230,7 @@ _GIVE_UP += f"then {_CATCH_FEWER}"
 
 @contextlib.contextmanager
 def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
-    """Stop the block after ``seconds`` with an :class:`ExerciseError`.
-
-    ``SIGALRM``: main thread on POSIX only (elsewhere the environments cap
-    steps). A caught time-out comes back every :data:`RETRY_INTERVAL_S`, raised
-    by a trace function at the next line."""
+    """Stop the block after ``seconds`` (``SIGALRM``: POSIX, main thread only)."""
     usable = (
         hasattr(signal, "setitimer")
         and threading.current_thread() is threading.main_thread()
@@ -398,8 +393,7 @@ def _diagnose(
 
 
 def _replaced(fn: Callable[..., Any], **swaps: Any) -> Callable[..., Any]:
-    """``fn`` with some arguments replaced: by a value, or by a function of all
-    the arguments by name (a classic mistake, for :func:`_diagnose`)."""
+    """``fn`` with arguments replaced by values or by functions of all of them."""
     signature = inspect.signature(fn)
 
     def buggy(*args: Any) -> Any:
@@ -421,10 +415,8 @@ def _run_update_check(
     label: str = "q",
     one_entry: bool = True,
 ) -> Verdict:
-    """The check of an update of a table in place like ``reference`` (refused)
-    that returns its TD error: a case a row ``(title, table, *args)``, judged by
-    :func:`_judge_table` (only ``table[state, action]`` moving if ``one_entry``),
-    the hint that of the first mistake giving the same table, else ``rule``."""
+    """The check of an in-place update returning its TD error, like ``reference``:
+    a case a row ``(title, table, *args)``, judged by :func:`_judge_table`."""
     name = name or reference.__name__
 
     def run(title: str, rows: Any, *args: Any) -> None:
@@ -462,9 +454,7 @@ def _judge_table(
     entry: tuple[int, ...] | None,
     label: str,
 ) -> None:
-    """Judge a ``table`` updated in place from ``start`` and its TD error ``td``
-    against the ``answer`` (table, TD error), only ``entry`` moving if given;
-    ``hint(default)`` names the mistake."""
+    """Judge ``table`` (from ``start``) and ``td`` against the ``answer`` pair."""
     expected, expected_td = answer
     where = f"{label}[{', '.join(map(str, entry))}]" if entry else label
     case.require(
@@ -591,33 +581,42 @@ def _real(value: object) -> float | None:
 
 
 class _WatchedEnv(gym.Wrapper):
-    """Wraps a real environment: records resets, refuses steps after the end."""
+    """Wraps an environment for ``case``: records the resets' seeds and the
+    episode's actions; refuses steps before a reset or after the end."""
 
-    def __init__(self, env: gym.Env, name: str, case: str, max_steps: int):
+    def __init__(self, env: gym.Env, case: Case, max_steps: int, max_resets=10_000):
         super().__init__(env)
-        self._case = Case(name, case, f"{env.spec.id if env.spec else env}")
+        self._case, self._max_steps, self._max_resets = case, max_steps, max_resets
         self.reset_seeds: list[int | None] = []
-        self._over = True
-        self._steps = 0
-        self._max_steps = max_steps
+        self.actions: list[Any] = []  # of the episode now running
+        self._over, self._steps = True, 0
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
         hint = "the loop keeps starting new episodes"
-        self._case.within(len(self.reset_seeds) + 1, 10_000, "env.reset calls", hint)
+        resets = len(self.reset_seeds) + 1
+        self._case.within(resets, self._max_resets, "env.reset calls", hint)
         self.reset_seeds.append(seed)
-        self._over = False
+        self._over, self.actions = False, []
         return self.env.reset(seed=seed, options=options)
 
     def step(self, action: Any) -> Any:
         self._case.require(
+            bool(self.reset_seeds),
+            "env.reset(seed=seed) before the first env.step(...)",
+            "env.step was called before any env.reset",
+        )
+        self._case.require(
             not self._over,
-            "env.reset() after an episode ends (terminated or truncated), "
-            "before stepping again",
-            "env.step was called on an episode that had already ended",
-            "stop each episode when `terminated or truncated` is True",
+            "env.reset() before stepping again: an episode stops as soon as "
+            "terminated OR truncated is True",
+            f"env.step was called again after step {len(self.actions)}, on an "
+            "episode that had already ended",
+            "end the loop with `if terminated or truncated: break`; a time limit "
+            "(truncated) ends the episode too",
         )
         self._steps += 1
         self._case.within(self._steps, self._max_steps, "steps", "the loop never stops")
+        self.actions.append(action)
         obs, reward, terminated, truncated, info = self.env.step(action)
         self._over = bool(terminated or truncated)
         return obs, reward, terminated, truncated, info
@@ -642,7 +641,7 @@ class _ReadOnlyModule(types.ModuleType):
 
 def _read_only(*modules: types.ModuleType) -> None:
     """Make ``modules`` refuse assignments (``checks.update.reference_q_update =
-    mine`` would pass a wrong answer); ``vars(module)[name] = ...`` still writes."""
+    mine`` would pass a wrong answer); ``vars(module)[name] = ...`` still works."""
     for module in modules:
         if not isinstance(module, _ReadOnlyModule):
             module.__class__ = _ReadOnlyModule

@@ -1,8 +1,6 @@
-"""Tiny scripted worlds for checking a whole learning loop.
-
-Their answers do not depend on the order in which a loop draws its random
-numbers. Each stops the check with a hint when a loop steps before ``reset``
-or after an episode ended, sends a bad action, or takes too many steps.
+"""Tiny scripted worlds for checking a whole learning loop, whatever the order
+of its random draws; each stops a loop that steps before ``reset`` or after an
+episode ended, sends a bad action, or takes too many steps, with a hint.
 """
 
 from __future__ import annotations
@@ -18,9 +16,8 @@ from rlcourse.checks._framework import Case, _is_int
 
 
 class ScriptedEnv(gym.Env):
-    """A Discrete world whose subclasses write ``_start`` and ``_move``; it records
-    the ``actions`` of each episode, how each ended (``endings``) and every
-    ``(s, a, r, s2, terminated)`` (``transitions``)."""
+    """A Discrete world (``_start``, ``_move``) recording ``actions``, ``endings``
+    and ``transitions``."""
 
     observation_space: spaces.Discrete
     action_space: spaces.Discrete

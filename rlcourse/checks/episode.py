@@ -45,52 +45,24 @@ _HINTS = {
 }
 
 
-class _ScriptedEnv(gym.Env):
-    """Plays a fixed script: observation ``[t]``, reward ``rewards[t]``, the
-    given end flags on the last step; records resets' seeds and actions."""
+class _Script(gym.Env):
+    """Plays ``rewards`` (observation ``[t]``), the end ``flags`` on the last step."""
 
     observation_space = gym.spaces.Box(0, 10_000, shape=(1,), dtype=np.int64)
     action_space = gym.spaces.Discrete(2)
-    max_resets = 100
 
-    def __init__(self, case: Case, rewards: list[float], *flags: bool):
-        self.case, self.rewards, self.end_flags = case, list(rewards), flags
-        self.reset_seeds: list[int | None] = []
-        self.actions: list[int] = []
-        self.t, self.over = 0, True
+    def __init__(self, rewards: list[float], *flags: bool):
+        self.rewards, self.flags, self.t = rewards, flags, 0
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
-        self.case.require(
-            len(self.reset_seeds) < self.max_resets,
-            "one env.reset(seed=seed), then steps until the episode ends",
-            f"more than {self.max_resets} env.reset calls: the loop keeps starting "
-            f"new episodes",
-            "play ONE episode: reset once, then step until "
-            "terminated or truncated, and return",
-        )
-        self.reset_seeds.append(seed)
-        self.t, self.over, self.actions = 0, False, []
+        self.t = 0
         return np.array([0]), {}
 
     def step(self, action: Any) -> Any:
-        self.case.require(
-            bool(self.reset_seeds),
-            "env.reset(seed=seed) before the first env.step(...)",
-            "env.step was called before any env.reset",
-        )
-        self.case.require(
-            not self.over,
-            "the loop stops as soon as terminated OR truncated is True",
-            f"env.step was called again after step {self.t}",
-            "end the loop with `if terminated or truncated: break`; a time limit "
-            "(truncated) ends the episode too",
-        )
-        self.actions.append(action)
-        reward = self.rewards[self.t]
         self.t += 1
-        self.over = self.t == len(self.rewards)
-        terminated, truncated = self.end_flags if self.over else (False, False)
-        return np.array([self.t]), reward, terminated, truncated, {}
+        over = self.t == len(self.rewards)
+        terminated, truncated = self.flags if over else (False, False)
+        return np.array([self.t]), self.rewards[self.t - 1], terminated, truncated, {}
 
 
 def _alternating_policy(obs: Any) -> int:
@@ -126,7 +98,8 @@ def _script_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     given = f"run_episode(env, policy, seed={seed}) on a scripted env whose "
     given += f"{len(rewards)} steps pay {paid}, the last with terminated="
     case = Case(NAME, name, given + f"{terminated}, truncated={truncated}")
-    env = _ScriptedEnv(case, rewards, terminated, truncated)
+    script = _Script(rewards, terminated, truncated)
+    env = _WatchedEnv(script, case, max_steps=100 * len(rewards), max_resets=100)
     got = _episode_tuple(case, case.call(fn, env, _alternating_policy, seed))
     case.require(
         env.reset_seeds[:1] == [seed],
@@ -156,7 +129,7 @@ def _cartpole_case(fn: Callable[..., Any]) -> None:
     case = Case(
         NAME, name, given + "'push right when the pole's angular velocity is positive'"
     )
-    env = _WatchedEnv(gym.make("CartPole-v1"), NAME, name, max_steps=600)
+    env = _WatchedEnv(gym.make("CartPole-v1"), case, max_steps=600)
     reference_env = gym.make("CartPole-v1")
     try:
         result = case.call(fn, env, _cartpole_policy, 42)

@@ -1,11 +1,9 @@
 """The checks of notebook 04: greedy evaluation, ``evaluate_agent``, and a fair
 comparison of configurations, ``fair_sweep``.
 
-``evaluate_agent`` runs on real environments and hand-made tables, its answers
-from ``engines.evaluate_tables``. ``fair_sweep(configs, seeds, train,
-evaluate)`` gets a recording ``train`` and ``evaluate`` that do no training;
-each unfairness (other seeds, a changed budget, judging on training returns or
-seeds, results mixed up) is named.
+``evaluate_agent`` runs on real environments, its answers from
+``engines.evaluate_tables``; ``fair_sweep`` gets a recording ``train`` and
+``evaluate``, and each unfairness is named.
 """
 
 from __future__ import annotations
@@ -76,10 +74,10 @@ def _evaluate_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     )
     returns = evaluation.returns[0]
     mean, std = float(np.mean(returns)), float(np.std(returns))
-    env = _WatchedEnv(make_env(env_id), "evaluate_agent", name, max_steps=2000 * n)
     given = f"evaluate_agent(q_table, {env_id} env, encode, n_episodes={n}, seed="
     given += f"{seed}) with a q_table of shape {q.shape}"
     case = Case("evaluate_agent", name, given + (f": {q.tolist()}" * (q.size <= 8)))
+    env = _WatchedEnv(make_env(env_id), case, max_steps=2000 * n)
     try:
         result = case.call(fn, q.copy(), env, disc or int, n_episodes=n, seed=seed)
     finally:

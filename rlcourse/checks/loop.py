@@ -2,10 +2,8 @@
 notebook 06's ``counted_q_learning``, whose ``n``-th update of a pair uses
 ``config.alpha / n ** config.omega`` (Sutton & Barto 2nd ed., §2.5).
 
-A loop may draw its random numbers in any order, so the cases are scripted
-worlds (:mod:`._scripted`) whose answers do not depend on it; a wrong table is
-named by the classic bug (:data:`MISTAKES`, :data:`COUNTING_HINTS`) whose
-replay gives it: the counted check replays the transitions the loop made.
+The cases are scripted worlds (:mod:`._scripted`); a wrong table is named by
+the classic bug whose replay gives it.
 """
 
 from __future__ import annotations

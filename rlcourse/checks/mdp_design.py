@@ -1,10 +1,8 @@
 """The check of notebook 06's design exercise: choose the world that makes a route.
 
 After CS188's "discount grid" (UC Berkeley, project 3, question 3): for each
-route of :data:`ASKED` the student chooses ``(gamma, noise, living_reward)``
-on :mod:`rlcourse.core.design_grid`'s grid; the check solves that world
-(:func:`~rlcourse.core.design_grid.optimal_route`) and, when the greedy
-route from S is another, draws it and says what moves it (:func:`hint`).
+route of :data:`ASKED`, ``(gamma, noise, living_reward)`` on
+:mod:`rlcourse.core.design_grid`'s grid; another route is drawn, with a hint.
 """
 
 from __future__ import annotations

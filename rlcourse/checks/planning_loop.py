@@ -1,14 +1,14 @@
 """The check of notebook 08's exercise: Dyna-Q's step and planning loop.
 
 ``dyna_q_step`` is the box of Sutton & Barto 2nd ed., §8.2, for one real step.
-Which pair a planning draw gives depends on how the loop draws (a state then
-an action, or a pair among all: both right), so the cases are worlds whose
-answer does not depend on the order; each refuses a classic bug (:data:`HINTS`).
+A loop may draw a state then an action, or a pair among all: the cases' answers
+do not depend on it.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import functools
 from collections.abc import Callable
 from typing import Any
@@ -150,20 +150,29 @@ def _start(rows: list[list[float]], model: dict) -> tuple[np.ndarray, dict]:
     return np.array(rows, dtype=np.float64), copy.deepcopy(model)
 
 
-#: A call's arguments after q and model: state, action, reward, next_state,
-#: terminated, n, alpha, gamma.
-_Args = tuple[int, int, float, int, bool, int, float, float]
+@dataclasses.dataclass
+class _Call:
+    """A call of the student's step, and the reference's answer (draws from seed 0)."""
+
+    case: Case
+    start: np.ndarray
+    q: np.ndarray
+    model: dict
+    rng: np.random.Generator
+    expected: np.ndarray
+    expected_model: dict
 
 
-def _prepared(title: str, rows: list[list[float]], model: dict, args: _Args) -> Any:
-    """The case, a fresh ``q`` and ``model`` for the call with ``args`` (state ..
-    gamma), and the reference's answer (its draws from seed 0)."""
-    q, model = _start(rows, model)
+def _called(fn, title, rows, model, args, seed=0, crash=None) -> _Call:
+    """Call ``fn`` on fresh ``q`` and ``model`` with ``args`` (state .. gamma)."""
+    q, given_model = _start(rows, model)
     case = Case(NAME, title, _arguments(reference_dyna_q_step, q, model, *args))
     case.given += ", rng"
     expected, expected_model = _start(rows, model)
     reference_dyna_q_step(expected, expected_model, *args, np.random.default_rng(0))
-    return case, q, model, expected, expected_model
+    rng, start = np.random.default_rng(seed), q.copy()
+    case.call(fn, q, given_model, *args, rng, crash_hint=crash)
+    return _Call(case, start, q, given_model, rng, expected, expected_model)
 
 
 def _crashed(*hints: tuple[type[Exception], str]) -> Callable[[Exception], Any]:
@@ -174,8 +183,7 @@ def _crashed(*hints: tuple[type[Exception], str]) -> Callable[[Exception], Any]:
 def _judge_model(
     case: Case, got: Any, expected: dict, repeated: frozenset = frozenset()
 ) -> None:
-    """The model after the call: ``expected``, entry by entry; the pairs in
-    ``repeated`` were in the model before, with another outcome."""
+    """The model, entry by ``expected`` entry (``repeated``: pairs seen before)."""
     if isinstance(got, dict) and any(isinstance(k, tuple) for k in got):
         case.fail(
             f"model == {expected!r}",
@@ -236,67 +244,56 @@ def _n_zero_case(fn: Callable[..., Any]) -> None:
     """n = 0: the Q-learning update, the model learns the step, nothing planned."""
     args = (1, 0, 0.5, 2, False, 0, 0.5, 0.9)
     title = "n = 0: Q-learning, and the model learns the step"
-    case, q, model, expected, expected_model = _prepared(
-        title, [[0.0, 2.0], [1.0, -1.0], [3.0, 4.0]], {0: {1: (1.0, 2, False)}}, args
-    )
-    start = q.copy()
     new_state = "a state seen for the first time has no dict yet: "
     new_state += "model.setdefault(state, {})[action] = ..."
-    rng = np.random.default_rng(0)
-    case.call(fn, q, model, *args, rng, crash_hint=_crashed((KeyError, new_state)))
-    if np.array_equal(q, start):
-        case.fail(f"q[1, 0] == {expected[1, 0]:g}", "q unchanged", HINTS["direct"])
-    _judge_q(case, q, expected, HINTS["n = 0"])
-    _judge_model(case, model, expected_model)
+    rows, model = [[0.0, 2.0], [1.0, -1.0], [3.0, 4.0]], {0: {1: (1.0, 2, False)}}
+    run = _called(fn, title, rows, model, args, crash=_crashed((KeyError, new_state)))
+    if np.array_equal(run.q, run.start):
+        run.case.fail(
+            f"q[1, 0] == {run.expected[1, 0]:g}", "q unchanged", HINTS["direct"]
+        )
+    _judge_q(run.case, run.q, run.expected, HINTS["n = 0"])
+    _judge_model(run.case, run.model, run.expected_model)
 
 
 def _last_outcome_case(fn: Callable[..., Any]) -> None:
     """A pair seen before, with a new outcome: the model keeps the new one."""
     args = (0, 0, 1.0, 2, True, 0, 0.5, 0.9)
     title = "a pair tried before, now with another outcome (n = 0)"
-    case, q, model, _, expected_model = _prepared(
-        title,
-        [[0.0] * 2] * 3,
-        {0: {0: (0.0, 1, False)}, 1: {1: (0.0, 0, False)}},
-        args,
-    )
-    case.call(fn, q, model, *args, np.random.default_rng(0))
-    _judge_model(case, model, expected_model, repeated=frozenset({(0, 0)}))
+    model = {0: {0: (0.0, 1, False)}, 1: {1: (0.0, 0, False)}}
+    run = _called(fn, title, [[0.0] * 2] * 3, model, args)
+    _judge_model(run.case, run.model, run.expected_model, repeated=frozenset({(0, 0)}))
 
 
 def _empty_model_case(fn: Callable[..., Any]) -> None:
     """The first real step: the only pair to replay is the step itself."""
     args = (0, 1, 1.0, 2, True, 3, 0.5, 0.9)
     title = "an empty model: the 3 planning updates replay the real step"
-    case, q, model, expected, expected_model = _prepared(
-        title, [[0.0] * 2] * 3, {}, args
-    )
-    start = q.copy()
     crash = _crashed((KeyError, HINTS["unseen"]), (Exception, HINTS["model after"]))
-    case.call(fn, q, model, *args, np.random.default_rng(0), crash_hint=crash)
-    if np.array_equal(q, start):
-        case.fail(f"q[0, 1] == {expected[0, 1]:g}", "q unchanged", HINTS["direct"])
-    others = np.ones(q.shape, dtype=bool)
+    run = _called(fn, title, [[0.0] * 2] * 3, {}, args, crash=crash)
+    if np.array_equal(run.q, run.start):
+        run.case.fail(
+            f"q[0, 1] == {run.expected[0, 1]:g}", "q unchanged", HINTS["direct"]
+        )
+    others = np.ones(run.q.shape, dtype=bool)
     others[0, 1] = False  # the one pair seen
-    if not np.array_equal(q[others], start[others]):
+    if not np.array_equal(run.q[others], run.start[others]):
         hint = HINTS["unseen"]
     else:
-        hint = _diagnosed(start, {}, args, q, HINTS["update"])
-    _judge_q(case, q, expected, hint)
-    _judge_model(case, model, expected_model)
+        hint = _diagnosed(run.start, {}, args, run.q, HINTS["update"])
+    _judge_q(run.case, run.q, run.expected, hint)
+    _judge_model(run.case, run.model, run.expected_model)
 
 
 def _seen_pairs_case(fn: Callable[..., Any]) -> None:
-    """alpha = 1, every modelled step terminal: each seen pair's value becomes
-    its modelled reward, however often drawn; the others keep their 7."""
+    """alpha = 1, terminal steps: each seen pair gets its reward, the others keep 7."""
     start_model = {0: {0: (1.0, 3, True), 2: (2.0, 3, True)}, 1: {1: (3.0, 3, True)}}
     # 300 draws miss one of the 4 pairs with p < 4 * (5/6)**300 < 1e-22.
     args = (2, 0, 4.0, 3, True, 300, 1.0, 0.9)
     title = "planning on the pairs seen, each with its own outcome"
-    case, q, model, _, _ = _prepared(title, [[7.0] * 3] * 4, start_model, args)
     unseen = _crashed((KeyError, HINTS["unseen"]))
-    case.call(fn, q, model, *args, np.random.default_rng(5), crash_hint=unseen)
-    expected = np.full((4, 3), 7.0)
+    run = _called(fn, title, [[7.0] * 3] * 4, start_model, args, 5, unseen)
+    q, expected = run.q, np.full((4, 3), 7.0)
     for s, row in {**start_model, 2: {0: (4.0, 3, True)}}.items():
         for a, (r, _, _) in row.items():
             expected[s, a] = r
@@ -311,7 +308,7 @@ def _seen_pairs_case(fn: Callable[..., Any]) -> None:
         hint = HINTS["only the real"]
     else:
         hint = HINTS["update"]
-    _judge_q(case, q, expected, hint)
+    _judge_q(run.case, q, expected, hint)
 
 
 #: A chain: 0 -(0)-> 1 -(0)-> 2 -(1)-> end (reward 1), the real step 1 -(1)-> 0;
@@ -323,14 +320,12 @@ def _chain_case(fn: Callable[..., Any]) -> None:
     """alpha 1 and 400 planning updates reach the model's fixed point."""
     args = (1, 1, 0.0, 0, False, 400, 1.0, 0.5)
     title = "a chain with a terminal end: 400 updates reach its fixed point"
-    case, q, model, expected, _ = _prepared(
-        title, [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [10.0, 10.0]], CHAIN, args
+    rows = [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [10.0, 10.0]]
+    run = _called(
+        fn, title, rows, CHAIN, args, 9, _crashed((KeyError, HINTS["unseen"]))
     )
-    start = q.copy()
-    unseen = _crashed((KeyError, HINTS["unseen"]))
-    case.call(fn, q, model, *args, np.random.default_rng(9), crash_hint=unseen)
-    hint = _diagnosed(start, CHAIN, args, q, HINTS["update"])
-    _judge_q(case, q, expected, hint)
+    hint = _diagnosed(run.start, CHAIN, args, run.q, HINTS["update"])
+    _judge_q(run.case, run.q, run.expected, hint)
 
 
 def _rng_case(fn: Callable[..., Any]) -> None:
@@ -338,18 +333,16 @@ def _rng_case(fn: Callable[..., Any]) -> None:
     start_model = {0: {0: (0.0, 1, False), 1: (1.0, 2, False)},
                    1: {0: (-1.0, 0, False)}, 2: {1: (2.0, 0, True)}}  # fmt: skip
     args = (1, 1, 0.5, 2, False, 25, 0.5, 0.9)
-    tables = []
-    for _ in range(2):
-        title = "the planning draws come from rng: two equal generators, one answer"
-        case, q, model, _, _ = _prepared(title, [[0.0] * 2] * 3, start_model, args)
-        rng = np.random.default_rng(2024)
-        case.call(fn, q, model, *args, rng)
-        fresh = np.random.default_rng(2024).bit_generator.state
-        case.require(rng.bit_generator.state != fresh,
-                     "draws from the rng you were given", "rng never drawn from",
-                     HINTS["rng"])  # fmt: skip
-        tables.append(q)
-    case.require(np.array_equal(tables[0], tables[1]),
-                 "the same q from two generators seeded alike",
-                 f"{np.round(tables[0], 6).tolist()} and "
-                 f"{np.round(tables[1], 6).tolist()}", HINTS["rng"])  # fmt: skip
+    title = "the planning draws come from rng: two equal generators, one answer"
+    calls = [_called(fn, title, [[0.0] * 2] * 3, start_model, args, 2024)
+             for _ in range(2)]  # fmt: skip
+    fresh = np.random.default_rng(2024).bit_generator.state
+    for run in calls:
+        run.case.require(run.rng.bit_generator.state != fresh,
+                       "draws from the rng you were given", "rng never drawn from",
+                       HINTS["rng"])  # fmt: skip
+    q, other = calls[0].q, calls[1].q
+    calls[0].case.require(np.array_equal(q, other),
+                          "the same q from two generators seeded alike",
+                          f"{np.round(q, 6).tolist()} and "
+                          f"{np.round(other, 6).tolist()}", HINTS["rng"])  # fmt: skip

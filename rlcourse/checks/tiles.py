@@ -214,8 +214,7 @@ MISTAKES = [(functools.partial(_tiles, **flags), hint) for flags, hint in _FLAGS
 
 
 def _hint(fn: Callable[..., Any], answer: list[int], obs: Any, *box: Any) -> str:
-    """Name the mistake that gives the function's answers on this point and
-    on a few more (one point may not tell two mistakes apart)."""
+    """The mistake giving ``answer`` here and the function's answers on 12 more."""
     lo, hi = (np.asarray(v, dtype=np.float64) for v in box[:2])
     span = hi - lo
     rng = np.random.default_rng(11)

@@ -1,11 +1,9 @@
 """The checks of notebook 02's update rules: ``q_update``, ``sarsa_update`` and
 ``expected_sarsa_update``.
 
-Each case updates a small table in place and returns the TD error; a wrong
-table is named by the classic mistake (a buggy update) that gives it. SARSA
-(Sutton & Barto 2nd ed., §6.4) bootstraps from the action chosen next,
-``q[next_state, next_action]``; Expected Sarsa (§6.6) from the next state's
-value under the epsilon-greedy policy.
+A wrong table is named by the classic mistake (a buggy update) that gives it.
+SARSA (Sutton & Barto 2nd ed., §6.4) bootstraps from ``q[next_state,
+next_action]``; Expected Sarsa (§6.6) from the epsilon-greedy policy's value.
 """
 
 from __future__ import annotations

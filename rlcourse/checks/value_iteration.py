@@ -2,7 +2,6 @@
 
 Sweeps of the Bellman optimality backup (Sutton & Barto 2nd ed., §4.4) on a
 toy-text table ``P``; synchronous and in-place sweeps reach the same ``q``.
-The worlds are hand-built so that each classic bug gives its own table.
 """
 
 from __future__ import annotations
