@@ -41,10 +41,9 @@ class ExerciseError(AssertionError):
     checks (:meth:`_render_traceback_`); elsewhere as any exception.
 
     Example:
-        >>> from rlcourse.checks._feedback import _plain  # no colour codes
         >>> error = ExerciseError("f, case 'one':\\n  expected: 1\\n  got:      2")
-        >>> [_plain(line) for line in error._render_traceback_()]
-        ["ExerciseError: f, case 'one':", '  expected: 1', '  got:      2']
+        >>> error._render_traceback_()[1:]  # after the red first line
+        ['  expected: 1', '  got:      2']
     """
 
     __module__ = "rlcourse.checks"
@@ -144,10 +143,3 @@ def _student_line(tb: types.TracebackType | None) -> str | None:
         return None
     source = linecache.getline(*found).strip()
     return f"line {found[1]}: {source}" if source else f"line {found[1]}"
-
-
-def _plain(line: str) -> str:
-    """``line`` without its ANSI colour codes."""
-    for code in (_RED, _PLAIN):
-        line = line.replace(code, "")
-    return line

@@ -190,8 +190,7 @@ def _referenced(fn: Any) -> list[Any]:
     namespace = fn.__globals__
     for used in [namespace[n] for n in names if n in namespace] + found[:]:
         found.append(used)
-        if isinstance(used, (types.ModuleType, type)) or hasattr(used, "__dict__"):
-            found += [getattr(used, n) for n in names if _has(used, n)]
+        found += [getattr(used, n) for n in names if _has(used, n)]
     return found
 
 

@@ -37,7 +37,6 @@ class ScriptedEnv(gym.Env):
         self.action_space.seed(0)
         env_id = f"rlcourse-check/{type(self).__name__}-v0"
         self.spec = EnvSpec(env_id, None, max_episode_steps=max_episode_steps)
-        self.max_episode_steps = max_episode_steps
         self.actions: list[list[int]] = []
         self.endings: list[str] = []
         self.transitions: list[tuple[int, int, float, int, bool]] = []
@@ -95,7 +94,7 @@ class ScriptedEnv(gym.Env):
         episode = self.actions[-1]
         episode.append(int(action))
         next_state, reward, terminated = self._move(self._state, int(action))
-        limit = self.max_episode_steps
+        limit = self.spec.max_episode_steps
         truncated = not terminated and limit is not None and len(episode) >= limit
         if terminated or truncated:
             self._ended = "terminated" if terminated else "truncated"

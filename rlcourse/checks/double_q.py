@@ -110,10 +110,7 @@ def _update_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     outcomes = []  # the package's (table, TD error) for either coin outcome
     for i, draw in enumerate((0.0, 0.99)):
         tables, coin = (starts[0].copy(), starts[1].copy()), cast(Any, _Coin(draw))
-        td = double_q_update(
-            *tables, state, action, reward, next_state, terminated, alpha, gamma, coin
-        )
-        outcomes.append((tables[i], td))
+        outcomes.append((tables[i], double_q_update(*tables, *transition, coin)))
     rng = np.random.default_rng(0)
     for _ in range(8):  # a few flips, so both coin outcomes are seen
         tables = (starts[0].copy(), starts[1].copy())

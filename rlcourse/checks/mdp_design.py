@@ -20,6 +20,7 @@ from rlcourse.core.design_grid import (
     DISTANT_RISKY,
     DISTANT_SAFE,
     NEVER,
+    ROUTES,
 )
 
 NAME = "mdp_design"
@@ -40,6 +41,14 @@ _RISKY, _SAFE = {CLOSE_RISKY, DISTANT_RISKY}, {CLOSE_SAFE, DISTANT_SAFE}
 
 #: (the routes asked, the routes got, what moves one towards the other)
 _MOVES = [
+    (ROUTES, {NEVER}, "with a positive living reward and a large gamma, wandering "
+     "pays: never ending is worth about living_reward / (1 - gamma), more than an "
+     "exit; make the living reward smaller (0, or below)"),
+    (ROUTES, {CLIFF}, "the living reward is so negative that ending at once in the "
+     "cliff (-10) beats every walk to an exit; make it less negative"),
+    ({NEVER}, ROUTES, "make the living reward positive: each step then pays it, and "
+     "with gamma < 1 never ending is worth living_reward / (1 - gamma), which must "
+     "beat the best exit"),
     (_CLOSE, _DISTANT, "lower gamma: the +10 is further away than the +1, and "
      "with a small gamma a reward two steps further is worth much less (gamma**2 "
      "of it)"),
@@ -60,23 +69,6 @@ def hint(asked: str, got: str) -> str:
         >>> hint(CLOSE_RISKY, DISTANT_RISKY)  # doctest: +ELLIPSIS
         'lower gamma: the +10 is further away ...'
     """
-    if got == NEVER:
-        return (
-            "with a positive living reward and a large gamma, wandering pays: "
-            "never ending is worth about living_reward / (1 - gamma), more than "
-            "an exit; make the living reward smaller (0, or below)"
-        )
-    if got == CLIFF:
-        return (
-            "the living reward is so negative that ending at once in the cliff "
-            "(-10) beats every walk to an exit; make it less negative"
-        )
-    if asked == NEVER:
-        return (
-            "make the living reward positive: each step then pays it, and with "
-            "gamma < 1 never ending is worth living_reward / (1 - gamma), which "
-            "must beat the best exit"
-        )
     for asked_in, got_in, move in _MOVES:
         if asked in asked_in and got in got_in:
             return move
