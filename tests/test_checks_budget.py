@@ -9,7 +9,6 @@ from rlcourse import checks
 from rlcourse.checks.by_hand import (
     SCHEDULE_QUESTION,
     check_schedule_by_hand,
-    schedule_budget,
 )
 from rlcourse.checks.by_hand import schedule_answers as answers
 from rlcourse.core.exploration import epsilon_schedule_values
@@ -101,7 +100,10 @@ D, _ = answers()
         (1 / (1 - D), "infinitely many"),
         ((1 - D**500) / (1 - D) + 20.0, "1,500 episodes, not 2,000"),
         (500.0, "counts every episode before the floor as epsilon_start"),
-        (schedule_budget(2000, 1.0, 0.01, 0.995), "the tutorial's schedule"),
+        (
+            epsilon_schedule_values(2000, 1.0, 0.01, 0.995).sum(),
+            "the tutorial's schedule",
+        ),
         (150.0, "a geometric series"),
     ],
 )
@@ -134,10 +136,3 @@ def test_it_is_exported_next_to_the_other_checks():
     assert checks.check_schedule_by_hand is check_schedule_by_hand
     assert "check_schedule_by_hand" in checks.__all__
     assert not hasattr(checks, "check_decay_for_budget")  # the chore it replaced
-
-
-def test_schedule_budget_sums_the_package_schedule():
-    assert schedule_budget(4, 1.0, 0.3, 0.5) == 2.1
-    assert schedule_budget(10, 0.5, 0.5, 1.0) == 5.0
-    # 2,000 episodes of 0.995 without a floor: nearly 1 / (1 - 0.995) = 200.
-    assert 199.9 < schedule_budget(2000, 1.0, 0.0, 0.995) < 200

@@ -266,22 +266,13 @@ DECAY_TOLERANCE = 5e-3
 BUDGET_TOLERANCE = 1e-3
 
 
-def schedule_budget(episodes: int, start: float, floor: float, decay: float) -> float:
-    """The sum of the package's schedule over ``episodes`` episodes.
-
-    Example:
-        >>> schedule_budget(4, 1.0, 0.3, 0.5)  # 1 + 0.5 + 0.3 + 0.3
-        2.1
-    """
-    return float(epsilon_schedule_values(episodes, start, floor, decay).sum())
-
-
 def schedule_answers() -> tuple[float, float]:
     """The question's ``(d, B)``, from the package's schedule."""
     q = SCHEDULE_QUESTION
-    decay = (q["epsilon_end"] / q["epsilon_start"]) ** (1 / q["floor_at"])
-    budget = schedule_budget(q["episodes"], q["epsilon_start"], q["epsilon_end"], decay)
-    return decay, budget
+    start, floor = q["epsilon_start"], q["epsilon_end"]
+    decay = (floor / start) ** (1 / q["floor_at"])
+    budget = epsilon_schedule_values(q["episodes"], start, floor, decay).sum()
+    return decay, float(budget)
 
 
 def _decay_slips() -> list[tuple[float, str]]:
@@ -308,6 +299,7 @@ def _budget_slips(decay: float) -> list[tuple[float, str]]:
     n, k = q["episodes"], q["floor_at"]
     start, floor = q["epsilon_start"], q["epsilon_end"]
     before = start * (1 - decay**k) / (1 - decay)
+    tutorial = epsilon_schedule_values(n, 1.0, floor, 0.995)
     at_floor = (n - k) * floor
     return [
         (before, f"that is the {k} episodes before the floor alone; the "
@@ -322,9 +314,8 @@ def _budget_slips(decay: float) -> list[tuple[float, str]]:
          f"{n - k:,} episodes, not {n:,}"),
         (start * k, "that counts every episode before the floor as epsilon_start; "
          "they shrink by d each: epsilon_start * (1 - d**K) / (1 - d)"),
-        (schedule_budget(n, 1.0, floor, 0.995), "that is the tutorial's schedule "
-         "(0.995, at the floor from episode 919), section 4's budget; yours reaches "
-         "the floor sooner"),
+        (tutorial.sum(), "that is the tutorial's schedule (0.995, at the floor from "
+         "episode 919), section 4's budget; yours reaches the floor sooner"),
     ]  # fmt: skip
 
 

@@ -278,7 +278,12 @@ def _epsilon_case(fn: Callable[..., Any]) -> None:
 
 
 def _run(
-    fn: Callable[..., Any], name: str, env: ScriptedEnv, config: QLearningConfig
+    fn: Callable[..., Any],
+    name: str,
+    env: ScriptedEnv,
+    config: QLearningConfig,
+    exercise: str = NAME,
+    crash_hint: Callable[[Exception], str | None] | None = None,
 ) -> tuple[Case, np.ndarray]:
     """Call the student's loop on a fresh generator; check the episodes and table."""
     n, m = int(env.observation_space.n), int(env.action_space.n)
@@ -286,8 +291,10 @@ def _run(
     c = config
     given += f", QLearningConfig(episodes={c.episodes}, alpha={c.alpha}, gamma="
     given += f"{c.gamma}, epsilon_start={c.epsilon_start}, epsilon_end="
-    case = Case(NAME, name, f"{given}{c.epsilon_end}, epsilon_decay={c.epsilon_decay})")
-    q = case.call(fn, env, config, np.random.default_rng(STUDENT_SEED))
+    given += f"{c.epsilon_end}, epsilon_decay={c.epsilon_decay}, omega={c.omega})"
+    case = Case(exercise, name, given)
+    rng = np.random.default_rng(STUDENT_SEED)
+    q = case.call(fn, env, config, rng, crash_hint=crash_hint)
     case.require(
         len(env.actions) == config.episodes,
         f"{config.episodes} episodes, each started by env.reset()",
@@ -397,14 +404,9 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
 
 def _counted_case(fn, name: str, make: Callable, config: QLearningConfig) -> None:
     env = make(name)
-    shape = (env.observation_space.n, env.action_space.n)
-    case = Case(COUNTED, name, f"{name}: {config}")
-    rng = np.random.default_rng(2024)
-    got = case.call(fn, env, config, rng, crash_hint=_counted_after)
+    case, got = _run(fn, name, env, config, COUNTED, crash_hint=_counted_after)
+    shape = got.shape
     expected = _counted_replay(env.transitions, shape, config)
-    got = np.asarray(got, dtype=np.float64) if got is not None else None
-    if got is None or got.shape != shape:
-        case.fail(f"a table of shape {shape}", repr(got))
     if np.allclose(got, expected, rtol=1e-9, atol=1e-12):
         return
     hint = "raise counts[state, action] by 1, then step config.alpha / n ** omega"
