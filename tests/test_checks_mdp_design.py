@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from rlcourse import checks
-from rlcourse.checks.mdp_design import ASKED, check_mdp_design, hint
+from rlcourse.checks.value_iteration import ASKED, check_mdp_design, hint
 from rlcourse.core import design_grid
 from rlcourse.core.design_grid import (
     CLIFF,

@@ -10,9 +10,9 @@ wraps or calls the package's answer); or, while ``fn`` still raises
 nbgrader). Each case has 10 s; the modules refuse new values; a determined
 student can still cheat.
 
-One module per exercise, their machinery in :mod:`._framework`. They may import
-the core, the fast engine and :mod:`rlcourse.engines`; never the pictures, the
-explorer or the teaching tools (``lint-imports``).
+One module per family of exercises, their machinery in :mod:`._framework`. They
+may import the core, the fast engine and :mod:`rlcourse.engines`; never the
+pictures, the explorer or the teaching tools (``lint-imports``).
 """
 
 import sys
@@ -26,11 +26,13 @@ from rlcourse.checks.by_hand import (
 )
 from rlcourse.checks.discretization import check_mountaincar_discretize
 from rlcourse.checks.double_q import check_double_q_action, check_double_q_update
-from rlcourse.checks.episode import check_episode_return
-from rlcourse.checks.evaluation import check_evaluate_agent, check_fair_sweep
+from rlcourse.checks.evaluation import (
+    check_episode_return,
+    check_evaluate_agent,
+    check_fair_sweep,
+)
 from rlcourse.checks.exploration import check_epsilon_greedy
 from rlcourse.checks.loop import check_counted_q_learning, check_q_learning
-from rlcourse.checks.mdp_design import check_mdp_design
 from rlcourse.checks.planning_loop import check_dyna_q_step
 from rlcourse.checks.tiles import check_semi_gradient_update, check_tile_indices
 from rlcourse.checks.update import (
@@ -38,7 +40,7 @@ from rlcourse.checks.update import (
     check_q_update,
     check_sarsa_update,
 )
-from rlcourse.checks.value_iteration import check_value_iteration
+from rlcourse.checks.value_iteration import check_mdp_design, check_value_iteration
 
 __all__ = [
     "ExerciseError",

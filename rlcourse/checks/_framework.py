@@ -579,48 +579,6 @@ def _real(value: object) -> float | None:
     return float(value)
 
 
-class _WatchedEnv(gym.Wrapper):
-    """Wraps an environment for ``case``: records the resets' seeds and the
-    episode's actions; refuses steps before a reset or after the end."""
-
-    def __init__(self, env: gym.Env, case: Case, max_steps: int, max_resets=10_000):
-        super().__init__(env)
-        self._case, self._max_steps, self._max_resets = case, max_steps, max_resets
-        self.reset_seeds: list[int | None] = []
-        self.actions: list[Any] = []  # of the episode now running
-        self._over, self._steps = True, 0
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
-        hint = "the loop keeps starting new episodes"
-        resets = len(self.reset_seeds) + 1
-        self._case.within(resets, self._max_resets, "env.reset calls", hint)
-        self.reset_seeds.append(seed)
-        self._over, self.actions = False, []
-        return self.env.reset(seed=seed, options=options)
-
-    def step(self, action: Any) -> Any:
-        self._case.require(
-            bool(self.reset_seeds),
-            "env.reset(seed=seed) before the first env.step(...)",
-            "env.step was called before any env.reset",
-        )
-        self._case.require(
-            not self._over,
-            "env.reset() before stepping again: an episode stops as soon as "
-            "terminated OR truncated is True",
-            f"env.step was called again after step {len(self.actions)}, on an "
-            "episode that had already ended",
-            "end the loop with `if terminated or truncated: break`; a time limit "
-            "(truncated) ends the episode too",
-        )
-        self._steps += 1
-        self._case.within(self._steps, self._max_steps, "steps", "the loop never stops")
-        self.actions.append(action)
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        self._over = bool(terminated or truncated)
-        return obs, reward, terminated, truncated, info
-
-
 class _ReadOnlyModule(types.ModuleType):
     """A module whose names cannot be given new values (see :func:`_read_only`)."""
 

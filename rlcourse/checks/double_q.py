@@ -1,7 +1,7 @@
 """The checks of notebook 06's exercise: Double Q-learning's update and action.
 
 The update's answers come from :func:`rlcourse.core.double_q.double_q_update`,
-its coin fixed by :class:`_Coin`. In the next state, ``q1``'s, ``q2``'s and
+its coin fixed by :data:`COIN_SEEDS`. In the next state, ``q1``'s, ``q2``'s and
 ``q1 + q2``'s best actions all differ, so every mistake gives its own number.
 """
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
@@ -27,6 +27,9 @@ from rlcourse.checks._framework import (
 from rlcourse.core.double_q import double_q_update
 
 NAME = "double_q_update"
+
+#: Generators whose first coin updates q1 (0.26 < 0.5), then q2 (0.64).
+COIN_SEEDS = (2, 0)
 
 #: Coin flips tried: a fair coin updates q1 35-65% of the time (> 4 std each side).
 COIN_FLIPS = 200
@@ -73,16 +76,6 @@ MISTAKES = [
 ]  # fmt: skip
 
 
-class _Coin:
-    """A stand-in generator whose ``random()`` is fixed: 0.0 updates q1, 0.99 q2."""
-
-    def __init__(self, draw: float):
-        self._draw = draw
-
-    def random(self) -> float:
-        return self._draw
-
-
 def check_double_q_update(fn: Callable[..., Any]) -> Verdict:
     """Check ``double_q_update(q1, q2, state, action, reward, next_state,
     terminated, alpha, gamma, rng) -> TD error``: a fair coin from ``rng``
@@ -108,8 +101,8 @@ def _update_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     case = Case(NAME, name, _arguments(double_q_update, *starts, *transition))
     case.given += ", rng"
     outcomes = []  # the package's (table, TD error) for either coin outcome
-    for i, draw in enumerate((0.0, 0.99)):
-        tables, coin = (starts[0].copy(), starts[1].copy()), cast(Any, _Coin(draw))
+    for i, seed in enumerate(COIN_SEEDS):
+        tables, coin = (starts[0].copy(), starts[1].copy()), np.random.default_rng(seed)
         outcomes.append((tables[i], double_q_update(*tables, *transition, coin)))
     rng = np.random.default_rng(0)
     for _ in range(8):  # a few flips, so both coin outcomes are seen
