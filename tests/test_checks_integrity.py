@@ -169,7 +169,7 @@ def test_replacing_the_reference_is_refused_and_the_wrong_answer_still_fails():
         ("rlcourse.checks.update", "sarsa_update"),
         ("rlcourse.checks.loop", "reference_q_learning"),
         ("rlcourse.checks.loop", "q_update"),
-        ("rlcourse.checks.discretization", "Discretizer"),
+        ("rlcourse.checks.tiles", "Discretizer"),
     ],
 )
 def test_no_name_of_the_checks_can_be_given_a_new_value(module, name):

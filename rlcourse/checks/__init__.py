@@ -24,7 +24,6 @@ from rlcourse.checks.by_hand import (
     check_schedule_by_hand,
     check_td_by_hand,
 )
-from rlcourse.checks.discretization import check_mountaincar_discretize
 from rlcourse.checks.double_q import check_double_q_action, check_double_q_update
 from rlcourse.checks.evaluation import (
     check_episode_return,
@@ -34,7 +33,11 @@ from rlcourse.checks.evaluation import (
 from rlcourse.checks.exploration import check_epsilon_greedy
 from rlcourse.checks.loop import check_counted_q_learning, check_q_learning
 from rlcourse.checks.planning_loop import check_dyna_q_step
-from rlcourse.checks.tiles import check_semi_gradient_update, check_tile_indices
+from rlcourse.checks.tiles import (
+    check_mountaincar_discretize,
+    check_semi_gradient_update,
+    check_tile_indices,
+)
 from rlcourse.checks.update import (
     check_expected_sarsa_update,
     check_q_update,

@@ -5,6 +5,7 @@ episode ended, sends a bad action, or takes too many steps, with a hint.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -15,9 +16,17 @@ from gymnasium.envs.registration import EnvSpec
 from rlcourse.checks._framework import Case, _is_int
 
 
-class ScriptedEnv(gym.Env):
-    """A Discrete world (``_start``, ``_move``) recording ``actions``, ``endings``
-    and ``transitions``."""
+class TableEnv(gym.Env):
+    """A deterministic world of tables ``[s][a]``, and its toy-text ``P``;
+    episode ``k`` starts in ``starts[k % len(starts)]``. It records the
+    ``actions`` of each episode, how each ended (``endings``) and every
+    ``(s, a, r, s2, terminated)`` (``transitions``).
+
+    Example:
+        >>> env = TableEnv("demo", "a chain", [[1], [0]], [[1.0], [2.0]], [[0], [1]])
+        >>> env.reset(), env.step(0)[:3], env.step(0)[:3], env.endings
+        ((0, {}), (1, 1.0, False), (0, 2.0, True), ['terminated'])
+    """
 
     observation_space: spaces.Discrete
     action_space: spaces.Discrete
@@ -27,34 +36,45 @@ class ScriptedEnv(gym.Env):
         self,
         name: str,
         case: str,
-        n_states: int,
-        n_actions: int,
-        max_episode_steps: int | None,
-        max_total_steps: int,
+        next_states: Any,
+        rewards: Any,
+        terminal: Any,
+        max_episode_steps: int | None = None,
+        max_total_steps: int = 10_000,
+        starts: Sequence[int] = (0,),
     ):
+        self._next = np.array(next_states, dtype=np.int64)
+        self._reward = np.array(rewards, dtype=np.float64)
+        self._terminal = np.array(terminal, dtype=bool)
+        n_states, n_actions = self._next.shape
         self.observation_space = spaces.Discrete(n_states)
         self.action_space = spaces.Discrete(n_actions)
         self.action_space.seed(0)
-        env_id = f"rlcourse-check/{type(self).__name__}-v0"
-        self.spec = EnvSpec(env_id, None, max_episode_steps=max_episode_steps)
+        env_id, limit = "rlcourse-check/TableEnv-v0", max_episode_steps
+        self.spec = EnvSpec(env_id, None, max_episode_steps=limit)
+        self.P = {
+            s: {a: [(1.0, *self._move(s, a))] for a in range(n_actions)}
+            for s in range(n_states)
+        }
         self.actions: list[list[int]] = []
         self.endings: list[str] = []
         self.transitions: list[tuple[int, int, float, int, bool]] = []
-        self._case = Case(name, case)
+        self._case, self._starts = Case(name, case), starts
         self._max_total_steps, self._total_steps = max_total_steps, 0
         self._state, self._ended = 0, ""
 
-    def _start(self) -> int:
-        raise NotImplementedError
-
     def _move(self, state: int, action: int) -> tuple[int, float, bool]:
-        raise NotImplementedError
+        return (
+            int(self._next[state, action]),
+            float(self._reward[state, action]),
+            bool(self._terminal[state, action]),
+        )
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
         super().reset(seed=seed)
+        self._state = self._starts[len(self.actions) % len(self._starts)]
         self.actions.append([])
         self._ended = ""
-        self._state = self._start()
         return self._state, {}
 
     def step(self, action: Any) -> Any:
@@ -106,72 +126,9 @@ class ScriptedEnv(gym.Env):
         return next_state, float(reward), terminated, truncated, {}
 
 
-class TableEnv(ScriptedEnv):
-    """A deterministic world of tables ``[s][a]`` from state 0, and its toy-text ``P``.
-
-    Example:
-        >>> env = TableEnv("demo", "a chain", [[1], [0]], [[1.0], [2.0]], [[0], [1]])
-        >>> env.reset(), env.step(0)[:3], env.step(0)[:3], env.endings
-        ((0, {}), (1, 1.0, False), (0, 2.0, True), ['terminated'])
-    """
-
-    def __init__(
-        self,
-        name: str,
-        case: str,
-        next_states: Any,
-        rewards: Any,
-        terminal: Any,
-        max_episode_steps: int | None = None,
-        max_total_steps: int = 10_000,
-    ):
-        self._next = np.array(next_states, dtype=np.int64)
-        self._reward = np.array(rewards, dtype=np.float64)
-        self._terminal = np.array(terminal, dtype=bool)
-        n_states, n_actions = self._next.shape
-        super().__init__(
-            name, case, n_states, n_actions, max_episode_steps, max_total_steps
-        )
-        self.P = {
-            s: {a: [(1.0, *self._move(s, a))] for a in range(n_actions)}
-            for s in range(n_states)
-        }
-
-    def _start(self) -> int:
-        return 0
-
-    def _move(self, state: int, action: int) -> tuple[int, float, bool]:
-        return (
-            int(self._next[state, action]),
-            float(self._reward[state, action]),
-            bool(self._terminal[state, action]),
-        )
-
-
-class ContextEnv(ScriptedEnv):
+def context_env(name: str, case: str, n_states: int, n_actions: int) -> TableEnv:
     """One-step episodes from state ``k % n_states``; action ``a`` pays ``10s + a``."""
-
-    def __init__(self, name: str, case: str, n_states: int, n_actions: int):
-        super().__init__(name, case, n_states, n_actions, 10, 10_000)
-
-    def _start(self) -> int:
-        return (len(self.actions) - 1) % int(self.observation_space.n)
-
-    def _move(self, state: int, action: int) -> tuple[int, float, bool]:
-        return state, 10.0 * state + action, True
-
-
-class BanditEnv(ScriptedEnv):
-    """One state; action 0 pays 1, the others 0; episodes end after ``length`` steps."""
-
-    def __init__(
-        self, name: str, case: str, n_actions: int, length: int, max_total_steps: int
-    ):
-        super().__init__(name, case, 1, n_actions, 2 * length, max_total_steps)
-        self.length = length
-
-    def _start(self) -> int:
-        return 0
-
-    def _move(self, state: int, action: int) -> tuple[int, float, bool]:
-        return 0, float(action == 0), len(self.actions[-1]) >= self.length
+    states = np.repeat(np.arange(n_states)[:, None], n_actions, axis=1)
+    rewards = 10.0 * states + np.arange(n_actions)
+    ends, starts = np.ones_like(states), range(n_states)
+    return TableEnv(name, case, states, rewards, ends, 10, starts=starts)

@@ -24,7 +24,7 @@ from rlcourse.checks._framework import (
     _run_check,
     _run_table,
 )
-from rlcourse.checks._scripted import BanditEnv, ContextEnv, ScriptedEnv, TableEnv
+from rlcourse.checks._scripted import TableEnv, context_env
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.exploration import epsilon_greedy, epsilon_schedule
 from rlcourse.core.planning import value_iteration
@@ -148,7 +148,7 @@ def _every_pair_case(fn: Callable[..., Any]) -> None:
     name = "every action of every state tried (epsilon 1, alpha 1)"
     # 80 visits of each state: some action is left untried with p < 1e-9.
     config = QLearningConfig(episodes=240, alpha=1.0, gamma=0.9, epsilon_decay=1.0)
-    case, q = _run(fn, name, ContextEnv(NAME, name, 3, 4), config)
+    case, q = _run(fn, name, context_env(NAME, name, 3, 4), config)
     case.given += "; action a in state s pays 10 * s + a and ends"
     expected = 10.0 * np.arange(3)[:, None] + np.arange(4)
     case.require(
@@ -247,7 +247,9 @@ def _epsilon_case(fn: Callable[..., Any]) -> None:
     config = QLearningConfig(
         episodes=6, alpha=1, gamma=0, epsilon_end=0.05, epsilon_decay=0.5
     )
-    env = BanditEnv(NAME, name, n_actions, length, max_total_steps=6 * length + 1)
+    # One state, action 0 pays 1 and the others 0; episodes of `length` steps.
+    stay, pays = [[0] * n_actions], [[1.0] + [0.0] * (n_actions - 1)]
+    env = TableEnv(NAME, name, stay, pays, stay, length, 6 * length + 1)
     case, _ = _run(fn, name, env, config)
     # Action 0 (paying 1) is greedy once tried, so any other is random.
     share = (n_actions - 1) / n_actions
@@ -280,7 +282,7 @@ def _epsilon_case(fn: Callable[..., Any]) -> None:
 def _run(
     fn: Callable[..., Any],
     name: str,
-    env: ScriptedEnv,
+    env: TableEnv,
     config: QLearningConfig,
     exercise: str = NAME,
     crash_hint: Callable[[Exception], str | None] | None = None,
@@ -388,7 +390,7 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
     worlds = [
         (
             "one-step episodes, rewards 10 * state + action (alpha 0.5, omega 0.6)",
-            lambda case: ContextEnv(COUNTED, case, 2, 3),
+            lambda case: context_env(COUNTED, case, 2, 3),
             QLearningConfig(episodes=60, alpha=0.5, gamma=0.9, omega=0.6, **random),
         ),
         (
