@@ -165,7 +165,7 @@ def test_replacing_the_reference_is_refused_and_the_wrong_answer_still_fails():
     [
         ("rlcourse.checks", "check_q_update"),
         ("rlcourse.checks._framework", "_close"),
-        ("rlcourse.checks._framework", "graded_by_nbgrader"),
+        ("rlcourse.checks._framework", "_run_check"),
         ("rlcourse.checks.update", "sarsa_update"),
         ("rlcourse.checks.loop", "reference_q_learning"),
         ("rlcourse.checks.loop", "q_update"),

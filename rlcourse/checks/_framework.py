@@ -36,11 +36,6 @@ class _NotWritten(Exception):
 CASE_TIME_LIMIT_S = 10.0
 
 
-def graded_by_nbgrader() -> bool:
-    """Whether nbgrader runs the notebook: it sets ``NBGRADER_EXECUTION``."""
-    return bool(os.environ.get("NBGRADER_EXECUTION"))
-
-
 @dataclasses.dataclass(frozen=True)
 class Verdict:
     """What a check found: true when every case passed, false when not written.
@@ -99,8 +94,9 @@ def _run_check(
     except _NotWritten:
         message = f"✗ {name} is not written yet: "
         message += "replace the `raise NotImplementedError` in the exercise cell"
-        # nbgrader gives full marks to a cell that does not raise.
-        if graded_by_nbgrader():
+        # nbgrader (which sets NBGRADER_EXECUTION) gives full marks to a cell
+        # that does not raise.
+        if os.environ.get("NBGRADER_EXECUTION"):
             raise ExerciseError(message) from None
         return Verdict(False, message)
     count = len(cases)

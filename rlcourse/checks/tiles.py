@@ -20,7 +20,6 @@ from rlcourse.checks._framework import (
     _is_int,
     _observations,
     _replaced,
-    _run_check,
     _run_table,
     _run_update_check,
 )
@@ -41,7 +40,7 @@ def _at(*bins: float) -> np.ndarray:
     return _DISC.low + np.array(bins) * _WIDTH
 
 
-# (case, observations, hint)
+# (case, observations (None: a real episode's), hint)
 DISCRETIZE_CASES: list[tuple[Any, ...]] = [
     ("bin centres", [_at(i + 0.5, j + 0.5) for i, j in
                      [(0, 0), (5, 17), (20, 20), (39, 39), (33, 2)]],
@@ -61,6 +60,8 @@ DISCRETIZE_CASES: list[tuple[Any, ...]] = [
     ("the dimension order: position_bin * 40 + velocity_bin", [_at(3.5, 30.5)],
      "position is obs[0], velocity obs[1]; the row is position_bin * 40 + "
      "velocity_bin"),
+    ("real float32 observations of a seeded MountainCar-v0 episode", None,
+     "cut [-1.2, 0.6] x [-0.07, 0.07] into 40 x 40 equal bins"),
 ]  # fmt: skip
 
 
@@ -97,25 +98,16 @@ def check_mountaincar_discretize(fn: Callable[..., Any]) -> Verdict:
         ...
           hint: each dimension's bin = floor((x - low) / width)
     """
-    cases = [functools.partial(_discretize_case, fn, *row) for row in DISCRETIZE_CASES]
-    real = "real float32 observations of a seeded MountainCar-v0 episode"
-    cases.append(
-        functools.partial(
-            _discretize_case,
-            fn,
-            real,
-            _observations("MountainCar-v0", 5),
-            "cut [-1.2, 0.6] x [-0.07, 0.07] into 40 x 40 equal bins",
-        )
+    rows, check = DISCRETIZE_CASES, "check_mountaincar_discretize"
+    return _run_table(
+        "discretize_mc", fn, _discretize_case, rows, check=check, answers=[Discretizer]
     )
-    check = "check_mountaincar_discretize"
-    return _run_check("discretize_mc", fn, cases, check=check, answers=[Discretizer])
 
 
 def _discretize_case(
-    fn: Callable[..., Any], name: str, observations: list[Any], hint: str
+    fn: Callable[..., Any], name: str, observations: list[Any] | None, hint: str
 ) -> None:
-    for point in observations:
+    for point in observations or _observations("MountainCar-v0", 5):
         obs = np.asarray(point, dtype=np.float64 if isinstance(point, list) else None)
         expected = _DISC(obs)
         shown = np.array2string(obs.astype(np.float64), precision=8, separator=", ")
