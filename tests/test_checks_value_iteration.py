@@ -8,7 +8,7 @@ import pytest
 from rlcourse.checks import ExerciseError
 from rlcourse.checks.value_iteration import (
     BUG_HINTS,
-    _corridor,
+    CORRIDOR,
     _wrong_entries,
     check_value_iteration,
 )
@@ -90,7 +90,7 @@ def test_every_wrong_entry_is_listed_at_once():
 
     with pytest.raises(ExerciseError, match="2 of the 8 entries differ") as caught:
         check_value_iteration(two_entries_off)
-    expected = planning.value_iteration(_corridor(), 0.9)  # the first case's world
+    expected = planning.value_iteration(CORRIDOR, 0.9)  # the first case's world
     message = str(caught.value)
     for s, a, off in ((0, 1, 0.5), (3, 0, -0.25)):
         entry = f"q[{s}, {a}] = {expected[s, a] + off:.6g} (q*: {expected[s, a]:.6g})"

@@ -47,24 +47,20 @@ BUG_HINTS = {
 }
 
 
-def _corridor():
-    """Three cells and an exit; the exit's landing cell is worth 4 on its own."""
-    go = lambda s2, r=0.0, t=False: [(1.0, s2, r, t)]  # noqa: E731
-    return {
-        0: {0: go(0), 1: go(1)},
-        1: {0: go(0), 1: go(2)},
-        2: {0: go(1), 1: go(3, 1.0, True)},
-        3: {0: go(3, 4.0, True), 1: go(0, 4.0, True)},
-    }
+#: Three cells and an exit; the exit's landing cell is worth 4 on its own.
+CORRIDOR = {
+    0: {0: [(1.0, 0, 0.0, False)], 1: [(1.0, 1, 0.0, False)]},
+    1: {0: [(1.0, 0, 0.0, False)], 1: [(1.0, 2, 0.0, False)]},
+    2: {0: [(1.0, 1, 0.0, False)], 1: [(1.0, 3, 1.0, True)]},
+    3: {0: [(1.0, 3, 4.0, True)], 1: [(1.0, 0, 4.0, True)]},
+}
 
-
-def _slippery():
-    """Two outcomes per action, the first one the worse; one random reward."""
-    return {
-        0: {0: [(0.2, 1, 0.0, False), (0.8, 2, 0.0, False)], 1: [(1.0, 0, 0.5, True)]},
-        1: {0: [(0.5, 1, 2.0, True), (0.5, 1, 0.0, True)], 1: [(1.0, 0, 0.0, False)]},
-        2: {0: [(1.0, 2, 3.0, True)], 1: [(0.7, 0, 0.0, False), (0.3, 2, 1.0, True)]},
-    }
+#: Two outcomes per action, the first one the worse; one random reward.
+SLIPPERY = {
+    0: {0: [(0.2, 1, 0.0, False), (0.8, 2, 0.0, False)], 1: [(1.0, 0, 0.5, True)]},
+    1: {0: [(0.5, 1, 2.0, True), (0.5, 1, 0.0, True)], 1: [(1.0, 0, 0.0, False)]},
+    2: {0: [(1.0, 2, 3.0, True)], 1: [(0.7, 0, 0.0, False), (0.3, 2, 1.0, True)]},
+}
 
 
 def _replay(P, gamma: float, bug: str, in_place: bool = False) -> np.ndarray:
@@ -109,9 +105,9 @@ def check_value_iteration(fn: Callable) -> Verdict:
 
     lake = gym.make("FrozenLake-v1").unwrapped.P  # type: ignore[attr-defined]
     worlds = [
-        ("a corridor whose exit lands on a cell worth 4", _corridor(), 0.9),
-        ("two outcomes per action, the first the worse", _slippery(), 0.8),
-        ("the corridor with gamma 0.5", _corridor(), 0.5),
+        ("a corridor whose exit lands on a cell worth 4", CORRIDOR, 0.9),
+        ("two outcomes per action, the first the worse", SLIPPERY, 0.8),
+        ("the corridor with gamma 0.5", CORRIDOR, 0.5),
         ("slippery FrozenLake 4 x 4", lake, 0.95),
     ]
     answers = [reference_value_iteration]
