@@ -334,10 +334,12 @@ class Case:
             raise
         except Exception as exc:
             hint = crash_hint(exc) if crash_hint else None
+            shown = [_short(a) for a in args]
+            shown += [f"{k}={_short(v)}" for k, v in kwargs.items()]
             raise ExerciseError(
                 f"{name}, case {case!r}: your function raised "
                 f"{type(exc).__name__}: {exc}\n"
-                f"  called as: {_describe_call(name, args, kwargs)}\n"
+                f"  called as: {name}({', '.join(shown)})\n"
                 f"  (the traceback above shows the line in your code)"
                 + (f"\n  hint: {hint}" if hint else "")
             ) from exc
@@ -533,11 +535,6 @@ def _arguments(fn: Callable[..., Any], *values: Any) -> str:
     """``name=value, ...``: ``values`` under the names of ``fn``'s parameters."""
     names = inspect.signature(fn).parameters
     return ", ".join(f"{k}={_short(v)}" for k, v in zip(names, values, strict=False))
-
-
-def _describe_call(name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> str:
-    parts = [_short(a) for a in args] + [f"{k}={_short(v)}" for k, v in kwargs.items()]
-    return f"{name}({', '.join(parts)})"
 
 
 def _short(value: object) -> str:

@@ -103,7 +103,10 @@ def _update_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     outcomes = []  # the package's (table, TD error) for either coin outcome
     for i, seed in enumerate(COIN_SEEDS):
         tables, coin = (starts[0].copy(), starts[1].copy()), np.random.default_rng(seed)
-        outcomes.append((tables[i], double_q_update(*tables, *transition, coin)))
+        td = double_q_update(
+            *tables, state, action, reward, next_state, terminated, alpha, gamma, coin
+        )
+        outcomes.append((tables[i], td))
     rng = np.random.default_rng(0)
     for _ in range(8):  # a few flips, so both coin outcomes are seen
         tables = (starts[0].copy(), starts[1].copy())

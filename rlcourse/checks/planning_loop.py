@@ -136,18 +136,18 @@ def check_dyna_q_step(fn: Callable[..., Any]) -> Verdict:
         ...
           hint: the real step's own Q-learning update (d) is missing: ...
     """
-    cases = [_n_zero_case, _last_outcome_case, _empty_model_case, _seen_pairs_case,
-             _chain_case, _rng_case]  # fmt: skip
-    return _run_check(
-        NAME,
-        fn,
-        [functools.partial(c, fn) for c in cases],
-        answers=[reference_dyna_q_step, dyna.dyna_q_step],
-    )
+    cases = [functools.partial(c, fn) for c in (_n_zero_case, _last_outcome_case,
+             _empty_model_case, _seen_pairs_case, _chain_case, _rng_case)]  # fmt: skip
+    answers = [reference_dyna_q_step, dyna.dyna_q_step]
+    return _run_check(NAME, fn, cases, answers=answers)
 
 
 def _start(rows: list[list[float]], model: dict) -> tuple[np.ndarray, dict]:
     return np.array(rows, dtype=np.float64), copy.deepcopy(model)
+
+
+#: A call's arguments after q and model: state .. gamma.
+_Args = tuple[int, int, float, int, bool, int, float, float]
 
 
 @dataclasses.dataclass
@@ -163,7 +163,7 @@ class _Call:
     expected_model: dict
 
 
-def _called(fn, title, rows, model, args, seed=0, crash=None) -> _Call:
+def _called(fn, title, rows, model, args: _Args, seed=0, crash=None) -> _Call:
     """Call ``fn`` on fresh ``q`` and ``model`` with ``args`` (state .. gamma)."""
     q, given_model = _start(rows, model)
     case = Case(NAME, title, _arguments(reference_dyna_q_step, q, model, *args))

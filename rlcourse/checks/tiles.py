@@ -6,8 +6,9 @@ from __future__ import annotations
 
 import contextlib
 import functools
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
+from unittest import mock
 
 import numpy as np
 
@@ -206,8 +207,7 @@ def _away_from_edges(coder: TileCoder, obs: np.ndarray) -> bool:
     return True
 
 
-@contextlib.contextmanager
-def _package_switched_off() -> Iterator[None]:
+def _package_switched_off() -> contextlib.AbstractContextManager[Any]:
     """TileCoder's own answers raise while the student's function runs."""
 
     def refuse(*args: Any, **kwargs: Any) -> None:
@@ -216,14 +216,7 @@ def _package_switched_off() -> Iterator[None]:
             "rlcourse.core.tiles.TileCoder (that is the answer the check compares with)"
         )
 
-    saved = {a: getattr(TileCoder, a) for a in ("index", "indices", "__init__")}
-    try:
-        for attr in saved:
-            setattr(TileCoder, attr, refuse)
-        yield
-    finally:
-        for attr, method in saved.items():
-            setattr(TileCoder, attr, method)
+    return mock.patch.multiple(TileCoder, index=refuse, indices=refuse, __init__=refuse)
 
 
 def _case(
