@@ -277,10 +277,9 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
         message += "stopped. Look for a loop that never ends: an episode loop must "
         message += "stop when `terminated or truncated` is True"
         if state.fired > 1:
-            message += (
-                f". Something in it caught the check's time-out {state.fired - 1}"
-            )
-            message += f" time(s) first: {_BARE_EXCEPT}; {_CATCH_FEWER}"
+            caught = state.fired - 1
+            message += f". Something in it caught the check's time-out {caught} "
+            message += f"time(s) first: {_BARE_EXCEPT}; {_CATCH_FEWER}"
         raise ExerciseError(message) from None
     finally:
         state.armed = False
@@ -516,8 +515,7 @@ def _frequencies(
 
 def _observations(env_id: str, seed: int, steps: int = 200) -> list[np.ndarray]:
     """The observations of one episode of random actions, seeded."""
-    env = gym.make(env_id)
-    try:
+    with gym.make(env_id) as env:
         obs, _ = env.reset(seed=seed)
         env.action_space.seed(seed)
         observations = [obs]
@@ -526,8 +524,6 @@ def _observations(env_id: str, seed: int, steps: int = 200) -> list[np.ndarray]:
             observations.append(obs)
             if terminated or truncated:
                 break
-    finally:
-        env.close()
     return observations
 
 

@@ -182,14 +182,10 @@ def _cartpole_case(fn: Callable[..., Any]) -> None:
     case = Case(
         NAME, name, given + "'push right when the pole's angular velocity is positive'"
     )
-    env = _WatchedEnv(gym.make("CartPole-v1"), case, max_steps=600)
-    reference_env = gym.make("CartPole-v1")
-    try:
+    watched = _WatchedEnv(gym.make("CartPole-v1"), case, max_steps=600)
+    with watched as env, gym.make("CartPole-v1") as reference_env:
         result = case.call(fn, env, _cartpole_policy, 42)
         expected = run_policy(reference_env, _cartpole_policy, 42)
-    finally:
-        env.close()
-        reference_env.close()
     _compare(case, expected, _episode_tuple(case, result))
 
 
@@ -267,11 +263,8 @@ def _evaluate_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
     given = f"evaluate_agent(q_table, {env_id} env, encode, n_episodes={n}, seed="
     given += f"{seed}) with a q_table of shape {q.shape}"
     case = Case("evaluate_agent", name, given + (f": {q.tolist()}" * (q.size <= 8)))
-    env = _WatchedEnv(make_env(env_id), case, max_steps=2000 * n)
-    try:
+    with _WatchedEnv(make_env(env_id), case, max_steps=2000 * n) as env:
         result = case.call(fn, q.copy(), env, disc or int, n_episodes=n, seed=seed)
-    finally:
-        env.close()
     case.require(
         isinstance(result, (tuple, list)) and len(result) == 2,
         f"a tuple (mean, std) = ({mean:g}, {std:g})",
