@@ -112,9 +112,8 @@ def _run_table(
     **kwargs: Any,
 ) -> Verdict:
     """:func:`_run_check` with one case per row of a table: ``case(fn, *row)``."""
-    return _run_check(
-        name, fn, [functools.partial(case, fn, *r) for r in rows], **kwargs
-    )
+    cases = [functools.partial(case, fn, *row) for row in rows]
+    return _run_check(name, fn, cases, **kwargs)
 
 
 _UNWRAP_DEPTH = 4  # how deep _package_answer follows wrappers
@@ -226,11 +225,8 @@ _GIVE_UP += f"then {_CATCH_FEWER}"
 @contextlib.contextmanager
 def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
     """Stop the block after ``seconds`` (``SIGALRM``: POSIX, main thread only)."""
-    usable = (
-        hasattr(signal, "setitimer")
-        and threading.current_thread() is threading.main_thread()
-    )
-    if not usable:
+    main_thread = threading.current_thread() is threading.main_thread()
+    if not (hasattr(signal, "setitimer") and main_thread):
         yield
         return
 

@@ -110,8 +110,7 @@ def check_value_iteration(fn: Callable) -> Verdict:
         ("the corridor with gamma 0.5", CORRIDOR, 0.5),
         ("slippery FrozenLake 4 x 4", lake, 0.95),
     ]
-    answers = [reference_value_iteration]
-    return _run_table(NAME, fn, _case, worlds, answers=answers)
+    return _run_table(NAME, fn, _case, worlds, answers=[reference_value_iteration])
 
 
 def _case(fn, name: str, P, gamma: float) -> None:
@@ -287,12 +286,6 @@ def _design_case(fn: Callable[[], Any], letter: str) -> None:
             "living reward of 0 makes waiting free; move a parameter a little",
         )
     if route.name != asked:
-        case.fail(
-            asked,
-            f"{route.name}:\n" + _indented(design_grid.picture(route.cells)),
-            hint(asked, route.name),
-        )
-
-
-def _indented(text: str) -> str:
-    return "\n".join(" " * 12 + line for line in text.splitlines())
+        picture = design_grid.picture(route.cells).splitlines()
+        drawn = "".join(f"\n{' ' * 12}{line}" for line in picture)
+        case.fail(asked, f"{route.name}:{drawn}", hint(asked, route.name))
