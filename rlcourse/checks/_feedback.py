@@ -1,9 +1,8 @@
 """How a failed check looks in IPython and Jupyter: its message, not the framework.
 
-IPython asks an exception for its lines through ``_render_traceback_``, so an
-:class:`ExerciseError` returns its message alone, without the checks' 50 lines
-of frames; after the student's own traceback, trimmed to the student's frames,
-when the student's code raised. ``except ExerciseError`` still catches it.
+IPython asks an exception for its lines (``_render_traceback_``): an
+:class:`ExerciseError` gives its message, after the student's own frames of
+the traceback when the student's code raised, without the checks' frames.
 """
 
 from __future__ import annotations
@@ -42,17 +41,15 @@ class ExerciseError(AssertionError):
     checks (:meth:`_render_traceback_`); elsewhere as any exception.
 
     Example:
-        >>> from rlcourse.checks._feedback import _plain  # no colour codes
         >>> error = ExerciseError("f, case 'one':\\n  expected: 1\\n  got:      2")
-        >>> [_plain(line) for line in error._render_traceback_()]
-        ["ExerciseError: f, case 'one':", '  expected: 1', '  got:      2']
+        >>> error._render_traceback_()[1:]  # after the red first line
+        ['  expected: 1', '  got:      2']
     """
 
     __module__ = "rlcourse.checks"
 
     def _render_traceback_(self) -> list[str]:
-        """The lines IPython shows: the student's error if any, the message, the
-        line the check stopped at. Never raises (IPython would show its own)."""
+        """The lines IPython shows; never raises (IPython would show its own)."""
         try:
             return _feedback(self)
         except Exception:
@@ -146,10 +143,3 @@ def _student_line(tb: types.TracebackType | None) -> str | None:
         return None
     source = linecache.getline(*found).strip()
     return f"line {found[1]}: {source}" if source else f"line {found[1]}"
-
-
-def _plain(line: str) -> str:
-    """``line`` without its ANSI colour codes."""
-    for code in (_RED, _PLAIN):
-        line = line.replace(code, "")
-    return line

@@ -1,10 +1,9 @@
 """The machinery shared by every exercise check.
 
 A check is a list of *cases*, functions of no arguments that each call the
-student's function on one known input and judge the answer. :func:`_run_check`
-refuses the package's own answer and runs the cases under a time limit; a
-:class:`Case` fails in one shape (input, expected, got, hint); :func:`_diagnose`
-names a mistake by the small buggy function that gives the same answer.
+student's function on one known input and judge it (:class:`Case`), run by
+:func:`_run_check`; :func:`_diagnose` names a mistake by the buggy function
+that gives the same answer.
 """
 
 from __future__ import annotations
@@ -35,11 +34,6 @@ class _NotWritten(Exception):
 
 #: Each case of a check must finish within this many seconds.
 CASE_TIME_LIMIT_S = 10.0
-
-
-def graded_by_nbgrader() -> bool:
-    """Whether nbgrader runs the notebook: it sets ``NBGRADER_EXECUTION``."""
-    return bool(os.environ.get("NBGRADER_EXECUTION"))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,12 +71,8 @@ def _run_check(
     check: str | None = None,
     answers: Iterable[object] = (),
 ) -> Verdict:
-    """Run the cases in order, each under a time limit, refusing ``answers``.
-
-    ``check`` names the check to call (``check_<name>`` unless given). A false
-    :class:`Verdict` if ``fn`` is not written yet (under nbgrader, which gives
-    full marks to a cell that does not raise, an :class:`ExerciseError`).
-    """
+    """Run the cases in order, each under a time limit, refusing ``answers``;
+    ``check`` is the check's name, if not ``check_<name>``."""
     check = check or f"check_{name}"
     if not callable(fn):
         raise TypeError(
@@ -104,7 +94,9 @@ def _run_check(
     except _NotWritten:
         message = f"✗ {name} is not written yet: "
         message += "replace the `raise NotImplementedError` in the exercise cell"
-        if graded_by_nbgrader():
+        # nbgrader (which sets NBGRADER_EXECUTION) gives full marks to a cell
+        # that does not raise.
+        if os.environ.get("NBGRADER_EXECUTION"):
             raise ExerciseError(message) from None
         return Verdict(False, message)
     count = len(cases)
@@ -120,9 +112,8 @@ def _run_table(
     **kwargs: Any,
 ) -> Verdict:
     """:func:`_run_check` with one case per row of a table: ``case(fn, *row)``."""
-    return _run_check(
-        name, fn, [functools.partial(case, fn, *r) for r in rows], **kwargs
-    )
+    cases = [functools.partial(case, fn, *row) for row in rows]
+    return _run_check(name, fn, cases, **kwargs)
 
 
 _UNWRAP_DEPTH = 4  # how deep _package_answer follows wrappers
@@ -194,8 +185,7 @@ def _referenced(fn: Any) -> list[Any]:
     namespace = fn.__globals__
     for used in [namespace[n] for n in names if n in namespace] + found[:]:
         found.append(used)
-        if isinstance(used, (types.ModuleType, type)) or hasattr(used, "__dict__"):
-            found += [getattr(used, n) for n in names if _has(used, n)]
+        found += [getattr(used, n) for n in names if _has(used, n)]
     return found
 
 
@@ -223,53 +213,43 @@ RETRY_INTERVAL_S = 0.01
 #: After this many caught time-outs the check says it cannot stop the code.
 GIVE_UP_AFTER = 300
 
-_GIVE_UP_MESSAGE = (
-    "✗ {name}: your function has caught the check's time-out {n} times and "
-    "goes on running: a bare `except:` (or `except BaseException:`) catches "
-    "everything, the time-out and Ctrl-C too, so neither this check nor "
-    "'Interrupt the kernel' can stop it. Restart the kernel (Kernel > Restart "
-    "Kernel), then catch only the exceptions you expect (`except ValueError:`)"
-)
+_BARE_EXCEPT = "a bare `except:` (or `except BaseException:`) catches the time-out "
+_BARE_EXCEPT += "and Ctrl-C too"
+_CATCH_FEWER = "catch only the exceptions you expect (`except ValueError:`)"
+_GIVE_UP = "✗ {name}: your function has caught the check's time-out {n} times and "
+_GIVE_UP += f"goes on running: {_BARE_EXCEPT}, so neither this check nor 'Interrupt "
+_GIVE_UP += "the kernel' can stop it. Restart the kernel (Kernel > Restart Kernel), "
+_GIVE_UP += f"then {_CATCH_FEWER}"
 
 
 @contextlib.contextmanager
 def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
-    """Stop the block after ``seconds`` with an :class:`ExerciseError`.
-
-    ``SIGALRM``: main thread on POSIX only (elsewhere the environments cap
-    steps). A caught time-out comes back every :data:`RETRY_INTERVAL_S` with a
-    trace function raising at the next line; :data:`GIVE_UP_AFTER` catches on,
-    it says to restart the kernel.
-    """
-    usable = (
-        hasattr(signal, "setitimer")
-        and threading.current_thread() is threading.main_thread()
-    )
-    if not usable:
+    """Stop the block after ``seconds`` (``SIGALRM``: POSIX, main thread only)."""
+    main_thread = threading.current_thread() is threading.main_thread()
+    if not (hasattr(signal, "setitimer") and main_thread):
         yield
         return
 
-    armed = [True]  # cleared as soon as the block has stopped
-    fired = [0]  # time-outs raised; all but the last were caught
-    traced = [False]
+    # armed: cleared once the block has stopped; fired: time-outs raised.
+    state = types.SimpleNamespace(armed=True, fired=0, traced=False)
 
     def raise_on_next_line(frame: types.FrameType, event: str, arg: object) -> Any:
-        if not armed[0] or _is_checks_frame(frame):
+        if not state.armed or _is_checks_frame(frame):
             return None
         if event == "line":
             raise _TimedOut()
         return raise_on_next_line
 
     def stop(signum: int, frame: types.FrameType | None) -> None:
-        if not armed[0]:
+        if not state.armed:
             return
-        fired[0] += 1
-        caught = fired[0] - 1
+        state.fired += 1
+        caught = state.fired - 1  # all time-outs but the last were caught
         if caught:
             if caught == 1:
                 signal.setitimer(signal.ITIMER_REAL, RETRY_INTERVAL_S, RETRY_INTERVAL_S)
             elif caught == GIVE_UP_AFTER:
-                print(_GIVE_UP_MESSAGE.format(name=name, n=caught), flush=True)
+                print(_GIVE_UP.format(name=name, n=caught), flush=True)
                 signal.setitimer(signal.ITIMER_REAL, seconds, seconds)
             # Trace the frames between the check and this line, and new ones.
             while frame is not None and frame.f_code is not _run_check.__code__:
@@ -277,7 +257,7 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
                     frame.f_trace = raise_on_next_line
                     frame.f_trace_lines = True
                 frame = frame.f_back
-            traced[0] = True
+            state.traced = True
             sys.settrace(raise_on_next_line)
         raise _TimedOut()
 
@@ -287,24 +267,21 @@ def _time_limit(seconds: float, name: str, case: int) -> Iterator[None]:
     try:
         yield
     except _TimedOut:
-        armed[0] = False
+        state.armed = False
         message = f"{name}: your function did not return within {seconds:g} s on case "
         message += f"{case + 1} ({_CURRENT_CASE.get(name, 'see the check')}); it was "
         message += "stopped. Look for a loop that never ends: an episode loop must "
         message += "stop when `terminated or truncated` is True"
-        if fired[0] > 1:
-            message += (
-                f". Something in it caught the check's time-out {fired[0] - 1} time(s) "
-                "first: a bare `except:` (or `except BaseException:`) catches the "
-                "time-out and Ctrl-C too; catch only the exceptions you expect "
-                "(`except ValueError:`)"
-            )
+        if state.fired > 1:
+            caught = state.fired - 1
+            message += f". Something in it caught the check's time-out {caught} "
+            message += f"time(s) first: {_BARE_EXCEPT}; {_CATCH_FEWER}"
         raise ExerciseError(message) from None
     finally:
-        armed[0] = False
+        state.armed = False
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
-        if traced[0]:
+        if state.traced:
             sys.settrace(previous_trace)
         if before[0] > 0:  # someone else's timer: give it its remaining time back
             signal.setitimer(signal.ITIMER_REAL, *before)
@@ -341,8 +318,7 @@ class Case:
         crash_hint: Callable[[Exception], str | None] | None = None,
         **kwargs: Any,
     ) -> Any:
-        """``fn(*args, **kwargs)``, its crashes reported as this case's, with the
-        hint ``crash_hint(exception)`` if that gives one."""
+        """``fn(*args, **kwargs)``; a crash fails this case, hint ``crash_hint(it)``."""
         name, case = self.exercise, self.name
         _CURRENT_CASE[name] = repr(case)
         try:
@@ -353,10 +329,12 @@ class Case:
             raise
         except Exception as exc:
             hint = crash_hint(exc) if crash_hint else None
+            shown = [_short(a) for a in args]
+            shown += [f"{k}={_short(v)}" for k, v in kwargs.items()]
             raise ExerciseError(
                 f"{name}, case {case!r}: your function raised "
                 f"{type(exc).__name__}: {exc}\n"
-                f"  called as: {_describe_call(name, args, kwargs)}\n"
+                f"  called as: {name}({', '.join(shown)})\n"
                 f"  (the traceback above shows the line in your code)"
                 + (f"\n  hint: {hint}" if hint else "")
             ) from exc
@@ -406,6 +384,18 @@ def _diagnose(
     return default
 
 
+def _replaced(fn: Callable[..., Any], **swaps: Any) -> Callable[..., Any]:
+    """``fn`` with arguments replaced by values or by functions of all of them."""
+    signature = inspect.signature(fn)
+
+    def buggy(*args: Any) -> Any:
+        given = signature.bind(*args).arguments
+        made = {k: swap(given) if callable(swap) else swap for k, swap in swaps.items()}
+        return fn(**given | made)
+
+    return buggy
+
+
 def _run_update_check(
     fn: Callable[..., Any],
     rows: Iterable[Sequence[Any]],
@@ -417,10 +407,8 @@ def _run_update_check(
     label: str = "q",
     one_entry: bool = True,
 ) -> Verdict:
-    """The check of an update of a table in place like ``reference`` (refused)
-    that returns its TD error: a case a row ``(title, table, *args)``, judged by
-    :func:`_judge_table` (only ``table[state, action]`` moving if ``one_entry``),
-    the hint that of the first mistake giving the same table, else ``rule``."""
+    """The check of an in-place update returning its TD error, like ``reference``:
+    a case a row ``(title, table, *args)``, judged by :func:`_judge_table`."""
     name = name or reference.__name__
 
     def run(title: str, rows: Any, *args: Any) -> None:
@@ -458,9 +446,7 @@ def _judge_table(
     entry: tuple[int, ...] | None,
     label: str,
 ) -> None:
-    """Judge a ``table`` updated in place from ``start`` and its TD error ``td``
-    against the ``answer`` (table, TD error), only ``entry`` moving if given;
-    ``hint(default)`` names the mistake."""
+    """Judge ``table`` (from ``start``) and ``td`` against the ``answer`` pair."""
     expected, expected_td = answer
     where = f"{label}[{', '.join(map(str, entry))}]" if entry else label
     case.require(
@@ -525,8 +511,7 @@ def _frequencies(
 
 def _observations(env_id: str, seed: int, steps: int = 200) -> list[np.ndarray]:
     """The observations of one episode of random actions, seeded."""
-    env = gym.make(env_id)
-    try:
+    with gym.make(env_id) as env:
         obs, _ = env.reset(seed=seed)
         env.action_space.seed(seed)
         observations = [obs]
@@ -535,8 +520,6 @@ def _observations(env_id: str, seed: int, steps: int = 200) -> list[np.ndarray]:
             observations.append(obs)
             if terminated or truncated:
                 break
-    finally:
-        env.close()
     return observations
 
 
@@ -544,11 +527,6 @@ def _arguments(fn: Callable[..., Any], *values: Any) -> str:
     """``name=value, ...``: ``values`` under the names of ``fn``'s parameters."""
     names = inspect.signature(fn).parameters
     return ", ".join(f"{k}={_short(v)}" for k, v in zip(names, values, strict=False))
-
-
-def _describe_call(name: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> str:
-    parts = [_short(a) for a in args] + [f"{k}={_short(v)}" for k, v in kwargs.items()]
-    return f"{name}({', '.join(parts)})"
 
 
 def _short(value: object) -> str:
@@ -586,39 +564,6 @@ def _real(value: object) -> float | None:
     return float(value)
 
 
-class _WatchedEnv(gym.Wrapper):
-    """Wraps a real environment: records resets, refuses steps after the end."""
-
-    def __init__(self, env: gym.Env, name: str, case: str, max_steps: int):
-        super().__init__(env)
-        self._case = Case(name, case, f"{env.spec.id if env.spec else env}")
-        self.reset_seeds: list[int | None] = []
-        self._over = True
-        self._steps = 0
-        self._max_steps = max_steps
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
-        hint = "the loop keeps starting new episodes"
-        self._case.within(len(self.reset_seeds) + 1, 10_000, "env.reset calls", hint)
-        self.reset_seeds.append(seed)
-        self._over = False
-        return self.env.reset(seed=seed, options=options)
-
-    def step(self, action: Any) -> Any:
-        self._case.require(
-            not self._over,
-            "env.reset() after an episode ends (terminated or truncated), "
-            "before stepping again",
-            "env.step was called on an episode that had already ended",
-            "stop each episode when `terminated or truncated` is True",
-        )
-        self._steps += 1
-        self._case.within(self._steps, self._max_steps, "steps", "the loop never stops")
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        self._over = bool(terminated or truncated)
-        return obs, reward, terminated, truncated, info
-
-
 class _ReadOnlyModule(types.ModuleType):
     """A module whose names cannot be given new values (see :func:`_read_only`)."""
 
@@ -638,7 +583,7 @@ class _ReadOnlyModule(types.ModuleType):
 
 def _read_only(*modules: types.ModuleType) -> None:
     """Make ``modules`` refuse assignments (``checks.update.reference_q_update =
-    mine`` would pass a wrong answer); ``vars(module)[name] = ...`` still writes."""
+    mine`` would pass a wrong answer); ``vars(module)[name] = ...`` still works."""
     for module in modules:
         if not isinstance(module, _ReadOnlyModule):
             module.__class__ = _ReadOnlyModule

@@ -2,10 +2,9 @@
 notebook 06's ``counted_q_learning``, whose ``n``-th update of a pair uses
 ``config.alpha / n ** config.omega`` (Sutton & Barto 2nd ed., §2.5).
 
-A loop may draw its random numbers in any order, so the cases are scripted
-worlds (:mod:`._scripted`) whose answers do not depend on it; a wrong table is
-named by the classic bug (:data:`MISTAKES`, :data:`COUNTING_HINTS`) whose
-replay gives it: the counted check replays the transitions the loop made.
+The cases are tiny scripted worlds (:class:`TableEnv`), whose answers do not
+depend on the order of a loop's random draws; a wrong table is named by the
+classic bug whose replay gives it.
 """
 
 from __future__ import annotations
@@ -13,18 +12,147 @@ from __future__ import annotations
 import dataclasses
 import functools
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 
-from rlcourse.checks._framework import Case, Verdict, _diagnose, _run_check, _run_table
-from rlcourse.checks._scripted import BanditEnv, ContextEnv, ScriptedEnv, TableEnv
+from rlcourse.checks._framework import (
+    Case,
+    Verdict,
+    _diagnose,
+    _is_int,
+    _replaced,
+    _run_check,
+    _run_table,
+)
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.exploration import epsilon_greedy, epsilon_schedule
 from rlcourse.core.planning import value_iteration
 from rlcourse.core.training import train_one_episode
 from rlcourse.core.update import q_update, step_size
+
+
+class TableEnv(gym.Env):
+    """A deterministic world of tables ``[s][a]``, and its toy-text ``P``;
+    episode ``k`` starts in ``starts[k % len(starts)]``. It records the
+    ``actions`` of each episode, how each ended (``endings``) and every
+    ``(s, a, r, s2, terminated)`` (``transitions``).
+
+    Example:
+        >>> env = TableEnv("demo", "a chain", [[1], [0]], [[1.0], [2.0]], [[0], [1]])
+        >>> env.reset(), env.step(0)[:3], env.step(0)[:3], env.endings
+        ((0, {}), (1, 1.0, False), (0, 2.0, True), ['terminated'])
+    """
+
+    observation_space: spaces.Discrete
+    action_space: spaces.Discrete
+    spec: EnvSpec
+
+    def __init__(
+        self,
+        name: str,
+        case: str,
+        next_states: Any,
+        rewards: Any,
+        terminal: Any,
+        max_episode_steps: int | None = None,
+        max_total_steps: int = 10_000,
+        starts: Sequence[int] = (0,),
+    ):
+        self._next = np.array(next_states, dtype=np.int64)
+        self._reward = np.array(rewards, dtype=np.float64)
+        self._terminal = np.array(terminal, dtype=bool)
+        n_states, n_actions = self._next.shape
+        self.observation_space = spaces.Discrete(n_states)
+        self.action_space = spaces.Discrete(n_actions)
+        self.action_space.seed(0)
+        env_id, limit = "rlcourse-check/TableEnv-v0", max_episode_steps
+        self.spec = EnvSpec(env_id, None, max_episode_steps=limit)
+        self.P = {
+            s: {a: [(1.0, *self._move(s, a))] for a in range(n_actions)}
+            for s in range(n_states)
+        }
+        self.actions: list[list[int]] = []
+        self.endings: list[str] = []
+        self.transitions: list[tuple[int, int, float, int, bool]] = []
+        self._case, self._starts = Case(name, case), starts
+        self._max_total_steps, self._total_steps = max_total_steps, 0
+        self._state, self._ended = 0, ""
+
+    def _move(self, state: int, action: int) -> tuple[int, float, bool]:
+        return (
+            int(self._next[state, action]),
+            float(self._reward[state, action]),
+            bool(self._terminal[state, action]),
+        )
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> Any:
+        super().reset(seed=seed)
+        self._state = self._starts[len(self.actions) % len(self._starts)]
+        self.actions.append([])
+        self._ended = ""
+        return self._state, {}
+
+    def step(self, action: Any) -> Any:
+        self._case.given = f"{self.spec.id}, episode {len(self.actions)}"
+        self._case.require(
+            bool(self.actions),
+            "env.reset() before the first env.step()",
+            "env.step() with no reset",
+            "start every episode with `state, _ = env.reset()`",
+        )
+        if self._ended == "truncated":
+            hint = "the episode went on after `truncated` was True. Reaching the time "
+            hint += "limit ends the episode too: stop when `terminated or truncated` "
+            hint += "(but bootstrap the update unless `terminated`)"
+        else:
+            hint = "never resetting between episodes? Every episode must start with "
+            hint += "`state, _ = env.reset()` (and end when `terminated or truncated`)"
+        self._case.require(
+            not self._ended,
+            "env.reset() before stepping again",
+            f"env.step() after the episode had {self._ended}, with no reset",
+            hint,
+        )
+        n = int(self.action_space.n)
+        self._case.require(
+            _is_int(action) and 0 <= action < n,
+            f"an action in range({n}), an int",
+            repr(action),
+            "an action is an int: a random one from rng.integers(n_actions), the "
+            "greedy one from int(np.argmax(q[state]))",
+        )
+        self._total_steps += 1
+        hint = "run exactly config.episodes episodes, each ending when `terminated or "
+        self._case.within(
+            self._total_steps, self._max_total_steps, "steps", hint + "truncated`"
+        )
+        episode = self.actions[-1]
+        episode.append(int(action))
+        next_state, reward, terminated = self._move(self._state, int(action))
+        limit = self.spec.max_episode_steps
+        truncated = not terminated and limit is not None and len(episode) >= limit
+        if terminated or truncated:
+            self._ended = "terminated" if terminated else "truncated"
+            self.endings.append(self._ended)
+        self.transitions.append(
+            (self._state, int(action), reward, next_state, terminated)
+        )
+        self._state = next_state
+        return next_state, float(reward), terminated, truncated, {}
+
+
+def context_env(name: str, case: str, n_states: int, n_actions: int) -> TableEnv:
+    """One-step episodes from state ``k % n_states``; action ``a`` pays ``10s + a``."""
+    states = np.repeat(np.arange(n_states)[:, None], n_actions, axis=1)
+    rewards = 10.0 * states + np.arange(n_actions)
+    ends, starts = np.ones_like(states), range(n_states)
+    return TableEnv(name, case, states, rewards, ends, 10, starts=starts)
+
 
 NAME = "q_learning"
 
@@ -45,21 +173,17 @@ def _right(q, s, a, r, s2, terminated, truncated, alpha, gamma) -> float:
 
 #: The classic bugs, as buggy versions of :func:`_right`, with their hints.
 MISTAKES = [
-    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
-     q_update(q, s, a, r, s2, term or trunc, alpha, gamma),
+    (_replaced(_right, terminated=lambda x: x["terminated"] or x["truncated"]),
      "bootstrapping cut on truncation: the update got `terminated or truncated`. "
      "A time limit is not an end: pass `terminated` alone, so the last step of a "
      "truncated episode still bootstraps"),
-    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
-     q_update(q, s2, a, r, s2, term, alpha, gamma),
+    (_replaced(_right, s=lambda x: x["s2"]),
      "updating with the next state in place of the current one: the update must "
      "change q[state, action] for the state the action was taken in; move on with "
      "`state = next_state` only after the update"),
-    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
-     q_update(q, s, a, r, s2, term, alpha, 1.0),
+    (_replaced(_right, gamma=1.0),
      "gamma ignored: the target is reward + config.gamma * max(q[next_state])"),
-    (lambda q, s, a, r, s2, term, trunc, alpha, gamma:
-     q_update(q, s, a, r, s2, False, alpha, gamma),
+    (_replaced(_right, terminated=False),
      "a terminated step bootstrapped: pass `terminated` to the update, whose "
      "target is then the reward alone"),
 ]  # fmt: skip
@@ -147,7 +271,7 @@ def _every_pair_case(fn: Callable[..., Any]) -> None:
     name = "every action of every state tried (epsilon 1, alpha 1)"
     # 80 visits of each state: some action is left untried with p < 1e-9.
     config = QLearningConfig(episodes=240, alpha=1.0, gamma=0.9, epsilon_decay=1.0)
-    case, q = _run(fn, name, ContextEnv(NAME, name, 3, 4), config)
+    case, q = _run(fn, name, context_env(NAME, name, 3, 4), config)
     case.given += "; action a in state s pays 10 * s + a and ends"
     expected = 10.0 * np.arange(3)[:, None] + np.arange(4)
     case.require(
@@ -246,7 +370,9 @@ def _epsilon_case(fn: Callable[..., Any]) -> None:
     config = QLearningConfig(
         episodes=6, alpha=1, gamma=0, epsilon_end=0.05, epsilon_decay=0.5
     )
-    env = BanditEnv(NAME, name, n_actions, length, max_total_steps=6 * length + 1)
+    # One state, action 0 pays 1 and the others 0; episodes of `length` steps.
+    stay, pays = [[0] * n_actions], [[1.0] + [0.0] * (n_actions - 1)]
+    env = TableEnv(NAME, name, stay, pays, stay, length, 6 * length + 1)
     case, _ = _run(fn, name, env, config)
     # Action 0 (paying 1) is greedy once tried, so any other is random.
     share = (n_actions - 1) / n_actions
@@ -277,7 +403,12 @@ def _epsilon_case(fn: Callable[..., Any]) -> None:
 
 
 def _run(
-    fn: Callable[..., Any], name: str, env: ScriptedEnv, config: QLearningConfig
+    fn: Callable[..., Any],
+    name: str,
+    env: TableEnv,
+    config: QLearningConfig,
+    exercise: str = NAME,
+    crash_hint: Callable[[Exception], str | None] | None = None,
 ) -> tuple[Case, np.ndarray]:
     """Call the student's loop on a fresh generator; check the episodes and table."""
     n, m = int(env.observation_space.n), int(env.action_space.n)
@@ -285,8 +416,10 @@ def _run(
     c = config
     given += f", QLearningConfig(episodes={c.episodes}, alpha={c.alpha}, gamma="
     given += f"{c.gamma}, epsilon_start={c.epsilon_start}, epsilon_end="
-    case = Case(NAME, name, f"{given}{c.epsilon_end}, epsilon_decay={c.epsilon_decay})")
-    q = case.call(fn, env, config, np.random.default_rng(STUDENT_SEED))
+    given += f"{c.epsilon_end}, epsilon_decay={c.epsilon_decay}, omega={c.omega})"
+    case = Case(exercise, name, given)
+    rng = np.random.default_rng(STUDENT_SEED)
+    q = case.call(fn, env, config, rng, crash_hint=crash_hint)
     case.require(
         len(env.actions) == config.episodes,
         f"{config.episodes} episodes, each started by env.reset()",
@@ -380,7 +513,7 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
     worlds = [
         (
             "one-step episodes, rewards 10 * state + action (alpha 0.5, omega 0.6)",
-            lambda case: ContextEnv(COUNTED, case, 2, 3),
+            lambda case: context_env(COUNTED, case, 2, 3),
             QLearningConfig(episodes=60, alpha=0.5, gamma=0.9, omega=0.6, **random),
         ),
         (
@@ -396,14 +529,9 @@ def check_counted_q_learning(fn: Callable) -> Verdict:
 
 def _counted_case(fn, name: str, make: Callable, config: QLearningConfig) -> None:
     env = make(name)
-    shape = (env.observation_space.n, env.action_space.n)
-    case = Case(COUNTED, name, f"{name}: {config}")
-    rng = np.random.default_rng(2024)
-    got = case.call(fn, env, config, rng, crash_hint=_counted_after)
+    case, got = _run(fn, name, env, config, COUNTED, crash_hint=_counted_after)
+    shape = got.shape
     expected = _counted_replay(env.transitions, shape, config)
-    got = np.asarray(got, dtype=np.float64) if got is not None else None
-    if got is None or got.shape != shape:
-        case.fail(f"a table of shape {shape}", repr(got))
     if np.allclose(got, expected, rtol=1e-9, atol=1e-12):
         return
     hint = "raise counts[state, action] by 1, then step config.alpha / n ** omega"
