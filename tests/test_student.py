@@ -9,6 +9,8 @@ instead of a traceback.
 from __future__ import annotations
 
 import ast
+import contextlib
+import io
 import json
 import os
 import re
@@ -902,12 +904,22 @@ def test_nbgrader_metadata_of_a_missing_file_is_a_one_line_error(tmp_path, capsy
 
 
 def _command(*args, cwd):
-    """Run ``python -m rlcourse.teaching.student`` itself, as an instructor would."""
-    return subprocess.run(
-        [sys.executable, "-m", "rlcourse.teaching.student", *map(str, args)],
-        cwd=cwd, capture_output=True, text=True, timeout=120,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
-    )  # fmt: skip
+    """``python -m rlcourse.teaching.student ARGS`` in ``cwd``: its exit status
+    and output, from its ``main`` in this process (``tests/test_ci.py`` runs
+    the command itself, as an instructor would)."""
+    from rlcourse.teaching.student import main
+
+    out, err, here = io.StringIO(), io.StringIO(), os.getcwd()
+    os.chdir(cwd)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main([str(arg) for arg in args])
+            except SystemExit as stop:  # argparse's usage errors
+                code = stop.code if isinstance(stop.code, int) else 1
+    finally:
+        os.chdir(here)
+    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
 
 
 def _tree(folder: Path) -> dict:
