@@ -8,6 +8,12 @@ interpreter. The steps, all offline:
    and their checks say "not written yet".
 2. The copy is executed top to bottom on a fresh kernel (nbclient), so the
    page holds every figure, animation and printed result the student gets.
+   With ``--executed DIR`` a copy that the browser pass already ran in
+   JupyterLab and saved there (``tests/browser/test_jupyterlab.py``, with
+   what its kernel said of its explorers) is used instead, if its cells are
+   this student copy's; ``--done FILE`` says when that pass has ended, so
+   that the build waits for each copy until then (at most
+   :data:`EXECUTED_WAIT_S` in all) and runs any that never came.
 3. Every explorer becomes live (``site/explorer_grid.py``): the kernel that
    ran the notebook says what each was built with, and a grid of its
    settings is trained, evaluated and drawn ahead of time in worker
@@ -62,6 +68,8 @@ WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
 MARKER = re.compile(r"^\s*#+\s*(BEGIN|END) SOLUTION\b.*$")
 CELL_TIMEOUT_S = 300
+#: The longest wait for the browser pass's executed copies, in all (s).
+EXECUTED_WAIT_S = 1800
 LAUNCH_NOTE = (
     "A widget: it moves only with a running Python kernel, which this page "
     "has not. Launch the page on Binder or Colab (the rocket button at the "
@@ -318,6 +326,30 @@ def execute(notebook, workdir: Path) -> tuple[float, list[dict]]:
     return time.monotonic() - started, explorer_grid.read_captured(capture.outputs)
 
 
+def executed_copy(
+    folder: Path, path: Path, student: dict, done: Path | None, deadline: float
+) -> tuple[nbformat.NotebookNode, list[dict]] | None:
+    """The browser pass's run of ``path``'s student copy, or None.
+
+    Waits until the copy's capture is in ``folder``, ``done`` exists or
+    ``deadline`` (``time.monotonic()``) passes. A copy whose cells are not
+    ``student``'s (another version of the notebook) is not used.
+    """
+    capture = folder / f"{path.stem}.capture.json"
+    while not capture.exists() and done is not None and not done.exists():
+        if time.monotonic() > deadline:
+            break
+        time.sleep(1)
+    if not capture.exists():
+        return None
+    notebook = nbformat.read(folder / path.name, as_version=4)
+    cells = [(cell["cell_type"], _source(cell)) for cell in student["cells"]]
+    if [(cell.cell_type, cell.source) for cell in notebook.cells] != cells:
+        print(f"{path.name}: the browser pass's copy is another version; executing")
+        return None
+    return notebook, json.loads(capture.read_text(encoding="utf-8"))
+
+
 class LiveGrid:
     """One explorer's grid: its jobs in the worker pool, then its page HTML."""
 
@@ -370,14 +402,21 @@ def _usable(description: dict) -> bool:
 
 
 def prepare(
-    source_dir: Path, out: Path, solutions: bool, figures: Path
+    source_dir: Path,
+    out: Path,
+    solutions: bool,
+    figures: Path,
+    executed: Path | None = None,
+    executed_done: Path | None = None,
 ) -> list[tuple[str, str, str]]:
     """Write the executed pages into ``out``; return (name, title, summary) per page.
 
     The explorers' grids are computed by :data:`WORKERS` processes while the
-    next notebooks run; their figures go to ``figures``.
+    next notebooks run; their figures go to ``figures``. ``executed`` and
+    ``executed_done``: the browser pass's copies (:func:`executed_copy`).
     """
     pages, done = [], []
+    deadline = time.monotonic() + EXECUTED_WAIT_S
     context = multiprocessing.get_context("spawn")  # no fork of a zmq client
     with ProcessPoolExecutor(
         WORKERS, mp_context=context, initializer=explorer_grid.quiet_worker
@@ -385,9 +424,17 @@ def prepare(
         for path in sorted(source_dir.glob("*.ipynb")):
             instructor = json.loads(path.read_text(encoding="utf-8"))
             student = make_student_notebook(instructor)
-            notebook = nbformat.reads(json.dumps(student), as_version=4)
-            with tempfile.TemporaryDirectory() as workdir:
-                seconds, described = execute(notebook, Path(workdir))
+            copy = None
+            if executed is not None:
+                copy = executed_copy(executed, path, student, executed_done, deadline)
+            if copy is not None:
+                notebook, described = copy
+                how = "run in the browser pass (JupyterLab), its saved copy used"
+            else:
+                notebook = nbformat.reads(json.dumps(student), as_version=4)
+                with tempfile.TemporaryDirectory() as workdir:
+                    seconds, described = execute(notebook, Path(workdir))
+                how = f"executed in {seconds:.1f} s"
             grids = [
                 LiveGrid(pool, path.stem, number, description, figures)
                 for number, description in enumerate(described)
@@ -395,7 +442,7 @@ def prepare(
             ]
             sizes = ", ".join(str(grid.size) for grid in grids) or "no"
             print(
-                f"{path.name}: executed in {seconds:.1f} s; {sizes} settings of "
+                f"{path.name}: {how}; {sizes} settings of "
                 f"{len(grids)} explorer(s) queued"
             )
             done.append((path, instructor, notebook, grids))
@@ -428,6 +475,14 @@ def main(argv: list[str] | None = None) -> int:
         help="add each exercise's solution, folded behind a toggle",
     )
     parser.add_argument("--notebooks", type=Path, default=ROOT / "notebooks")
+    parser.add_argument(
+        "--executed",
+        type=Path,
+        help="a folder of student copies the browser pass ran and saved",
+    )
+    parser.add_argument(
+        "--done", type=Path, help="a file that exists once that pass has ended"
+    )
     args = parser.parse_args(argv)
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     started = time.monotonic()
@@ -436,7 +491,9 @@ def main(argv: list[str] | None = None) -> int:
         source.mkdir()
         figures = Path(tmp) / FIGURES
         figures.mkdir()
-        pages = prepare(args.notebooks, source, args.solutions, figures)
+        pages = prepare(
+            args.notebooks, source, args.solutions, figures, args.executed, args.done
+        )
         if not pages:
             print(f"no notebooks in {args.notebooks}", file=sys.stderr)
             return 2

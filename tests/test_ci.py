@@ -304,7 +304,14 @@ def test_ci_checks_the_layer_contract():
 def test_ci_builds_the_site_and_opens_every_page():
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     lines = [line.strip() for line in ci.splitlines()]
-    assert "bash .ci/site artifacts/site \\" in lines
+    assert any(line.startswith("bash .ci/site artifacts/site ") for line in lines)
+    # from the browser pass's copies, which the README step says it has ended
+    assert 'bash .ci/site artifacts/site --executed "$work/executed" \\' in lines
+    assert 'export RLCOURSE_EXECUTED_DIR="$work/executed"' in lines
+    assert (
+        'touch "$work/executed.done"  # the site builds whatever copies it did not get'
+        in lines
+    )
     assert any(
         line.startswith("&& RLCOURSE_SITE=artifacts/site")
         and "tests/browser/test_site.py" in line

@@ -45,9 +45,15 @@ LAB_SETTINGS = {
         "fetchNews": "false",
         "checkForUpdates": False,
     },
-    # Never write executed outputs back to disk.
+    # Never write executed outputs back to disk (but for an explicit save).
     "@jupyterlab/docmanager-extension/plugin.jupyterlab-settings": {"autosave": False},
+    # A save keeps the widgets' state: the site builds from such copies.
+    "@jupyter-widgets/jupyterlab-manager/plugin.jupyterlab-settings": {
+        "saveState": True
+    },
 }
+#: Each running server's folder (settings, runtime, root), by URL.
+FOLDERS: dict[str, Path] = {}
 
 
 def notebooks() -> list[Path]:
@@ -106,6 +112,7 @@ def serve(tmp: Path) -> Iterator[str]:
     ]
     log_path = tmp / "jupyterlab.log"
     url = f"http://127.0.0.1:{port}"
+    FOLDERS[url] = tmp
     with open(log_path, "w") as log:
         server = subprocess.Popen(
             command,

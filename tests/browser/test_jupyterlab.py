@@ -33,9 +33,15 @@ the *student copies* (``rlcourse.teaching.student``) instead, and the test also 
 that every exercise check prints its "not written yet" line. That one run then
 does the work of ``tests/test_student.py``'s execution of the copies, which
 skips, so CI does not run every notebook twice for the same checks; nbval runs
-the instructor's notebooks, solutions included.
+the instructor's notebooks, solutions included. With ``RLCOURSE_EXECUTED_DIR``
+as well (``.ci/run`` sets it), each copy, once run and scanned and before any
+slider moves, is saved with its widgets' state into that folder, beside what
+its kernel says of its explorers (``NN_name.capture.json``, from
+``site/explorer_grid.py``'s capture): ``site/build.py --executed`` builds
+the course site from them instead of running every notebook again.
 
 Environment variables: ``RLCOURSE_CHROMIUM`` (default ``/usr/bin/chromium``),
+``RLCOURSE_EXECUTED_DIR`` (where the executed student copies go),
 ``RLCOURSE_BROWSER_NOTEBOOKS`` (another folder of notebooks, for development),
 ``RLCOURSE_BROWSER_STUDENT`` (serve the student copies),
 ``RLCOURSE_AXE_NOTEBOOKS`` (scan only these, a comma-separated list of names).
@@ -47,12 +53,13 @@ import ast
 import json
 import os
 import re
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from tests.browser import axe
+from tests.browser import axe, lab
 from tests.browser.lab import (
     LAB_SETTINGS,  # noqa: F401 - tests/test_hub.py's
     ROOT,
@@ -61,9 +68,12 @@ from tests.browser.lab import (
 )
 from tests.browser.lab import shut_down_kernels as _shut_down_kernels
 
+SITE = ROOT / "site"
+
 SCREENSHOTS = ROOT / "artifacts" / "screenshots"
 ENABLED = os.environ.get("RLCOURSE_BROWSER_TEST") == "1"
 NOT_WRITTEN = "is not written yet"
+EXECUTED = os.environ.get("RLCOURSE_EXECUTED_DIR")
 RUN_ALL_TIMEOUT_S = 300
 REDRAW_TIMEOUT_S = 90
 #: axe's scroll-through of one notebook, at most (about 12 s on the 2-core
@@ -177,17 +187,73 @@ def _close_all(page, url: str) -> None:
     try:
         page.keyboard.press("Escape")
         _menu(page, "File", "Close All Tabs")
-        discard = page.locator(".jp-Dialog .jp-Dialog-button.jp-mod-warn").first
-        try:  # "Save your work": the run changed the notebook
-            discard.wait_for(timeout=5_000)
-            discard.click()
-        except Exception:
-            pass
+        page.wait_for_function(  # closed, or "Save your work?" asked
+            """() => !document.querySelector('.jp-Notebook')
+                || !!document.querySelector('.jp-Dialog')""",
+            timeout=10_000,
+        )
+        discard = page.locator(".jp-Dialog .jp-Dialog-button.jp-mod-warn")
+        if discard.count():
+            discard.first.click()
         page.wait_for_function(
             "() => !document.querySelector('.jp-Notebook')", timeout=10_000
         )
     except Exception:
         _load_lab(page, url)
+
+
+def _keep_executed(page, url: str, notebook: Path, folder: Path) -> None:
+    """Save the notebook just run, with its widgets' state, into ``folder``,
+    beside what its kernel says of its explorers (``NAME.capture.json``).
+
+    The capture runs in the notebook's own kernel through a second client
+    (its output never reaches the page); each file is written whole, the
+    capture last, so that a reader that sees the capture sees both.
+    """
+    import shutil
+
+    from jupyter_client import BlockingKernelClient
+
+    sys.path.insert(0, str(SITE))
+    try:
+        import explorer_grid
+    finally:
+        sys.path.remove(str(SITE))
+    sessions = page.evaluate("async () => (await fetch('/api/sessions')).json()")
+    kernel = next(
+        s["kernel"]["id"] for s in sessions if s["path"].endswith(notebook.name)
+    )
+    client = BlockingKernelClient(
+        connection_file=str(lab.FOLDERS[url] / "runtime" / f"kernel-{kernel}.json")
+    )
+    client.load_connection_file()
+    client.start_channels()
+    outputs: list[dict] = []
+
+    def keep(message: dict) -> None:
+        if message["msg_type"] == "stream":
+            outputs.append(message["content"])
+
+    try:
+        client.execute_interactive(
+            explorer_grid.CAPTURE_SOURCE, output_hook=keep, timeout=120
+        )
+    finally:
+        client.stop_channels()
+    described = explorer_grid.read_captured(outputs)
+    page.keyboard.press("Escape")  # command mode, then File > Save
+    page.keyboard.press("Control+s")
+    page.wait_for_function(
+        "() => !document.querySelector('.lm-DockPanel-tabBar .jp-mod-dirty')",
+        timeout=60_000,
+    )
+    folder.mkdir(parents=True, exist_ok=True)
+    saved = lab.FOLDERS[url] / "root" / "notebooks" / notebook.name
+    shutil.copyfile(saved, folder / f".{notebook.name}.part")
+    os.replace(folder / f".{notebook.name}.part", folder / notebook.name)
+    capture = folder / f"{notebook.stem}.capture.json"
+    (folder / f".{capture.name}.part").write_text(json.dumps(described))
+    os.replace(folder / f".{capture.name}.part", capture)
 
 
 @pytest.fixture(scope="module")
@@ -402,6 +468,8 @@ def test_notebook_in_jupyterlab(jupyterlab, lab_page, capsys, notebook):
             )
         if scanned:  # axe on the page just run, before any slider moves
             violations = _scan(page, capsys, notebook, data, started)
+        if STUDENT and EXECUTED:  # the site's copy: as run, no slider moved
+            _keep_executed(page, jupyterlab, notebook, Path(EXECUTED))
 
         explorers = _explorers(page)
         redraws: list[float] = []  # Enter in a slider's readout -> new figure shown
