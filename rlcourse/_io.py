@@ -1,11 +1,9 @@
 """Atomic writes that go only where they should, and reads that cannot hang.
 
-:func:`write_atomically` writes a temporary file beside the target, with its
-final permission bits, and renames it over the target: a failure, Ctrl-C
-included, leaves the old file whole. It replaces only a regular file, and
-follows a symbolic link only if this user or root owns it: in a shared
-``/tmp``, another user's link could aim the write at any file this user may
-write (on Windows links are followed unchecked).
+:func:`write_atomically` renames a temporary file over the target, so that a
+failure leaves the old file whole. In a shared ``/tmp``, another user's link
+could aim a write at any file this user may write: hence its rules for links
+(on Windows, links are followed unchecked).
 """
 
 from __future__ import annotations

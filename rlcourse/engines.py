@@ -5,8 +5,7 @@ check their arguments once, ask :func:`choose_engine` which engine runs, and
 hand the checked values to it: ``"gymnasium"``, the readable loops of
 :mod:`rlcourse.core` on the real environment, or ``"fast"``, the same loops
 compiled with numba (:mod:`rlcourse.fast`). The same seed gives *identical*
-results on both, and a fast evaluation's first episodes are replayed on
-``gym.make`` (:class:`CrossCheckError` if one differs).
+results on both (:class:`CrossCheckError` if a replay on ``gym.make`` differs).
 """
 
 from __future__ import annotations
@@ -24,6 +23,7 @@ from rlcourse.core.config import QLearningConfig
 from rlcourse.core.discretization import Discretizer
 from rlcourse.core.environments import (
     Resolved,
+    check_supported,
     config_or_preset,
     encoder,
     resolve,
@@ -66,14 +66,15 @@ def choose_engine(
     env_id: str,
     env_kwargs: dict[str, Any] | None,
     *,
-    unsupported: Callable[[str, dict[str, Any] | None], str | None] | None = None,
+    unsupported: Callable[
+        [str, dict[str, Any] | None], str | None
+    ] = unsupported_reason,
 ) -> str:
     """Resolve ``engine`` to ``"gymnasium"`` or ``"fast"``.
 
     ``"auto"`` falls back to the reference engine where the fast one does not
     apply (warning if only numba is missing); ``"fast"`` raises, saying why.
-    ``unsupported`` says why a kernel cannot run a world (None: Q-learning's,
-    :func:`~rlcourse.core.environments.unsupported_reason`).
+    ``unsupported`` says why a kernel cannot run a world (default: Q-learning's).
     """
     if engine not in ENGINES:
         raise ValueError(f"`engine` must be one of {ENGINES}, got {engine!r}")
@@ -81,13 +82,9 @@ def choose_engine(
         return engine
     from rlcourse import fast  # numba loads only when an engine is chosen
 
-    reason = (unsupported or unsupported_reason)(env_id, env_kwargs)
-    if reason is not None and engine == "fast":
-        raise ValueError(
-            f"engine='fast' cannot run {env_id!r} with env_kwargs="
-            f"{env_kwargs!r}: {reason}. Use engine='gymnasium' or engine='auto'."
-        )
-    if reason is not None:
+    if engine == "fast":
+        check_supported(env_id, env_kwargs, unsupported)
+    elif unsupported(env_id, env_kwargs) is not None:
         return "gymnasium"
     if fast.available():
         return "fast"

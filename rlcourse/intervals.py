@@ -12,9 +12,8 @@ illustrated in the case of the binomial", Biometrika 26(4)):
     \\qquad X \\sim \\mathrm{Binomial}(n, p),
 
 with ``p_low = 0`` when ``k = 0`` and ``p_high = 1`` when ``k = n``: 32 of 32
-seeds only say that ``p >= 0.891`` (at 95%). A tail is a regularized
-incomplete beta function, ``P(X >= k | p) = I_p(k, n - k + 1)`` (no scipy),
-and each bound is found by bisection to the spacing of doubles.
+seeds only say that ``p >= 0.891`` (at 95%). Each bound is found by bisection
+on an incomplete beta function (no scipy), to the spacing of doubles.
 
 Example:
     >>> low, high = clopper_pearson(32, 32)
@@ -90,18 +89,8 @@ def _bisect(below: Callable[[float], bool]) -> float:
 
 
 def _beta_tails(x: float, a: float, b: float) -> tuple[float, float]:
-    """``I_x(a, b)`` and ``1 - I_x(a, b)``, the regularized incomplete beta.
-
-    .. math::
-
-        I_x(a, b) = \\frac{x^a (1 - x)^b}{a B(a, b)}
-        \\cdot \\cfrac{1}{1 + \\cfrac{d_1}{1 + \\cfrac{d_2}{1 + \\cdots}}}
-
-    with ``d_{2m} = m (b - m) x / ((a + 2m - 1)(a + 2m))`` and
-    ``d_{2m+1} = -(a + m)(a + b + m) x / ((a + 2m)(a + 2m + 1))``; above
-    ``x = (a + 1) / (a + b + 2)`` it computes the smaller tail,
-    ``I_{1-x}(b, a)``, to keep its relative precision.
-    """
+    """``I_x(a, b)`` and ``1 - I_x(a, b)``, the regularized incomplete beta, by the
+    continued fraction of Numerical Recipes, section 6.4, on the smaller tail."""
     # x^a (1 - x)^b / B(a, b), in logs: log1p keeps (1 - x)^b exact for tiny x.
     front = math.exp(a * math.log(x) + b * math.log1p(-x) - _log_beta(a, b))
     if x < (a + 1) / (a + b + 2):

@@ -73,9 +73,8 @@ def test_a_time_limit_beyond_int64_is_refused_by_name(steps):
 
 def test_the_fast_engine_reads_max_episode_steps_none_as_the_specs_limit():
     from rlcourse.core.environments import unsupported_reason
-    from rlcourse.fast import supports
 
-    assert supports("FrozenLake-v1", {"max_episode_steps": None})
+    assert unsupported_reason("FrozenLake-v1", {"max_episode_steps": None}) is None
     assert "no time limit" in unsupported_reason(
         "CliffWalking-v1", {"max_episode_steps": None}
     )

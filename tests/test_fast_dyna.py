@@ -155,7 +155,7 @@ def test_worlds_it_cannot_run_fall_back_or_are_refused():
     same(auto, train("test-dyna/MyMaze-v0", config, (0,), engine="gymnasium"))
     with pytest.raises(ValueError, match="neither a maze of rlcourse.core.mazes"):
         train("test-dyna/MyMaze-v0", config, (0,), engine="fast")
-    with pytest.raises(ValueError, match="the fast Dyna engine cannot run"):
+    with pytest.raises(ValueError, match="engine='fast' cannot run 'CartPole-v1'"):
         kernel.train_seeds("CartPole-v1", {}, config, [0], epsilon_schedule(config))
 
 

@@ -27,7 +27,7 @@ import pytest
 from rlcourse import fast
 from rlcourse.core.config import TUTORIAL_CARTPOLE, QLearningConfig
 from rlcourse.core.discretization import Discretizer
-from rlcourse.core.environments import config_for
+from rlcourse.core.environments import config_for, unsupported_reason
 from rlcourse.core.exploration import epsilon_schedule
 from rlcourse.engines import evaluate, train
 from rlcourse.fast import parallel
@@ -198,13 +198,15 @@ def test_keyboard_interrupt_keeps_the_finished_episodes():
 
 
 def test_unsupported_environments_are_refused():
-    assert fast.supports("CartPole-v1", {}) and fast.supports("MountainCar-v0", None)
-    assert not fast.supports("CartPole-v1", {"sutton_barto_reward": True})
-    assert not fast.supports("MountainCar-v0", {"goal_velocity": 0.1})
-    assert not fast.supports("Taxi-v4", {"fickle_passenger": True})
-    assert not fast.supports("FrozenLake-v1", {"render_mode": "ansi"})
-    assert not fast.supports("FrozenLake-v1", {"map_name": None})  # random maps
-    assert fast.supports("FrozenLake-v1", {"map_name": None, "desc": ["SF", "FG"]})
+    assert unsupported_reason("CartPole-v1", {}) is None
+    assert unsupported_reason("MountainCar-v0", None) is None
+    assert unsupported_reason("CartPole-v1", {"sutton_barto_reward": True})
+    assert unsupported_reason("MountainCar-v0", {"goal_velocity": 0.1})
+    assert unsupported_reason("Taxi-v4", {"fickle_passenger": True})
+    assert unsupported_reason("FrozenLake-v1", {"render_mode": "ansi"})
+    assert unsupported_reason("FrozenLake-v1", {"map_name": None})  # random maps
+    drawn = {"map_name": None, "desc": ["SF", "FG"]}
+    assert unsupported_reason("FrozenLake-v1", drawn) is None
     with pytest.raises(ValueError, match="engine='gymnasium'"):
         fast.train_seeds(
             "Acrobot-v1", {}, CARTPOLE, [0], None, epsilon_schedule(CARTPOLE)

@@ -10,7 +10,12 @@ import pytest
 
 from rlcourse import fast
 from rlcourse.core.config import QLearningConfig
-from rlcourse.core.environments import CARTPOLE_BOUNDS, config_for, make_env
+from rlcourse.core.environments import (
+    CARTPOLE_BOUNDS,
+    config_for,
+    make_env,
+    unsupported_reason,
+)
 from rlcourse.core.exploration import agent_rng, epsilon_schedule
 from rlcourse.core.tiles import TileCoder
 from rlcourse.core.training import train_one_tile_episode
@@ -260,8 +265,8 @@ def test_learning_progress_judges_each_checkpoint_like_evaluate():
 
 @needs_numba
 def test_the_grid_too_runs_fast_with_a_longer_time_limit():
-    assert fast.supports("MountainCar-v0", {"max_episode_steps": 1000})
-    assert not fast.supports(
+    assert unsupported_reason("MountainCar-v0", {"max_episode_steps": 1000}) is None
+    assert unsupported_reason(
         "MountainCar-v0", {"max_episode_steps": 1000, "goal_velocity": 0.1}
     )
     config = dataclasses.replace(config_for("MountainCar-v0"), episodes=5)

@@ -176,9 +176,6 @@ def train_dyna_episode(
 def nondeterminism(env: gym.Env) -> str | None:
     """Why a model that keeps one outcome per pair is wrong for ``env``, or None.
 
-    None for a world whose table ``P`` gives every pair one outcome (the mazes,
-    CliffWalking); otherwise the reason, naming a pair with several outcomes.
-
     Example:
         >>> print(nondeterminism(gym.make("FrozenLake-v1", is_slippery=False)))
         None

@@ -315,9 +315,16 @@ def unsupported_reason(env_id: str, env_kwargs: dict[str, Any] | None) -> str | 
     return None
 
 
-def check_supported(env_id: str, env_kwargs: dict[str, Any] | None) -> None:
-    """Raise a ValueError saying why, unless the fast engine reproduces it."""
-    reason = unsupported_reason(env_id, env_kwargs)
+def check_supported(
+    env_id: str,
+    env_kwargs: dict[str, Any] | None,
+    unsupported: Callable[
+        [str, dict[str, Any] | None], str | None
+    ] = unsupported_reason,
+) -> None:
+    """Raise a ValueError saying why, unless the fast engine reproduces it
+    (``unsupported``: a kernel's reasons, by default Q-learning's)."""
+    reason = unsupported(env_id, env_kwargs)
     if reason is not None:
         raise ValueError(
             f"engine='fast' cannot run {env_id!r} with env_kwargs={env_kwargs!r}: "

@@ -168,7 +168,6 @@ class Explorer(widgets.VBox):
     for slippery ice. An error is shown in its status line rather than raised.
 
     Args:
-        env_id: The Gymnasium environment.
         config: The starting (and "reset") values; None takes the preset.
         seeds: The seeds trained at every change: one int, or several.
         controls: Names from :data:`~rlcourse.explorer.controls.CONTROLS`: config

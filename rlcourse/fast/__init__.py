@@ -23,7 +23,7 @@ Example:
 from __future__ import annotations
 
 from rlcourse.fast._jit import IMPORT_ERROR
-from rlcourse.fast.engine import PHYSICS, supports
+from rlcourse.fast.engine import PHYSICS
 from rlcourse.fast.maximization_bias import maximization_bias_runs
 from rlcourse.fast.parallel import FastEvaluation, FastRun, evaluate_greedy, train_seeds
 
@@ -35,7 +35,6 @@ __all__ = [
     "evaluate_greedy",
     "import_error",
     "maximization_bias_runs",
-    "supports",
     "train_seeds",
 ]
 

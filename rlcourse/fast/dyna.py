@@ -24,7 +24,7 @@ import numpy as np
 
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.dyna import planning_rng
-from rlcourse.core.environments import FACTS, make_env, time_limit
+from rlcourse.core.environments import FACTS, check_supported, make_env, time_limit
 from rlcourse.core.environments import unsupported_reason as toy_text_reason
 from rlcourse.core.exploration import agent_rng
 from rlcourse.core.mazes import MAZES, MazeEnv, transitions
@@ -237,9 +237,7 @@ def train_seeds(
 ) -> FastRun:
     """Train Dyna-Q per seed as :func:`rlcourse.engines.train`'s reference
     engine would, on threads in chunks (see :func:`rlcourse.fast.train_seeds`)."""
-    reason = unsupported_reason(env_id, env_kwargs)
-    if reason is not None:
-        raise ValueError(f"the fast Dyna engine cannot run {env_id!r}: {reason}")
+    check_supported(env_id, env_kwargs, unsupported_reason)
     arrays = world(env_id, env_kwargs)
     say_if_compiling(train_episodes, f"Dyna-Q on {env_id}")
     seeds = [int(s) for s in seeds]

@@ -1,16 +1,15 @@
-"""CartPole and MountainCar compiled: which the fast engine reproduces
-(:data:`PHYSICS`, :func:`supports`), and whole episodes of
+"""CartPole and MountainCar compiled (:data:`PHYSICS`): whole episodes of
 :mod:`rlcourse.core.training`'s loop on them.
 """
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple, cast
+from typing import NamedTuple, cast
 
 import gymnasium as gym
 import numpy as np
 
-from rlcourse.core.environments import FACTS, unsupported_reason
+from rlcourse.core.environments import FACTS
 from rlcourse.fast import cartpole, mountaincar
 from rlcourse.fast._jit import jit
 from rlcourse.fast.agent import (
@@ -48,16 +47,6 @@ PHYSICS = {
     for env_id, f in FACTS.items()
     if f.fast in _KERNELS
 }
-
-
-def supports(env_id: str, env_kwargs: dict[str, Any] | None = None) -> bool:
-    """Whether the fast engine reproduces ``gym.make(env_id, **env_kwargs)``.
-
-    Example:
-        >>> supports("FrozenLake-v1", {"is_slippery": False}), supports("Acrobot-v1")
-        (True, False)
-    """
-    return unsupported_reason(env_id, env_kwargs) is None
 
 
 @jit

@@ -158,10 +158,8 @@ def _run_in_turn(jobs: Sequence[Callable[[], None]]) -> None:
 def _run_all(
     pool: ThreadPoolExecutor, threads: int, jobs: Sequence[Callable[[], None]]
 ) -> bool:
-    """Run ``jobs`` on the pool's ``threads``; return whether a Ctrl-C came.
-
-    A Ctrl-C does not abandon them: a half-run chunk leaves tables ahead of returns.
-    """
+    """Run ``jobs`` on the pool's ``threads``, to the end even after a Ctrl-C (a
+    half-run chunk would leave tables ahead of returns); return whether one came."""
     size = -(-len(jobs) // (TASKS_PER_THREAD * threads))  # ceiling division
     tasks = [jobs[i : i + size] for i in range(0, len(jobs), size)]
     futures = [pool.submit(_run_in_turn, task) for task in tasks]

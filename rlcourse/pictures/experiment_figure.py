@@ -1,7 +1,6 @@
-"""The explorer's figure, built once and redrawn in place at each slider change,
-its axis limits round numbers kept while the data fit them (limits recomputed
-from each result would jump, -2,500 then -3,000), so that two settings compare
-by eye.
+"""The explorer's figure, redrawn in place at each slider change, its axis limits
+round numbers kept while the data fit them (limits recomputed from each result
+would jump, -2,500 then -3,000), so that two settings compare by eye.
 
 Example (it draws in memory, with no display):
     >>> from rlcourse.core.config import QLearningConfig
