@@ -38,11 +38,10 @@ def record_guess(
         choices: The words the question accepts; with none, only numbers.
         between: The numbers accepted, ``(low, high)``, both included; None
             for any finite number if ``choices`` is empty, else for none.
-        whole: Accept whole numbers only (a count of seeds, say).
+        whole: Accept whole numbers only (a count of seeds, say), as ints.
 
     Returns:
-        None for a blank guess, the choice as written (spaces around it
-        dropped), or the number (an int when ``whole``).
+        None for a blank guess, the choice (stripped), or the number.
 
     Raises:
         TypeError: For a guess of the wrong kind, saying what is accepted.

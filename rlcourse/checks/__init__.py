@@ -1,14 +1,12 @@
 """Checks for the notebooks' exercises: run a student's function on known cases.
 
 An exercise cell is followed by ``checks.check_q_update(q_update)`` (the
-function itself, not a call of it). Each check runs the function on cases
-whose answers come from the package and returns a true :class:`Verdict`
-(``✓ q_update passes all 8 checks``); raises :class:`ExerciseError` naming the
-case, the input, the expected and the got, with a hint (also when ``fn`` is,
-wraps or calls the package's answer); or, while ``fn`` still raises
-``NotImplementedError``, returns a false Verdict (an ExerciseError under
-nbgrader). Each case has 10 s; the modules refuse new values; a determined
-student can still cheat.
+function itself, not a call of it). Each check runs it on cases whose answers
+come from the package: a true :class:`Verdict` (``✓ q_update passes all 8
+checks``), an :class:`ExerciseError` naming the case, the input, the expected
+and the got, with a hint (also for the package's own answer), or, while it
+raises ``NotImplementedError``, a false Verdict. Each case has 10 s; the
+modules refuse new values; a determined student can still cheat.
 
 One module per family of exercises, their machinery in :mod:`._framework`. They
 may import the core, the fast engine and :mod:`rlcourse.engines`; never the

@@ -2,13 +2,12 @@
 
 Three grids of 6 rows by 9 columns (``S`` the start, ``G`` the goal, ``#`` a
 wall), registered as :data:`MAZES`: the Dyna maze (Example 8.1), and the
-blocking and shortcut mazes (Examples 8.2 and 8.3), which change once, after
-that many steps since the maze was made (:attr:`MazeEnv.total_steps`: the x
-axis of Figures 8.4 and 8.5). A move into a wall or off the grid stays put;
-only the step into G pays (1) and ends the episode. An observation is the cell
-``row * 9 + column``, walls included, so the numbers never change when a wall
-moves. The maps agree with ShangtongZhang's reproduction
-(github.com/ShangtongZhang/reinforcement-learning-an-introduction).
+blocking and shortcut mazes (Examples 8.2 and 8.3), which change once
+(:attr:`MazeEnv.total_steps`: the x axis of Figures 8.4 and 8.5). A move into a
+wall or off the grid stays put; only the step into G pays (1) and ends the
+episode. An observation is the cell ``row * 9 + column``, walls included, so
+the numbers never change when a wall moves. The maps agree with ShangtongZhang's
+reproduction (github.com/ShangtongZhang/reinforcement-learning-an-introduction).
 """
 
 from __future__ import annotations

@@ -5,9 +5,8 @@ result, the instructor runs ``python -m rlcourse.teaching.announced precompute
 lesson04.zip CartPole-v1 '{"alpha": 0.3}'`` once and points the kernels at the
 zip (``RLCOURSE_ANNOUNCED``, or an explorer's ``announced``). :func:`load_announced`
 refuses a file this user could have planted (under Zero to JupyterHub every
-student is user 1000), then believes nothing: each field is checked, all members
-read within one budget of bytes, each evaluation, training prefix and picture
-made again.
+student is user 1000), then checks every field within one budget of bytes and
+re-plays each evaluation, training prefix and picture.
 
 Example:
     >>> import pathlib, tempfile
