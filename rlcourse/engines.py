@@ -22,6 +22,7 @@ from rlcourse.core import dyna
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.discretization import Discretizer
 from rlcourse.core.environments import (
+    Reasons,
     Resolved,
     check_supported,
     config_or_preset,
@@ -66,9 +67,7 @@ def choose_engine(
     env_id: str,
     env_kwargs: dict[str, Any] | None,
     *,
-    unsupported: Callable[
-        [str, dict[str, Any] | None], str | None
-    ] = unsupported_reason,
+    unsupported: Reasons = unsupported_reason,
 ) -> str:
     """Resolve ``engine`` to ``"gymnasium"`` or ``"fast"``.
 

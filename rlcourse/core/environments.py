@@ -315,12 +315,14 @@ def unsupported_reason(env_id: str, env_kwargs: dict[str, Any] | None) -> str | 
     return None
 
 
+#: Says why a kernel cannot run ``(env_id, env_kwargs)``, or None if it can.
+Reasons = Callable[[str, dict[str, Any] | None], str | None]
+
+
 def check_supported(
     env_id: str,
     env_kwargs: dict[str, Any] | None,
-    unsupported: Callable[
-        [str, dict[str, Any] | None], str | None
-    ] = unsupported_reason,
+    unsupported: Reasons = unsupported_reason,
 ) -> None:
     """Raise a ValueError saying why, unless the fast engine reproduces it
     (``unsupported``: a kernel's reasons, by default Q-learning's)."""
