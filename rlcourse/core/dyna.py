@@ -117,7 +117,6 @@ def dyna_q_step(
 
     ``q`` and ``model`` are updated in place; ``rng`` is the planning generator
     (:func:`planning_rng`), ``kappa`` Dyna-Q+'s bonus weight (0: Dyna-Q).
-    Returns the TD error of the real step's update.
 
     Example:
         >>> q, model = np.zeros((3, 2)), Model(3, 2)
