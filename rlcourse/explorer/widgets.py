@@ -168,15 +168,18 @@ class Explorer(widgets.VBox):
     for slippery ice. An error is shown in its status line rather than raised.
 
     Args:
+        env_id: The Gymnasium environment.
         config: The starting (and "reset") values; None takes the preset.
         seeds: The seeds trained at every change: one int, or several.
         controls: Names from :data:`~rlcourse.explorer.controls.CONTROLS`: config
             fields (``"bins"`` is ignored for a discrete observation space)
             and keyword arguments of the environment (``"is_slippery"``).
+        eval_episodes: Greedy evaluation episodes per seed.
         engine: The training engine, passed to :func:`~rlcourse.engines.train`.
         window: Episodes in the learning curves' rolling mean.
         env_kwargs: Keyword arguments for ``gymnasium.make`` (where the
             checkboxes start).
+        figsize: The figure's width and height in inches.
         cache_bytes: The memory kept for settings already shown: going back to
             one shows it again from memory, with no training.
         announced: An announced-settings file (:mod:`rlcourse.teaching.announced`);
