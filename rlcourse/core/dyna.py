@@ -117,7 +117,6 @@ def dyna_q_step(
 
     ``q`` and ``model`` are updated in place; ``rng`` is the planning generator
     (:func:`planning_rng`), ``kappa`` Dyna-Q+'s bonus weight (0: Dyna-Q).
-    Returns the TD error of the real step's update.
 
     Example:
         >>> q, model = np.zeros((3, 2)), Model(3, 2)
@@ -175,9 +174,6 @@ def train_dyna_episode(
 
 def nondeterminism(env: gym.Env) -> str | None:
     """Why a model that keeps one outcome per pair is wrong for ``env``, or None.
-
-    None for a world whose table ``P`` gives every pair one outcome (the mazes,
-    CliffWalking); otherwise the reason, naming a pair with several outcomes.
 
     Example:
         >>> print(nondeterminism(gym.make("FrozenLake-v1", is_slippery=False)))
