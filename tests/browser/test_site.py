@@ -526,6 +526,8 @@ def test_display_equations_fit_on_a_desktop_and_scroll_on_a_phone(
     page = context.new_page()
     try:
         page.goto(f"{site_url}/{name}.html", wait_until="networkidle")
+        # MathJax's script may still be starting on a busy machine
+        page.wait_for_function("() => window.MathJax?.startup?.promise")
         page.evaluate("async () => { await MathJax.startup.promise; }")
         for width in (*EQUATION_WIDTHS, 390):
             page.set_viewport_size({"width": width, "height": 900})
