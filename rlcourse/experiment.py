@@ -58,6 +58,15 @@ class Experiment:
         note = self.looping_note()
         return f"{line}; {note}" if note else line
 
+    def engines(self) -> str:
+        """Which engine trained and who refereed the evaluation: ``trained on the
+        fast engine; evaluated: fast engine; 1 of 20 episodes per seed replayed on
+        gym.make: identical``."""
+        return (
+            f"trained on the {self.result.engine} engine; evaluated: "
+            f"{self.evaluation.referee}"
+        )
+
     def looping_note(self) -> str:
         """Words for seeds whose greedy policy never ends an episode, else "".
 

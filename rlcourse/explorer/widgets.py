@@ -402,8 +402,7 @@ def details_line(
         "announced": "announced by the instructor, trained beforehand; draw {draw:.2f}",
     }[source]
     line = (
-        f"trained on the {experiment.result.engine} engine; evaluated: "
-        f"{experiment.evaluation.referee}. "
+        f"{experiment.engines()}. "
         + "{total:.2f} s: ".format(**seconds)
         + timing.format(**seconds)
     )

@@ -572,11 +572,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         window=args.window,
     )
     for setting, experiment in zip(settings, experiments, strict=True):
-        result, evaluation = experiment.result, experiment.evaluation
-        print(
-            f"{json.dumps(setting)}: {experiment.summary()} (trained on the "
-            f"{result.engine} engine; evaluated: {evaluation.referee})"
-        )
+        print(f"{json.dumps(setting)}: {experiment.summary()} ({experiment.engines()})")
     print(f"wrote {len(experiments)} settings to {args.file}")
 
 
