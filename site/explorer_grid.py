@@ -14,8 +14,8 @@ settings out ahead of time, in four steps:
    :data:`LESSON_VALUES`: α in steps of 0.1, a few γ, the bins or tilings the
    lesson compares), always with the explorer's starting value.
 3. **Compute.** Every combination (:func:`grid`) is trained, evaluated and
-   drawn by :func:`rlcourse.teaching.announced.precompute`, with the explorer's own
-   seeds, episodes, evaluation and figure size (:func:`compute_chunk`, in
+   drawn as a new kernel explorer at that setting would, with the explorer's
+   own seeds, episodes, evaluation and figure size (:func:`compute_chunk`, in
    worker processes). Each setting keeps its explorer figure (the PNG a kernel
    explorer at that setting shows, bit for bit), its status line and its alt
    text.
@@ -42,8 +42,6 @@ import itertools
 import json
 import math
 import os
-import tempfile
-import zipfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -136,8 +134,7 @@ SETUP = (
 #: Most settings one explorer may have on the site (its grid's product).
 MAX_GRID = 256
 
-#: Settings per call of :func:`~rlcourse.teaching.announced.precompute`: one
-#: worker's job.
+#: Settings in one worker's job.
 CHUNK = 12
 
 
@@ -448,8 +445,7 @@ def setting_of(description: Mapping, values: Mapping) -> tuple[Any, dict, dict]:
         :class:`~rlcourse.core.config.QLearningConfig`, exactly as the explorer's
         controls describe it (:func:`rlcourse.explorer.controls.apply`), the keyword
         arguments for ``gymnasium.make``, and the config's fields that differ
-        from the starting config (what :func:`~rlcourse.teaching.announced.precompute`
-        is given).
+        from the starting config.
     """
     from rlcourse.core.config import QLearningConfig
     from rlcourse.explorer.controls import apply
@@ -466,43 +462,26 @@ def setting_of(description: Mapping, values: Mapping) -> tuple[Any, dict, dict]:
 
 
 def jobs(description: Mapping, controls: Sequence[SiteControl]) -> list[list]:
-    """The grid, cut into :func:`compute_chunk`'s jobs: ``[(index, values), ...]``.
-
-    Each job holds at most :data:`CHUNK` settings, all with the same
-    environment keyword arguments (one ``precompute`` call each).
-    """
-    groups: dict[str, list] = {}
-    for index, values in enumerate(grid(controls)):
-        _, env_kwargs, _ = setting_of(description, values)
-        groups.setdefault(json.dumps(env_kwargs, sort_keys=True), []).append(
-            (index, _plain(values))
-        )
-    return [
-        group[start : start + CHUNK]
-        for group in groups.values()
-        for start in range(0, len(group), CHUNK)
-    ]
+    """The grid, cut into :func:`compute_chunk`'s jobs of at most :data:`CHUNK`
+    settings: ``[(index, values), ...]``."""
+    settings = [(index, _plain(values)) for index, values in enumerate(grid(controls))]
+    return [settings[start : start + CHUNK] for start in range(0, len(settings), CHUNK)]
 
 
 def quiet_worker() -> None:
-    """Start a worker process with no progress bars (tqdm reads TQDM_DISABLE).
-
-    ``precompute`` trains with a bar that shows after 2 s; a build log with
-    two workers' bars interleaved says nothing the page counts do not.
-    """
+    """Start a worker process with no progress bars (tqdm reads TQDM_DISABLE)."""
     os.environ["TQDM_DISABLE"] = "1"
 
 
 def compute_chunk(description: Mapping, job: Sequence, folder: str) -> list[dict]:
     """Train, evaluate and draw some settings of a grid; store their figures.
 
-    The settings go through :func:`rlcourse.teaching.announced.precompute` with the
-    explorer's seeds, evaluation episodes, engine, window and figure size;
-    each one's PNG is read back from the file it wrote, as it stores it (or
-    drawn again where the explorer adds a map the stored picture leaves out:
-    a tile explorer at ``tilings=1``), and written to ``folder`` under its
-    SHA-256 (equal figures share a file).
-    Its alt text is the same figure's description, drawn again (no render).
+    Each setting is what a new kernel explorer at those control values shows:
+    :func:`rlcourse.experiment.run_experiment` with the explorer's seeds,
+    evaluation episodes, engine and environment, drawn once on a new
+    :class:`~rlcourse.pictures.experiment_figure.ExperimentFigure` of its size
+    and window. The PNG is written to ``folder`` under its SHA-256 (equal
+    figures share a file); its alt text is the same drawing's description.
 
     Args:
         description: What :func:`describe` returned.
@@ -515,9 +494,11 @@ def compute_chunk(description: Mapping, job: Sequence, folder: str) -> list[dict
     Raises:
         ValueError: If this process would draw otherwise than the kernel's
             explorer (another size, dpi or projector scale).
+        KeyboardInterrupt: If a training was interrupted (a part of one is
+            not shown).
     """
+    from rlcourse.experiment import run_experiment
     from rlcourse.pictures.experiment_figure import DPI, ExperimentFigure
-    from rlcourse.teaching.announced import precompute
 
     figsize = tuple(description["figsize"])
     drawn_as = ExperimentFigure(figsize=figsize, dpi=DPI).drawn_as(
@@ -528,35 +509,25 @@ def compute_chunk(description: Mapping, job: Sequence, folder: str) -> list[dict
             f"the site would draw {description['env_id']}'s explorer as {drawn_as}, "
             f"its kernel as {description['drawn_as']}: the figures would differ"
         )
-    settings = [setting_of(description, _tuples_in(v))[2] for _, v in job]
-    env_kwargs = setting_of(description, _tuples_in(job[0][1]))[1]  # the job's own
-    with tempfile.TemporaryDirectory() as scratch:
-        path = Path(scratch) / "grid.zip"
-        experiments = precompute(
-            path,
-            description["env_id"],
-            settings,
-            setting_of(description, {})[0],
-            seeds=description["seeds"],
-            eval_episodes=description["eval_episodes"],
-            engine=description["engine"],
-            env_kwargs=env_kwargs,
-            window=description["window"],
-            figsize=figsize,
-        )
-        with zipfile.ZipFile(path) as archive:
-            index = json.loads(archive.read("index.json"))
-            pngs = [archive.read(entry["png"]) for entry in index["settings"]]
     rows = []
-    for (k, _), experiment, png in zip(job, experiments, pngs, strict=True):
+    for k, values in job:
+        config, env_kwargs, _ = setting_of(description, _tuples_in(values))
+        experiment = run_experiment(
+            description["env_id"],
+            config,
+            tuple(description["seeds"]),
+            description["engine"],
+            description["eval_episodes"],
+            env_kwargs=env_kwargs,
+            progress=False,
+        )
+        if experiment.result.interrupted:
+            raise KeyboardInterrupt
         picture = ExperimentFigure(
             figsize=figsize, dpi=DPI, grid_maps=description["grid_maps"]
         )
         picture.draw(experiment, window=description["window"])
-        if not picture.draws_as_default(experiment):
-            # The stored picture leaves out the map this explorer adds (a tile
-            # explorer at tilings=1): the kernel's explorer draws it anew too.
-            png = picture.png()
+        png = picture.png()
         name = hashlib.sha256(png).hexdigest()[:20] + ".png"
         (Path(folder) / name).write_bytes(png)
         rows.append(
