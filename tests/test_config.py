@@ -5,6 +5,7 @@ import pytest
 
 from rlcourse.core.config import CONSTRAINTS, OPTIONAL, QLearningConfig
 from rlcourse.core.environments import CARTPOLE_BOUNDS, FACTS, config_for
+from tests.test_validation import accepts
 
 
 @pytest.mark.parametrize(
@@ -159,13 +160,13 @@ def test_values_outside_the_table_are_refused_with_the_field_and_range(field, va
         QLearningConfig(**{field: value})
     message = str(info.value)
     assert f"`{field}`" in message and str(CONSTRAINTS[field]) in message
-    assert value not in CONSTRAINTS[field]
+    assert not accepts(CONSTRAINTS[field], value)
 
 
 @pytest.mark.parametrize(("field", "value"), GOOD_VALUES)
 def test_values_inside_the_table_are_accepted(field, value):
     assert getattr(QLearningConfig(**{field: value}), field) == value
-    assert value in CONSTRAINTS[field]
+    assert accepts(CONSTRAINTS[field], value)
 
 
 @pytest.mark.parametrize("field", list(CONSTRAINTS))

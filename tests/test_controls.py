@@ -15,6 +15,7 @@ from rlcourse.explorer.controls import (
     check_controls,
     starting_values,
 )
+from tests.test_validation import accepts
 
 CLIFF = config_for("CliffWalking-v1")
 CARTPOLE = config_for("CartPole-v1")
@@ -29,7 +30,8 @@ def test_open_bounds_come_from_the_constraints_one_step_inside():
         assert control.high is None and fitted.high == interval.high == 1.0
     omega = CONTROLS["omega"].fit(0.8)
     assert omega.low == 0.51  # 0.5 is excluded: the slider starts a step above
-    assert 0.5 not in CONSTRAINTS["omega"] and omega.low in CONSTRAINTS["omega"]
+    assert not accepts(CONSTRAINTS["omega"], 0.5)
+    assert accepts(CONSTRAINTS["omega"], omega.low)
     assert CONTROLS["epsilon_end"].fit(0.1).low == CONSTRAINTS["epsilon_end"].low
     episodes = CONTROLS["episodes"].fit(500)  # episodes >= 1, on the value's grid
     assert 1 <= episodes.low < 1 + episodes.step and (500 - episodes.low) % 25 == 0

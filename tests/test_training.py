@@ -230,7 +230,7 @@ def test_auto_falls_back_where_the_fast_engine_cannot_run_and_says_why():
     # auto goes to the reference engine, which refuses the missing limit clearly
     with pytest.raises(ValueError, match="no time limit, so an episode could run"):
         train("CliffWalking-v1", CLIFF, env_kwargs=no_limit)
-    with pytest.raises(ValueError, match="only with gym.make's default arguments"):
+    with pytest.raises(ValueError, match=r"env_kwargs \['max_episode_steps'\] only"):
         train("CartPole-v1", engine="fast", env_kwargs={"sutton_barto_reward": True})
 
 

@@ -13,6 +13,15 @@ from rlcourse.core.validation import MAX_TABLE_BYTES, Interval
 from rlcourse.engines import train
 
 
+def accepts(interval: Interval, value) -> bool:
+    """Whether ``interval.check`` takes ``value``."""
+    try:
+        interval.check(value)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 @pytest.mark.parametrize(
     ("low_open", "high_open", "text", "inside", "outside"),
     [
@@ -25,8 +34,8 @@ from rlcourse.engines import train
 def test_interval_ends(low_open, high_open, text, inside, outside):
     interval = Interval("x", float, 0, 1, low_open=low_open, high_open=high_open)
     assert str(interval) == text
-    assert all(v in interval for v in inside)
-    assert not any(v in interval for v in outside)
+    assert all(accepts(interval, v) for v in inside)
+    assert not any(accepts(interval, v) for v in outside)
     with pytest.raises(ValueError, match=f"`x` must be in {re.escape(text)}"):
         interval.check(outside[0])
 

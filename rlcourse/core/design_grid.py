@@ -1,14 +1,12 @@
 """A grid for designing an MDP: which discount, slip and living reward give which route.
 
-After the "discount grid" of UC Berkeley's CS188, project 3 (question 3), drawn
-by :func:`picture`: from the start ``S``, a close exit (+1), a distant one
-(+10), walls ``#`` and a bottom row of cliff (-10). A step into an exit or the
-cliff pays its number and ends the episode; every other step pays the **living
-reward**. A move goes as meant with probability ``1 - noise`` and slips to each
-side with ``noise / 2``; a cell is ``row * 5 + column``. The **route** of
-``(gamma, noise, living_reward)`` is the path the greedy policy of ``q_*``
-*means* to take from S, named by how it ends (:data:`ROUTES`) and whether it
-walks beside the cliff.
+After the "discount grid" of UC Berkeley's CS188, project 3 (question 3):
+:data:`MAP`, drawn by :func:`picture`. A step into an exit or the cliff pays its
+number and ends the episode; every other step pays the **living reward**. A move
+goes as meant with probability ``1 - noise`` and slips to each side with
+``noise / 2``. The **route** of ``(gamma, noise, living_reward)`` is the path the
+greedy policy of ``q_*`` *means* to take from S, named by how it ends
+(:data:`ROUTES`) and whether it walks beside the cliff.
 
 Example:
     >>> found = optimal_route(gamma=0.9, noise=0.0, living_reward=0.0)

@@ -1,9 +1,9 @@
 """Double Q-learning (Sutton & Barto, section 6.7), and the maximization bias.
 
-Q-learning's target ``r + gamma * max_a' Q(s', a')`` uses the *same* noisy
-estimates to pick the best next action and to value it, so the estimate that
-happens to be too high wins: the *maximization bias*. Double Q-learning keeps
-two tables, one picks while the other evaluates; a coin chooses which to update:
+Q-learning's target ``r + gamma * max_a' Q(s', a')`` picks and values the next
+action with the *same* noisy estimates, so one too high wins: the *maximization
+bias*. Double Q-learning keeps two tables, one picks while the other evaluates;
+a coin chooses which to update:
 
 .. math::
 
@@ -11,8 +11,8 @@ two tables, one picks while the other evaluates; a coin chooses which to update:
     Q_1(s, a) \\leftarrow Q_1(s, a) + \\alpha \\bigl[r + \\gamma\\, Q_2(s', a^*)
     \\cdot (1 - \\text{terminated}) - Q_1(s, a)\\bigr]
 
-and the same with 1 and 2 swapped (Sutton & Barto 2nd ed., equation 6.10).
-:func:`max_estimates` shows the bias, and the double target's underestimate.
+and the same with 1 and 2 swapped (equation 6.10). :func:`max_estimates` shows
+the bias, and the double target's underestimate.
 """
 
 from __future__ import annotations

@@ -1,14 +1,13 @@
 """Dyna-Q and Dyna-Q+: Q-learning that also learns from a model (S&B chapter 8).
 
-Each real step teaches twice, as in the boxed algorithm of section 8.2:
-(d) *direct RL*, the Q-learning update of the step; (e) *model learning*,
-``Model(s, a) <- (r, s', terminated)``; (f) *planning*, ``n`` more Q-learning
-updates on pairs drawn from experience, with the outcome the model remembers.
-With ``n = 0`` this is Q-learning, to the last bit. The model keeps the last
-outcome of each pair, so training refuses a stochastic world
+Each real step runs the boxed algorithm of section 8.2: (d) *direct RL*, its
+Q-learning update; (e) *model learning*, ``Model(s, a) <- (r, s', terminated)``;
+(f) *planning*, ``n`` more Q-learning updates on pairs drawn from experience,
+with the outcome the model remembers (``n = 0``: Q-learning, to the last bit).
+The model keeps one outcome per pair, so training refuses a stochastic world
 (:func:`nondeterminism`). **Dyna-Q+** (section 8.3) adds ``kappa * sqrt(tau)``
 to each planned reward, ``tau`` the real steps since the pair was last tried.
-Planning draws from its own generator, :func:`planning_rng`, so the real
+Planning draws from its own generator (:func:`planning_rng`), so the real
 trajectory cannot depend on ``n`` until the values do.
 """
 

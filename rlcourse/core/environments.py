@@ -22,12 +22,7 @@ from rlcourse.core.config import QLearningConfig
 from rlcourse.core.discretization import Discretizer
 from rlcourse.core.mazes import MOVES
 from rlcourse.core.tiles import TileCoder
-from rlcourse.core.validation import (
-    INT64_MAX,
-    check_env_kwargs,
-    check_int,
-    table_shape,
-)
+from rlcourse.core.validation import INT64_MAX, check_env_kwargs, check_int, table_shape
 
 #: The step limit of environments that have none of their own (CliffWalking-v1),
 #: so that a policy walking in circles cannot hang a notebook.
@@ -249,17 +244,6 @@ def time_limit(env: gym.Env) -> int | None:
     return env.spec.max_episode_steps if env.spec is not None else None
 
 
-def spec_time_limit(env_id: str, env_kwargs: dict | None = None) -> int | None:
-    """``max_episode_steps`` of ``env_kwargs``, else of the registered spec.
-
-    Example:
-        >>> spec_time_limit("MountainCar-v0", {"max_episode_steps": 10_000})
-        10000
-    """
-    limit = (env_kwargs or {}).get("max_episode_steps")
-    return gym.spec(env_id).max_episode_steps if limit is None else int(limit)
-
-
 def reward_threshold(env_id: str) -> float | None:
     """The ``reward_threshold`` of the registered spec: the "solved" level.
 
@@ -299,11 +283,6 @@ def unsupported_reason(env_id: str, env_kwargs: dict[str, Any] | None) -> str | 
         supported = [k for k, f in FACTS.items() if f.fast]
         return f"{env_id!r} is not one of the supported environments {supported}"
     extra = sorted(set(env_kwargs) - facts.fast_kwargs - {"max_episode_steps"})
-    if extra and not facts.fast_kwargs:
-        return (
-            f"{env_id} is supported only with gym.make's default arguments "
-            f"(and max_episode_steps), got env_kwargs={env_kwargs!r}"
-        )
     if extra:
         allowed = sorted(facts.fast_kwargs | {"max_episode_steps"})
         return f"{env_id} is supported with the env_kwargs {allowed} only, got {extra}"

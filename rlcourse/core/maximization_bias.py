@@ -7,9 +7,8 @@ Two non-terminal states, **A = 0** (where every episode starts) and **B = 1**::
 
 B has *many* actions (10 here, as in ShangtongZhang's reproduction). Left is
 worth -0.1, right 0, but ``max_a Q(B, a)`` picks whichever of B's actions paid
-well so far, so Q-learning goes left far too often (Figure 6.5;
-:mod:`rlcourse.core.double_q`). ``info["action_mask"]`` (int8, as Taxi's)
-allows only :data:`LEFT` and :data:`RIGHT` in A; every learner honours it.
+well so far, so Q-learning goes left far too often (Figure 6.5; see
+:mod:`rlcourse.core.double_q`). A's mask allows only :data:`LEFT` and :data:`RIGHT`.
 
 Example:
     >>> import rlcourse  # registers the environment

@@ -1,7 +1,7 @@
 """Planning: the exact optimal Q-table of a toy-text world, by value iteration.
 
 Q-learning *samples* the Bellman optimality equation; value iteration applies
-it exactly, because the toy-text environments publish their whole model:
+it exactly, from the model a toy-text environment publishes:
 ``env.unwrapped.P[s][a]`` lists ``(probability, next_state, reward, terminated)``.
 
 .. math::
@@ -10,8 +10,7 @@ it exactly, because the toy-text environments publish their whole model:
     \\bigl[r + \\gamma \\max_{a'} q_*(s', a') \\cdot (1 - \\text{terminated})\\bigr]
 
 Value iteration (Sutton & Barto, 2nd ed., section 4.4) applies the right-hand
-side to a zero table until it stops changing: the ground truth the notebooks
-measure Q-learning against (:func:`q_error`).
+side to a zero table until it stops changing: :func:`q_error`'s ground truth.
 """
 
 from __future__ import annotations
@@ -67,11 +66,7 @@ def transition_arrays(env_or_P: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def value_iteration(
-    env_or_P: Any,
-    gamma: float,
-    *,
-    tol: float = 1e-10,
-    max_iterations: int = 10_000,
+    env_or_P: Any, gamma: float, *, tol: float = 1e-10, max_iterations: int = 10_000
 ) -> np.ndarray:
     """The optimal Q-table ``q_*``, by value iteration on the environment's model.
 

@@ -5,11 +5,10 @@
     Q(s, a) \\leftarrow Q(s, a) + \\alpha \\bigl[r + \\gamma \\max_{a'} Q(s', a')
     \\cdot (1 - \\text{terminated}) - Q(s, a)\\bigr]
 
-The bracket is the *TD error*: how far the TD target ``r + gamma * max Q[s']``
-lies from the old estimate. Only a *terminal* transition has no future; an
-episode cut by a time limit is *truncated* and still bootstraps. Treating
-truncation as terminal teaches that step 500 of CartPole is a cliff
-(``QLearningConfig(truncation_is_terminal=True)`` reproduces that error).
+The bracket is the *TD error*, from the old estimate to the TD target
+``r + gamma * max Q[s']``. Only a *terminal* transition has no future: an episode
+cut by a time limit is *truncated* and still bootstraps (treating it as terminal,
+``truncation_is_terminal=True``, teaches that step 500 of CartPole is a cliff).
 """
 
 from __future__ import annotations

@@ -128,8 +128,8 @@ class Interval:
 
     Example:
         >>> alpha = Interval("alpha", float, 0, 1, low_open=True)
-        >>> str(alpha), alpha.check(np.float64(0.5)), 0 in alpha
-        ('(0, 1]', 0.5, False)
+        >>> str(alpha), alpha.check(np.float64(0.5))
+        ('(0, 1]', 0.5)
     """
 
     name: str
@@ -164,13 +164,6 @@ class Interval:
         low, high, low_open, high_open = self._ends()
         return check_range(self.name, value, low, high,
                            low_open=low_open, high_open=high_open)  # fmt: skip
-
-    def __contains__(self, value) -> bool:
-        try:
-            self.check(value)
-        except (TypeError, ValueError):
-            return False
-        return True
 
     def __str__(self) -> str:
         return _ints(*self._ends()) if self.kind is int else _interval(*self._ends())

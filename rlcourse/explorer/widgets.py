@@ -168,7 +168,6 @@ class Explorer(widgets.VBox):
     for slippery ice. An error is shown in its status line rather than raised.
 
     Args:
-        env_id: The Gymnasium environment.
         config: The starting (and "reset") values; None takes the preset.
         seeds: The seeds trained at every change: one int, or several.
         controls: Names from :data:`~rlcourse.explorer.controls.CONTROLS`: config
@@ -179,7 +178,6 @@ class Explorer(widgets.VBox):
         window: Episodes in the learning curves' rolling mean.
         env_kwargs: Keyword arguments for ``gymnasium.make`` (where the
             checkboxes start).
-        figsize: The figure's width and height in inches.
         cache_bytes: The memory kept for settings already shown: going back to
             one shows it again from memory, with no training.
         announced: An announced-settings file (:mod:`rlcourse.teaching.announced`);
@@ -187,7 +185,6 @@ class Explorer(widgets.VBox):
 
     Attributes:
         sliders: Control name -> widget (``"bins[0]"``, ``"bins[1]"``, ...).
-        config, env_kwargs: What the controls describe now.
         status, details: The student's summary or the error, in an ARIA live
             region; its tooltip, for instructors and tests.
         image, png, error: The figure as an ``<img>`` with alt text, its PNG
@@ -410,8 +407,7 @@ def details_line(
 
 
 def _shown_value(widget: widgets.Widget) -> Any:
-    """A control's value as its readout shows it (a browser may send
-    0.30000000000000004 for 0.3: the same setting must find its result)."""
+    """The value its readout shows: a browser may send 0.30000000000000004 for 0.3."""
     if isinstance(widget, widgets.FloatSlider):
         return round(widget.value, int(widget.readout_format[1:-1]))  # ".2f"
     return widget.value

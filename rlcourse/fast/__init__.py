@@ -1,11 +1,10 @@
 """The fast engine: the readable loops of :mod:`rlcourse.core`, compiled with numba.
 
 Many seeds at once, a few hundred times faster, identical to the last bit for
-the same seed: each kernel mirrors its reference step for step (Gymnasium's
-physics, the toy-text tables, the same random draws in the same order). The
-kernels repeat each other's loops on purpose: one loop per kind of world, with
-nothing dispatched per step. It may import :mod:`rlcourse.core` and numba
-(``_jit``), nothing above; :mod:`rlcourse.engines` chooses between the engines.
+the same seed: each kernel mirrors its reference step for step, random draws
+included, and repeats the others' loops on purpose (nothing dispatched per step).
+It may import :mod:`rlcourse.core` and numba (``_jit``), nothing above;
+:mod:`rlcourse.engines` chooses between the engines.
 
 Example:
     >>> import dataclasses

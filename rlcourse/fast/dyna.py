@@ -5,10 +5,8 @@ The model is arrays: ``visited`` lists the states in the order first seen and
 ``tried[s]`` the actions in the order first tried, as the reference's dicts do.
 
 Example:
-    >>> from rlcourse.core import mazes
     >>> from rlcourse.core.dyna import DYNA_MAZE_CONFIG
     >>> from rlcourse.core.exploration import epsilon_schedule
-    >>> mazes.register()
     >>> run = train_seeds("rlcourse/DynaMaze-v0", {}, DYNA_MAZE_CONFIG, [0, 1],
     ...                   epsilon_schedule(DYNA_MAZE_CONFIG))
     >>> run.q.shape, run.episodes_done
@@ -22,6 +20,7 @@ from typing import Any, NamedTuple, cast
 
 import numpy as np
 
+from rlcourse.core import dyna
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.dyna import planning_rng
 from rlcourse.core.environments import FACTS, check_supported, make_env, time_limit
@@ -137,12 +136,8 @@ def _maze_tables(grid: Sequence[str]) -> toytext.Tables:
     )
 
 
-@jit
-def _draw(rng: np.random.Generator, choices: int) -> int:
-    """An index below ``choices``, drawn only if there is a choice (the reference's)."""
-    if choices == 1:
-        return 0
-    return rng.integers(0, choices)  # type: ignore[return-value]
+#: An index below ``choices``, drawn only if there is a choice: the core's, compiled.
+_draw = jit(dyna._draw)
 
 
 @jit

@@ -18,12 +18,7 @@ import numpy as np
 
 from rlcourse.core.config import ALGORITHMS, QLearningConfig
 from rlcourse.core.discretization import Discretizer
-from rlcourse.core.environments import (
-    check_supported,
-    make_env,
-    spec_time_limit,
-    time_limit,
-)
+from rlcourse.core.environments import check_supported, make_env, time_limit
 from rlcourse.core.exploration import agent_rng
 from rlcourse.core.progress import say_if_compiling
 from rlcourse.core.tiles import TileCoder, initial_weight
@@ -94,7 +89,8 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
         evaluate = functools.partial(toytext.evaluate_episodes, model, limit)
         return _Problem(n_states, n_actions, train, evaluate, kernels)
     spec = PHYSICS[env_id]
-    limit = cast(int, spec_time_limit(env_id, env_kwargs))  # physics: the spec's
+    limit = (env_kwargs or {}).get("max_episode_steps")  # None: the spec's
+    limit = spec.time_limit if limit is None else int(limit)
     if discretizer is None or len(discretizer.bins) != spec.n_obs:
         raise ValueError(
             f"{env_id} observes {spec.n_obs} numbers and needs a discretizer "

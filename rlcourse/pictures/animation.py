@@ -1,8 +1,7 @@
 """Watching an agent: episodes recorded as frames, shown inline as a GIF.
 
-``render_mode="human"`` needs a display (absent on servers and Colab): here
-environments render ``rgb_array`` frames that :func:`animate` turns into a
-small GIF in the notebook.
+``render_mode="human"`` needs a display, absent on servers and Colab: here
+``rgb_array`` frames become a small GIF in the notebook (:func:`animate`).
 
 Example:
     >>> frames = record_episode("CartPole-v1", seed=0, max_steps=3)
@@ -87,7 +86,6 @@ def play_episode(
     """Play one episode; return ``(episode, frames)``, frames if ``frame_every`` is set.
 
     Args:
-        env_id, env_kwargs: A Gymnasium id, and keyword arguments for it.
         policy: A function ``obs -> action``; None takes random actions.
         seed: Seeds the reset (and the random actions).
         max_steps: Stop after this many steps (None: the env's time limit).
@@ -152,11 +150,7 @@ def _render(env: Any, scale: float) -> np.ndarray:
 
 
 def record_episode(
-    env_id: str,
-    policy: Policy | None = None,
-    *,
-    every: int = 1,
-    **options: Any,
+    env_id: str, policy: Policy | None = None, *, every: int = 1, **options: Any
 ) -> list[np.ndarray]:
     """The ``(height, width, 3)`` uint8 ``rgb_array`` frames of one episode,
     from the reset to the end: every ``every``-th one, and the last (the other

@@ -1,9 +1,8 @@
 """Alt text for figures, written by the code that drew them.
 
-:func:`describe` records on an Axes what a plot function drew, and
-:func:`figure_description` joins a figure's records. JupyterLab 4 draws
-``image/png`` without ``alt``, so importing this module makes IPython show
-each figure as an ``<img alt=...>`` too.
+:func:`describe` records on an Axes what a plot function drew;
+:func:`figure_description` joins a figure's records. JupyterLab 4 draws ``image/png``
+without ``alt``, so this module makes IPython show each as an ``<img alt=...>`` too.
 
 Example (the other Axes is described by its title and label):
     >>> import matplotlib.pyplot as plt

@@ -192,9 +192,8 @@ class ExperimentFigure:
         return buffer.getvalue()
 
     def _data_artists(self) -> Iterator[tuple[Axes, list[Artist]]]:
-        """Per Axes, what a redraw changes, in the order Matplotlib draws it
-        (spines too: they are drawn over the lines that touch them)."""
-        kinds = (Collection, Line2D, Spine)
+        """Per Axes, what a redraw changes, in the order Matplotlib draws it."""
+        kinds = (Collection, Line2D, Spine)  # spines: drawn over the lines they touch
         for ax in self.figure.axes:
             artists = [a for a in ax.get_children() if isinstance(a, kinds)]
             yield ax, sorted(artists, key=lambda artist: artist.get_zorder())

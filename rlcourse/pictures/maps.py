@@ -38,9 +38,8 @@ def _grid_image(
     names: Sequence[str] | None,
     **style: Any,
 ) -> tuple[Axes, np.ndarray, AxesImage, str]:
-    """Draw per-state ``values`` on the grid of the first two dimensions (others
-    averaged), labelled; return the Axes, the grid, its image and the alt text's
-    "a 3 by 2 grid of x (x) and y (y)"."""
+    """Draw per-state ``values`` over dimensions 0 and 1 (others averaged): the
+    Axes, the grid, its image and the alt text's "a 3 by 2 grid of x (x) and y (y)"."""
     grid = values.reshape(discretizer.shape)
     if grid.ndim > 2:
         grid = grid.mean(axis=tuple(range(2, grid.ndim)))

@@ -64,13 +64,7 @@ def threshold_line(ax: Axes, threshold: float | None) -> None:
     """A dashed, labelled "solved" line, drawn once on an Axes of several curves."""
     label = f"threshold {threshold:g}" if threshold is not None else None
     if threshold is not None and label not in [x.get_label() for x in ax.lines]:
-        ax.axhline(
-            threshold,
-            color="black",
-            linestyle="--",
-            linewidth=line_width(1),
-            label=label,
-        )
+        ax.axhline(threshold, color="black", ls="--", lw=line_width(1), label=label)
 
 
 def plot_learning_curves(
@@ -257,10 +251,7 @@ def plot_sweep(
 
 
 def plot_td_errors(
-    td_errors: ArrayLike,
-    ax: Axes | None = None,
-    *,
-    window: int = 100,
+    td_errors: ArrayLike, ax: Axes | None = None, *, window: int = 100
 ) -> Axes:
     """The size of the TD error over updates: each one faintly, and its rolling mean.
 
