@@ -26,7 +26,7 @@ from rlcourse.core.dyna import planning_rng
 from rlcourse.core.environments import FACTS, check_supported, make_env, time_limit
 from rlcourse.core.environments import unsupported_reason as toy_text_reason
 from rlcourse.core.exploration import agent_rng
-from rlcourse.core.mazes import MAZES, MazeEnv, transitions
+from rlcourse.core.mazes import MAZES, MazeEnv
 from rlcourse.core.progress import say_if_compiling
 from rlcourse.core.validation import INT64_MAX
 from rlcourse.fast import toytext
@@ -103,7 +103,8 @@ def world(env_id: str, env_kwargs: dict[str, Any] | None) -> World:
         limit = cast(int, time_limit(env))  # make_env always sets one
         inner = env.unwrapped
         if isinstance(inner, MazeEnv):
-            before, after = _maze_tables(inner.before), _maze_tables(inner.after)
+            before = toytext.tables(MazeEnv(inner.before))  # each map's P, as toy text
+            after = toytext.tables(MazeEnv(inner.after))
             change_at = INT64_MAX if inner.change_at is None else inner.change_at
         else:
             before = after = toytext.tables(inner)
@@ -118,21 +119,6 @@ def world(env_id: str, env_kwargs: dict[str, Any] | None) -> World:
         initial=before.initial,
         change_at=int(change_at),
         time_limit=int(limit),
-    )
-
-
-def _maze_tables(grid: Sequence[str]) -> toytext.Tables:
-    """A maze's map as toy-text tables: one outcome per pair, all on S first."""
-    next_cell, reward, terminated = transitions(grid)
-    initial = np.zeros(next_cell.shape[0])
-    initial["".join(grid).index("S")] = 1.0
-    return toytext.Tables(
-        probs=np.ones((*next_cell.shape, 1)),
-        next_states=next_cell[..., None],
-        rewards=reward[..., None],
-        terminals=terminated[..., None],
-        n_outcomes=np.ones(next_cell.shape, dtype=np.int64),
-        initial=initial,
     )
 
 
