@@ -1,9 +1,9 @@
 """Double Q-learning (Sutton & Barto, section 6.7), and the maximization bias.
 
 Q-learning's target ``r + gamma * max_a' Q(s', a')`` picks and values the next
-action with the *same* noisy estimates, so one too high wins: the *maximization
-bias*. Double Q-learning keeps two tables, one picks while the other evaluates;
-a coin chooses which to update:
+action with the *same* noisy estimates, so whichever is too high wins: the
+*maximization bias*. Double Q-learning keeps two tables, one picks while the
+other evaluates; a coin chooses which to update:
 
 .. math::
 

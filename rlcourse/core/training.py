@@ -217,7 +217,7 @@ def train_reference(
         )
     shape = setup.table_shape(config)  # rows: states, grid cells or tile features
     tiled = config.tilings > 1
-    initial = config.q_init / config.tilings  # Q(s, a), summed over tilings: q_init
+    initial = config.q_init / config.tilings  # a sum of tilings weights is q_init
     q = np.full((len(seeds), *shape), initial)
     counts = np.zeros(q.shape)  # updates of each pair, for config.omega
     rngs = [agent_rng(seed) for seed in seeds]

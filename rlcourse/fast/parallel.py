@@ -89,8 +89,8 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
         evaluate = functools.partial(toytext.evaluate_episodes, model, limit)
         return _Problem(n_states, n_actions, train, evaluate, kernels)
     spec = PHYSICS[env_id]
-    limit = (env_kwargs or {}).get("max_episode_steps")  # None: the spec's
-    limit = spec.time_limit if limit is None else int(limit)
+    given = (env_kwargs or {}).get("max_episode_steps")  # None: the spec's
+    limit = spec.time_limit if given is None else int(given)
     if discretizer is None or len(discretizer.bins) != spec.n_obs:
         raise ValueError(
             f"{env_id} observes {spec.n_obs} numbers and needs a discretizer "
@@ -240,7 +240,7 @@ def train_seeds(
     algorithm = ALGORITHMS.index(config.algorithm)
     n = len(seeds)
     tilings = discretizer.tilings if isinstance(discretizer, TileCoder) else 1
-    initial = float(config.q_init) / tilings  # Q(s, a), summed over tilings: q_init
+    initial = float(config.q_init) / tilings  # a sum of tilings weights is q_init
     q = np.full((n, problem.n_states, problem.n_actions), initial)
     counts = np.zeros(q.shape)  # updates of each pair, used when omega > 0
     returns = np.zeros((n, episodes))

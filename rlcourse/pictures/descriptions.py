@@ -2,7 +2,7 @@
 
 :func:`describe` records on an Axes what a plot function drew;
 :func:`figure_description` joins a figure's records. JupyterLab 4 draws ``image/png``
-without ``alt``, so this module makes IPython show each as an ``<img alt=...>`` too.
+without ``alt``: once this module is imported, IPython shows each as ``<img alt=...>``.
 
 Example (the other Axes is described by its title and label):
     >>> import matplotlib.pyplot as plt
