@@ -5,10 +5,8 @@ The model is arrays: ``visited`` lists the states in the order first seen and
 ``tried[s]`` the actions in the order first tried, as the reference's dicts do.
 
 Example:
-    >>> from rlcourse.core import mazes
     >>> from rlcourse.core.dyna import DYNA_MAZE_CONFIG
     >>> from rlcourse.core.exploration import epsilon_schedule
-    >>> mazes.register()
     >>> run = train_seeds("rlcourse/DynaMaze-v0", {}, DYNA_MAZE_CONFIG, [0, 1],
     ...                   epsilon_schedule(DYNA_MAZE_CONFIG))
     >>> run.q.shape, run.episodes_done
@@ -22,12 +20,13 @@ from typing import Any, NamedTuple, cast
 
 import numpy as np
 
+from rlcourse.core import dyna
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.dyna import planning_rng
 from rlcourse.core.environments import FACTS, check_supported, make_env, time_limit
 from rlcourse.core.environments import unsupported_reason as toy_text_reason
 from rlcourse.core.exploration import agent_rng
-from rlcourse.core.mazes import MAZES, MazeEnv, transitions
+from rlcourse.core.mazes import MAZES, MazeEnv
 from rlcourse.core.progress import say_if_compiling
 from rlcourse.core.validation import INT64_MAX
 from rlcourse.fast import toytext
@@ -104,7 +103,8 @@ def world(env_id: str, env_kwargs: dict[str, Any] | None) -> World:
         limit = cast(int, time_limit(env))  # make_env always sets one
         inner = env.unwrapped
         if isinstance(inner, MazeEnv):
-            before, after = _maze_tables(inner.before), _maze_tables(inner.after)
+            before = toytext.tables(MazeEnv(inner.before))  # each map's P, as toy text
+            after = toytext.tables(MazeEnv(inner.after))
             change_at = INT64_MAX if inner.change_at is None else inner.change_at
         else:
             before = after = toytext.tables(inner)
@@ -122,27 +122,8 @@ def world(env_id: str, env_kwargs: dict[str, Any] | None) -> World:
     )
 
 
-def _maze_tables(grid: Sequence[str]) -> toytext.Tables:
-    """A maze's map as toy-text tables: one outcome per pair, all on S first."""
-    next_cell, reward, terminated = transitions(grid)
-    initial = np.zeros(next_cell.shape[0])
-    initial["".join(grid).index("S")] = 1.0
-    return toytext.Tables(
-        probs=np.ones((*next_cell.shape, 1)),
-        next_states=next_cell[..., None],
-        rewards=reward[..., None],
-        terminals=terminated[..., None],
-        n_outcomes=np.ones(next_cell.shape, dtype=np.int64),
-        initial=initial,
-    )
-
-
-@jit
-def _draw(rng: np.random.Generator, choices: int) -> int:
-    """An index below ``choices``, drawn only if there is a choice (the reference's)."""
-    if choices == 1:
-        return 0
-    return rng.integers(0, choices)  # type: ignore[return-value]
+#: An index below ``choices``, drawn only if there is a choice: the core's, compiled.
+_draw = jit(dyna._draw)
 
 
 @jit

@@ -18,15 +18,10 @@ import numpy as np
 
 from rlcourse.core.config import ALGORITHMS, QLearningConfig
 from rlcourse.core.discretization import Discretizer
-from rlcourse.core.environments import (
-    check_supported,
-    make_env,
-    spec_time_limit,
-    time_limit,
-)
+from rlcourse.core.environments import check_supported, make_env, time_limit
 from rlcourse.core.exploration import agent_rng
 from rlcourse.core.progress import say_if_compiling
-from rlcourse.core.tiles import TileCoder, initial_weight
+from rlcourse.core.tiles import TileCoder
 from rlcourse.core.validation import check_int
 from rlcourse.fast import tiles, toytext
 from rlcourse.fast.agent import pack_edges
@@ -94,7 +89,8 @@ def _problem(env_id: str, env_kwargs: dict[str, Any] | None, discretizer) -> _Pr
         evaluate = functools.partial(toytext.evaluate_episodes, model, limit)
         return _Problem(n_states, n_actions, train, evaluate, kernels)
     spec = PHYSICS[env_id]
-    limit = cast(int, spec_time_limit(env_id, env_kwargs))  # physics: the spec's
+    given = (env_kwargs or {}).get("max_episode_steps")  # None: the spec's
+    limit = spec.time_limit if given is None else int(given)
     if discretizer is None or len(discretizer.bins) != spec.n_obs:
         raise ValueError(
             f"{env_id} observes {spec.n_obs} numbers and needs a discretizer "
@@ -244,7 +240,7 @@ def train_seeds(
     algorithm = ALGORITHMS.index(config.algorithm)
     n = len(seeds)
     tilings = discretizer.tilings if isinstance(discretizer, TileCoder) else 1
-    initial = initial_weight(float(config.q_init), tilings)  # q_init for a table
+    initial = float(config.q_init) / tilings  # a sum of tilings weights is q_init
     q = np.full((n, problem.n_states, problem.n_actions), initial)
     counts = np.zeros(q.shape)  # updates of each pair, used when omega > 0
     returns = np.zeros((n, episodes))
