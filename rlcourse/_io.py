@@ -83,8 +83,7 @@ def write_atomically(
 
 
 def _open_folder(path: str | os.PathLike) -> tuple[int | None, str]:
-    """The folder that ``path`` names a file in, opened, and the file's name there:
-    each part looked up in the folder opened before it, each link checked."""
+    """``path``'s folder, opened part by part (each link checked), and the name."""
     if not _BY_DESCRIPTOR:
         return None, os.path.realpath(path)
     pending = list(reversed(Path(path).parts))
@@ -180,8 +179,7 @@ def _new_file(folder: int | None, name: str, mode: int) -> tuple[int, str]:
 
 
 def current_umask() -> int:
-    """The process's umask: from ``/proc``, else set for a moment to the stricter
-    ``0o077``.
+    """The process's umask: from ``/proc``, else set for a moment to ``0o077``.
 
     Example:
         >>> old = os.umask(0o027)

@@ -158,8 +158,7 @@ def _train(
     progress: bool | None = None,
     max_table_bytes: int | None = MAX_TABLE_BYTES,
 ) -> TrainingResult:
-    """Check the rest, choose the engine, and run Q-learning's loop or Dyna-Q's
-    (``dyna_q``; with ``planning_steps=0`` it gives Q-learning's numbers)."""
+    """:func:`train` by Q-learning's loop, or by Dyna-Q's if ``dyna_q`` (even at 0)."""
     seeds = check_seeds(seeds)
     if dyna_q:  # Dyna-Q's kernel says what the fast engine cannot run
         from rlcourse.fast import dyna as kernel  # numba loads only when used

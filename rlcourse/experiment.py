@@ -68,12 +68,8 @@ class Experiment:
         )
 
     def looping_note(self) -> str:
-        """Words for seeds whose greedy policy never ends an episode, else "".
-
-        A seed whose every greedy episode was cut by a time limit longer than
-        the number of states visited some state again and again: its policy
-        loops. Read from the evaluation's lengths and ``terminated``.
-        """
+        """Words for the seeds whose greedy policy loops, else "": every episode cut
+        by a time limit longer than the number of states, so some state recurred."""
         result, evaluation = self.result, self.evaluation
         if getattr(result, "discretizer", None) is not None:  # not a table of states
             return ""
@@ -125,12 +121,8 @@ def run_experiment(
     )
     trained = time.perf_counter()
     evaluation = evaluate(result, episodes=eval_episodes, progress=progress)
-    return Experiment(
-        result=result,
-        evaluation=evaluation,
-        train_seconds=trained - start,
-        evaluate_seconds=time.perf_counter() - trained,
-    )
+    evaluated = time.perf_counter()
+    return Experiment(result, evaluation, trained - start, evaluated - trained)
 
 
 def result_key(

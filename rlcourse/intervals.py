@@ -14,11 +14,6 @@ illustrated in the case of the binomial", Biometrika 26(4)):
 with ``p_low = 0`` when ``k = 0`` and ``p_high = 1`` when ``k = n``: 32 of 32
 seeds only say that ``p >= 0.891`` (at 95%). Each bound is found by bisection
 on an incomplete beta function (no scipy), to the spacing of doubles.
-
-Example:
-    >>> low, high = clopper_pearson(32, 32)
-    >>> round(low, 3), high
-    (0.891, 1.0)
 """
 
 from __future__ import annotations
@@ -89,8 +84,7 @@ def _bisect(below: Callable[[float], bool]) -> float:
 
 
 def _beta_tails(x: float, a: float, b: float) -> tuple[float, float]:
-    """``I_x(a, b)`` and ``1 - I_x(a, b)``, the regularized incomplete beta, by the
-    continued fraction of Numerical Recipes, section 6.4, on the smaller tail."""
+    """``(I_x(a, b), 1 - I_x(a, b))`` by Numerical Recipes' continued fraction, §6.4."""
     # x^a (1 - x)^b / B(a, b), in logs: log1p keeps (1 - x)^b exact for tiny x.
     front = math.exp(a * math.log(x) + b * math.log1p(-x) - _log_beta(a, b))
     if x < (a + 1) / (a + b + 2):
@@ -101,8 +95,7 @@ def _beta_tails(x: float, a: float, b: float) -> tuple[float, float]:
 
 
 def _log_beta(a: float, b: float) -> float:
-    """``log B(a, b)`` by Stirling's formula, with the ratios ``a / (a + b)``:
-    summing lgammas near ``n log n`` (2e10 at a billion) would lose the digits."""
+    """``log B(a, b)`` by Stirling: summing lgammas near ``n log n`` loses digits."""
     total = a + b
     small, large = min(a, b), max(a, b)
     return (

@@ -72,10 +72,11 @@ def alpha_sweep(
     runs = check_int("runs", runs, minimum=1, maximum=INT64_MAX)
     first_seed = check_int("first_seed", first_seed, 0, INT64_MAX - runs + 1)
     names = _names(algorithms)
+    alphas = _sequence("alphas", alphas, "a non-empty sequence of step sizes in (0, 1]")
     # Every config is checked now, not hours into the sweep.
     sweep = [
         (algorithm, alpha, _config(algorithm, alpha, episodes, epsilon))
-        for algorithm, alpha in itertools.product(names, _alphas(alphas))
+        for algorithm, alpha in itertools.product(names, alphas)
     ]
     seeds = range(first_seed, first_seed + runs)
     limit = NO_LIMIT["max_episode_steps"]
@@ -128,29 +129,22 @@ def _names(algorithms: Sequence[str]) -> tuple[str, ...]:
             f"`algorithms` must be {allowed}, got the string {algorithms!r}: "
             f"write ({algorithms!r},)"
         )
-    try:
-        names = tuple(algorithms)
-    except TypeError:
-        raise TypeError(f"`algorithms` must be {allowed}, got {algorithms!r}") from None
+    names = _sequence("algorithms", algorithms, allowed)
     if not all(isinstance(name, str) for name in names):
         raise TypeError(f"`algorithms` must be {allowed}, got {algorithms!r}")
-    if not names or len(set(names)) != len(names) or not set(names) <= set(ALGORITHMS):
+    if len(set(names)) != len(names) or not set(names) <= set(ALGORITHMS):
         raise ValueError(f"`algorithms` must be {allowed}, got {algorithms!r}")
     return names
 
 
-def _alphas(alphas: Sequence[float]) -> tuple[float, ...]:
-    """``alphas`` as a non-empty tuple (each alpha is checked by the config)."""
+def _sequence(name: str, items: Sequence, allowed: str) -> tuple:
+    """``items`` as a non-empty tuple, else an error naming ``name`` and ``allowed``."""
     try:
-        values = tuple(alphas)
+        values = tuple(items)
     except TypeError:
-        raise TypeError(
-            f"`alphas` must be a sequence of step sizes in (0, 1], got {alphas!r}"
-        ) from None
+        raise TypeError(f"`{name}` must be {allowed}, got {items!r}") from None
     if not values:
-        raise ValueError(
-            f"`alphas` must hold at least one step size in (0, 1], got {alphas!r}"
-        )
+        raise ValueError(f"`{name}` must be {allowed}, got {items!r}")
     return values
 
 

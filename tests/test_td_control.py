@@ -138,9 +138,9 @@ def test_a_whole_sweep_is_not_marked_interrupted():
         (
             {"alphas": []},
             ValueError,
-            r"`alphas` must hold at least one step size in \(0, 1\], got \[\]",
+            r"`alphas` must be a non-empty sequence of step sizes .*, got \[\]",
         ),
-        ({"alphas": 0.5}, TypeError, r"`alphas` must be a sequence of step sizes"),
+        ({"alphas": 0.5}, TypeError, r"`alphas` must be a non-empty sequence of"),
         ({"alphas": [0.5, 2.0]}, ValueError, r"`alpha` must be in \(0, 1\], got 2.0"),
         ({"episodes": 0}, ValueError, "`episodes`"),
     ],

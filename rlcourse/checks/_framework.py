@@ -71,8 +71,7 @@ def _run_check(
     check: str | None = None,
     answers: Iterable[object] = (),
 ) -> Verdict:
-    """Run the cases in order, each under a time limit, refusing ``answers``;
-    ``check`` is the check's name, if not ``check_<name>``."""
+    """Run the cases in order, each under a time limit, refusing ``answers``."""
     check = check or f"check_{name}"
     if not callable(fn):
         raise TypeError(
@@ -407,8 +406,8 @@ def _run_update_check(
     label: str = "q",
     one_entry: bool = True,
 ) -> Verdict:
-    """The check of an in-place update returning its TD error, like ``reference``:
-    a case a row ``(title, table, *args)``, judged by :func:`_judge_table`."""
+    """Check an in-place update returning its TD error: a case per ``(title, table,
+    *args)``, judged by :func:`_judge_table` against ``reference``."""
     name = name or reference.__name__
 
     def run(title: str, rows: Any, *args: Any) -> None:
@@ -582,8 +581,7 @@ class _ReadOnlyModule(types.ModuleType):
 
 
 def _read_only(*modules: types.ModuleType) -> None:
-    """Make ``modules`` refuse assignments (``checks.update.reference_q_update =
-    mine`` would pass a wrong answer); ``vars(module)[name] = ...`` still works."""
+    """Make ``modules`` refuse assignments, which could swap an answer for a bug."""
     for module in modules:
         if not isinstance(module, _ReadOnlyModule):
             module.__class__ = _ReadOnlyModule

@@ -34,8 +34,7 @@ from rlcourse.engines import evaluate, evaluate_tables
 
 
 class _WatchedEnv(gym.Wrapper):
-    """Wraps an environment for ``case``: records the resets' seeds and the
-    episode's actions; refuses steps before a reset or after the end."""
+    """Records the resets' seeds and the actions; refuses a step out of an episode."""
 
     def __init__(self, env: gym.Env, case: Case, max_steps: int, max_resets=10_000):
         super().__init__(env)

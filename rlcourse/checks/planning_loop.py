@@ -64,8 +64,7 @@ def _learn(model: dict, state, action, reward, next_state, terminated) -> None:
 
 
 def _plan(q, model, n, alpha, gamma, rng, update=q_update) -> None:
-    """Step (f): ``n`` Q-learning updates on pairs drawn from the model (``update``
-    may replay a bug)."""
+    """Step (f): ``n`` Q-learning updates (or a bug's) of pairs drawn from the model."""
     for _ in range(n):
         states = list(model)
         s = states[rng.integers(len(states))]

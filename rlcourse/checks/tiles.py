@@ -233,18 +233,12 @@ def _case(
         case = Case(NAME, name, NAME + given)
         with _package_switched_off():
             got = case.call(fn, obs.copy(), low, high, bins, tilings)
-        answer = _ints(got)
-        if answer is None:
-            case.fail(
-                f"one int per tiling: {expected}",
-                repr(got),
-                "return a list (or array) of ints, one per tiling",
-            )
+        answer = _ints(got) or []  # not ints: none at all
         case.require(
             len(answer) == tilings,
-            f"{tilings} ints: {expected}",
+            f"{tilings} ints, one per tiling: {expected}",
             repr(got),
-            "one active feature per tiling, in tiling order",
+            "return a list (or array) of ints, one active feature per tiling, in order",
         )
         if answer != expected:
             case.fail(expected, answer, _hint(fn, answer, obs, *box[:4]))

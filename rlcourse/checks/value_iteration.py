@@ -16,6 +16,7 @@ import functools
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from rlcourse.checks._framework import Case, Verdict, _run_check, _run_table
@@ -101,8 +102,6 @@ def check_value_iteration(fn: Callable) -> Verdict:
         ...
           hint: a single sweep: ...
     """
-    import gymnasium as gym
-
     lake = gym.make("FrozenLake-v1").unwrapped.P  # type: ignore[attr-defined]
     worlds = [
         ("a corridor whose exit lands on a cell worth 4", CORRIDOR, 0.9),

@@ -42,7 +42,13 @@ from rlcourse.core.config import QLearningConfig
 from rlcourse.core.environments import config_for, config_or_preset
 from rlcourse.core.evaluation import Evaluation
 from rlcourse.core.training import TrainingResult
-from rlcourse.core.validation import INT64_MAX, MAX_EPISODES, MAX_TABLE_BYTES, check_int
+from rlcourse.core.validation import (
+    INT64_MAX,
+    MAX_EPISODES,
+    MAX_TABLE_BYTES,
+    check_int,
+    check_range,
+)
 from rlcourse.engines import ENGINES, CrossCheckError, evaluate, train
 from rlcourse.experiment import (
     DEFAULT_EVAL_EPISODES,
@@ -356,8 +362,8 @@ def _check_entry(k: int, entry: object) -> dict:
                 f"{where}.{name} must be a member's name, got {entry[name]!r:.80}"
             )
     most = MAX_EVAL_EPISODES
-    episodes = _integer(f"{where}.eval_episodes", entry["eval_episodes"], 1, most)
-    _integer(f"{where}.referee_episodes", entry["referee_episodes"], 0, episodes)
+    episodes = check_int(f"{where}.eval_episodes", entry["eval_episodes"], 1, most)
+    check_int(f"{where}.referee_episodes", entry["referee_episodes"], 0, episodes)
     for name, allowed in (
         ("engine", ENGINES),
         ("evaluation_engine", ("fast", "gymnasium")),
@@ -367,31 +373,13 @@ def _check_entry(k: int, entry: object) -> dict:
                 f"{where}.{name} must be one of {allowed}, got {entry[name]!r:.80}"
             )
     threshold = entry["threshold"]
-    if threshold is not None:
-        _number(f"{where}.threshold", threshold, -math.inf, math.inf)
+    if threshold is not None:  # ±inf, from 1e400, differs from the re-play's
+        check_range(f"{where}.threshold", threshold, -math.inf, math.inf)
     arrays = {
         name: _matrix(f"{where}.{name}", entry[name], episodes, name)
         for name in _EVALUATION
     }
     return {**entry, **arrays}
-
-
-def _integer(where: str, value: object, low: int, high: int) -> int:
-    """``value``, if it is an int (not a bool) from ``low`` to ``high``."""
-    if type(value) is not int or not low <= value <= high:
-        message = f"{where} must be an int from {low} to {high}, got {value!r:.80}"
-        raise ValueError(message)
-    return value
-
-
-def _number(where: str, value: object, low: float, high: float) -> float:
-    """``value`` as a float, if it is a finite number (not a bool) in range."""
-    message = f"{where} must be a number from {low:g} to {high:g}, got {value!r:.80}"
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValueError(message)
-    if not (math.isfinite(value) and low <= value <= high):
-        raise ValueError(message)
-    return float(value)
 
 
 def _matrix(where: str, rows: object, episodes: int, name: str) -> np.ndarray:
@@ -411,11 +399,11 @@ def _check_drawn_as(drawn_as: object) -> tuple:
     """The figure's (window, width, height, dpi, projector scale), in range."""
     if not isinstance(drawn_as, list) or len(drawn_as) != 5:
         raise ValueError(f"`drawn_as` {drawn_as!r:.80} is not a figure's 5 numbers")
-    window = _integer("drawn_as[0], the window,", drawn_as[0], 1, MAX_EPISODES)
-    width = _number("drawn_as[1], the width,", drawn_as[1], 0.1, 100)
-    height = _number("drawn_as[2], the height,", drawn_as[2], 0.1, 100)
-    dpi = _number("drawn_as[3], the dpi,", drawn_as[3], 1, 1000)
-    scale = _number("drawn_as[4], the projector scale,", drawn_as[4], 0.1, 10)
+    window = check_int("drawn_as[0] (the window)", drawn_as[0], 1, MAX_EPISODES)
+    width = check_range("drawn_as[1] (the width)", drawn_as[1], 0.1, 100)
+    height = check_range("drawn_as[2] (the height)", drawn_as[2], 0.1, 100)
+    dpi = check_range("drawn_as[3] (the dpi)", drawn_as[3], 1, 1000)
+    scale = check_range("drawn_as[4] (the projector scale)", drawn_as[4], 0.1, 10)
     if width * height * dpi**2 > MAX_PIXELS:
         raise ValueError(f"`drawn_as` {drawn_as} draws over {MAX_PIXELS} pixels")
     return (window, width, height, dpi, scale)
@@ -456,7 +444,6 @@ def check_evaluation(experiment: Experiment, label: str = "the setting") -> None
     """Play the stored Q-tables again; refuse (naming ``label`` and the first
     difference) an evaluation that differs by a bit: greedy play is deterministic.
     Without numba, every episode is played on ``gym.make``."""
-
     stored, result = experiment.evaluation, experiment.result
     engine = stored.engine
     if engine == "fast":  # or "gymnasium", where the fast engine cannot run
@@ -488,15 +475,11 @@ def check_evaluation(experiment: Experiment, label: str = "the setting") -> None
 
 
 def check_training(result: TrainingResult, label: str = "the setting") -> None:
-    """Re-train the first seed's first episodes; refuse (naming ``label`` and
-    the first episode that differs) a run that differs.
-
-    Training is deterministic, so at most :data:`PREFIX_STEPS` steps re-trained
-    must give the stored returns and lengths bit for bit: those episodes came
-    from that config (α 0.5 labelled 0.3 parts at episode 0 on CliffWalking-v1).
-    Later episodes and other seeds are not proved.
+    """Re-train the first seed's first episodes, at most :data:`PREFIX_STEPS`
+    steps; refuse (naming ``label`` and the first episode) returns or lengths
+    that differ by a bit: training is deterministic (α 0.5 labelled 0.3 parts at
+    episode 0 on CliffWalking-v1). Later episodes and other seeds are not proved.
     """
-
     setup = result.resolved
     limit = setup.time_limit if setup is not None else None
     engine = engines.choose_engine("auto", result.env_id, result.env_kwargs)
@@ -522,8 +505,7 @@ def check_training(result: TrainingResult, label: str = "the setting") -> None:
 
 
 def _check_pictures(shown: list[tuple], drawn_as: tuple) -> bool:
-    """Draw each setting again on a new figure; refuse a picture that differs.
-    False, and nothing checked, where this kernel draws otherwise."""
+    """Refuse a picture that differs, drawn again; False if drawn_as differs here."""
     window, width, height, dpi, _ = drawn_as
     for label, name, experiment, png in shown:
         picture = ExperimentFigure(figsize=(width, height), dpi=dpi)
