@@ -63,9 +63,13 @@ def write_atomically(
     folder, name = _open_folder(path)
     try:
         mode = _mode_for(folder, name, path) if mode is None else mode
-        fd, temporary = _new_file(folder, name, mode)
+        fd, temporary = _new_file(folder, name)
         try:
             with os.fdopen(fd, "wb") as f:
+                if hasattr(os, "fchmod"):
+                    os.fchmod(fd, mode)  # before any data, whatever the umask
+                else:  # Windows: only the read-only bit
+                    os.chmod(temporary, mode)
                 if isinstance(contents, bytes | bytearray):
                     f.write(contents)
                 else:
@@ -155,26 +159,15 @@ def _mode_for(folder: int | None, name: str, path: str | os.PathLike) -> int:
     return stat.S_IMODE(info.st_mode) & 0o777
 
 
-def _new_file(folder: int | None, name: str, mode: int) -> tuple[int, str]:
-    """A new temporary file beside ``name``, already with ``mode``: (fd, its name)."""
+def _new_file(folder: int | None, name: str) -> tuple[int, str]:
+    """A new temporary file beside ``name``, this user's alone: (fd, its name)."""
     head, tail = os.path.split(name)
     for _ in range(100):  # a clash of 64 random bits is all but impossible
         temporary = os.path.join(head, f".{tail}.{secrets.token_hex(8)}.tmp")
         try:
-            fd = os.open(temporary, _NEW_FILE, 0o600, dir_fd=folder)
+            return os.open(temporary, _NEW_FILE, 0o600, dir_fd=folder), temporary
         except FileExistsError:
             continue
-        try:
-            if hasattr(os, "fchmod"):
-                os.fchmod(fd, mode)  # before any data, whatever the umask
-            else:  # Windows: only the read-only bit
-                os.chmod(temporary, mode)
-        except BaseException:
-            os.close(fd)
-            with contextlib.suppress(OSError):
-                os.unlink(temporary, dir_fd=folder)
-            raise
-        return fd, temporary
     raise FileExistsError(f"no free temporary name beside {name!r}")
 
 

@@ -247,7 +247,6 @@ def evaluate_tables(
         discretizer: The Discretizer; None for a Discrete space; the TileCoder
             of tile-coded weights ``(n_tables, n_features, n_actions)``.
         seeds: A label per table (the training seeds); default 0, 1, ...
-        episodes, seed: Episodes per table, and the first reset's seed.
         referee_episodes: With the fast engine, how many of each table's first
             episodes to replay on the real environment.
 
@@ -335,9 +334,7 @@ def evaluate(
         -13.0
     """
     if not isinstance(result, TrainingResult):
-        raise TypeError(
-            f"`result` must be a TrainingResult, got {type(result).__name__}"
-        )
+        raise TypeError(f"`result` must be a TrainingResult, got {result!r:.80}")
     env = result.resolved or resolve(result.env_id, result.env_kwargs, engine)
     return evaluate_tables(
         result.q, env, result.discretizer, seeds=result.seeds, progress=progress,

@@ -26,13 +26,8 @@ DEFAULT_EVAL_EPISODES = 20
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Experiment:
-    """One training run over several seeds, and its greedy evaluation.
-
-    Attributes:
-        result, evaluation: What :func:`~rlcourse.engines.train` and
-            :func:`~rlcourse.engines.evaluate` returned.
-        train_seconds, evaluate_seconds: The wall time of each call.
-    """
+    """One training run over several seeds (:func:`~rlcourse.engines.train`), its
+    greedy evaluation (:func:`~rlcourse.engines.evaluate`), and each call's seconds."""
 
     result: TrainingResult
     evaluation: Evaluation

@@ -51,8 +51,9 @@ _RUN_FIELDS = ("steps", "seconds", "engine", "interrupted")
 _ENGINES = ("gymnasium", "fast")
 #: The longest meta JSON accepted, in characters (a real one is < 2 kB).
 MAX_META_CHARS = 65_536
-#: Deflate makes at most 1032 bytes of one: no honest member states more.
-_DEFLATE_RATIO = 1032
+#: The most bytes a member unpacks to per byte stored, by compression (deflate
+#: makes at most 1032 of one): no honest member states more.
+_MOST_PER_BYTE = {zipfile.ZIP_STORED: 1, zipfile.ZIP_DEFLATED: 1032}
 #: What reading a damaged file raises (RecursionError: JSON nested too deep).
 _INVALID = (ValueError, TypeError, KeyError, OSError, EOFError, RecursionError,
             zipfile.BadZipFile, gym.error.Error)  # fmt: skip
@@ -248,11 +249,8 @@ def _members(archive: zipfile.ZipFile, file_size: int) -> dict[str, zipfile.ZipI
     infos = {info.filename: info for info in archive.infolist()}
     for name, info in infos.items():
         packed = info.compress_size
-        most = {
-            zipfile.ZIP_STORED: packed,
-            zipfile.ZIP_DEFLATED: _DEFLATE_RATIO * packed,
-        }
-        if packed > file_size or info.file_size > most.get(info.compress_type, -1) + 64:
+        most = _MOST_PER_BYTE.get(info.compress_type, 0) * packed + 64  # some slack
+        if packed > file_size or info.file_size > most:
             raise ValueError(
                 f"member {name!r} claims {info.file_size} bytes from {packed} "
                 f"stored bytes (compression {info.compress_type}): more than "

@@ -178,9 +178,8 @@ def _script_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
 def _cartpole_case(fn: Callable[..., Any]) -> None:
     name = "a real CartPole-v1 episode with seed 42"
     given = "run_episode(gym.make('CartPole-v1'), policy, seed=42), with the policy "
-    case = Case(
-        NAME, name, given + "'push right when the pole's angular velocity is positive'"
-    )
+    given += "'push right when the pole's angular velocity is positive'"
+    case = Case(NAME, name, given)
     watched = _WatchedEnv(gym.make("CartPole-v1"), case, max_steps=600)
     with watched as env, gym.make("CartPole-v1") as reference_env:
         result = case.call(fn, env, _cartpole_policy, 42)

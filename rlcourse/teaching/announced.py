@@ -99,7 +99,6 @@ class Announced:
     """One announced setting, as :func:`load_announced` reads it.
 
     Attributes:
-        experiment: Its training result and evaluation.
         png: Its explorer figure, checked at load; empty if this kernel could not.
         drawn_as: What else the picture depends on (``ExperimentFigure.drawn_as``):
             an explorer shows ``png`` only where its own is equal; empty with no png.
