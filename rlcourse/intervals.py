@@ -111,9 +111,7 @@ def _log_beta(a: float, b: float) -> float:
 def _stirling_error(x: float) -> float:
     """``lgamma(x) - ((x - 1/2) log x - x + log(2 pi) / 2)``, for ``x > 0``."""
     if x < 15:  # small numbers: lgamma itself, with no digits to lose
-        return (
-            math.lgamma(x) - (x - 0.5) * math.log(x) + x - 0.5 * math.log(2 * math.pi)
-        )
+        return math.lgamma(x) - (x - 0.5) * math.log(x) + x - 0.5 * math.log(math.tau)
     # The asymptotic series 1/(12x) - 1/(360x^3) + ..., to 1e-15 from x = 15.
     y = 1 / (x * x)
     series = 1 / 12 - y * (1 / 360 - y * (1 / 1260 - y * (1 / 1680 - y / 1188)))

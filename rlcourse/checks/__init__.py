@@ -70,6 +70,4 @@ __all__ = [
 ]
 
 # Every module of the checks refuses new values from now on.
-_read_only(
-    *(m for n, m in sys.modules.items() if n.split(".")[:2] == ["rlcourse", "checks"])
-)
+_read_only(*(m for n, m in sys.modules.items() if n.startswith(__name__)))

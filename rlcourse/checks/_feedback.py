@@ -21,15 +21,8 @@ _CHECKS_DIR = os.path.dirname(os.path.abspath(__file__))
 _PACKAGE_DIR = os.path.dirname(_CHECKS_DIR)
 
 #: Where the standard library and installed packages live: not a student's code.
-_LIBRARIES = tuple(
-    {
-        os.path.abspath(path) + os.sep
-        for path in map(
-            sysconfig.get_path, ("stdlib", "platstdlib", "purelib", "platlib")
-        )
-        if path
-    }
-)
+_PATHS = [sysconfig.get_path(k) for k in ("stdlib", "platstdlib", "purelib", "platlib")]
+_LIBRARIES = tuple({os.path.abspath(path) + os.sep for path in _PATHS if path})
 
 _RED, _PLAIN = "\x1b[31m", "\x1b[39m"
 
@@ -98,10 +91,8 @@ def _without_checks(tb: types.TracebackType | None) -> types.TracebackType | Non
             kept.append(tb)
         tb = tb.tb_next
     trimmed = None
-    for entry in reversed(kept):
-        trimmed = types.TracebackType(
-            trimmed, entry.tb_frame, entry.tb_lasti, entry.tb_lineno
-        )
+    for t in reversed(kept):
+        trimmed = types.TracebackType(trimmed, t.tb_frame, t.tb_lasti, t.tb_lineno)
     return trimmed
 
 
@@ -121,11 +112,8 @@ def _traceback_lines(error: BaseException, tb: types.TracebackType | None) -> li
     """``error`` with the traceback ``tb``, as IPython draws it (if running)."""
     shell: Any = _ipython_shell()
     if shell is not None:
-        return list(
-            shell.InteractiveTB.structured_traceback(
-                type(error), error, tb, tb_offset=0
-            )
-        )
+        drawn = shell.InteractiveTB  # IPython's traceback formatter
+        return list(drawn.structured_traceback(type(error), error, tb, tb_offset=0))
     return "".join(traceback.format_exception(type(error), error, tb)).splitlines()
 
 

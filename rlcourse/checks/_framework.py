@@ -425,9 +425,7 @@ def _run_update_check(
 
         hint = functools.partial(_diagnose, mistakes, same)
         entry = tuple(args[:2]) if one_entry else None
-        _judge_table(
-            case, start, table, td, answer, hint, rule, entry=entry, label=label
-        )
+        _judge_table(case, start, table, td, answer, hint, rule, entry, label)
 
     cases = [functools.partial(run, *row) for row in rows]
     return _run_check(name, fn, cases, answers=[reference])
@@ -441,7 +439,6 @@ def _judge_table(
     answer: tuple[np.ndarray, float],
     hint: Callable[[str], str],
     default: str,
-    *,
     entry: tuple[int, ...] | None,
     label: str,
 ) -> None:
@@ -543,9 +540,7 @@ def _short(value: object) -> str:
 
 
 def _is_int(value: object) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(
-        value, (bool, np.bool_)
-    )
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 def _close(a: float, b: float) -> bool:

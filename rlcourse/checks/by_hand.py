@@ -98,11 +98,9 @@ def check_td_by_hand(fn: Callable) -> Verdict:
     question = {k: v for k, v in TD_QUESTION.items() if k != "q"}
     q_update(table, **question)
     right = float(table[TD_QUESTION["state"], TD_QUESTION["action"]])
-    default = "work it out step by step: the target reward + gamma * max(q[1]), then "
-    default += "the TD error target - q[0, 0], then q[0, 0] + alpha * TD error"
-    return _number_check(
-        "td_by_hand", fn, right, _td_slips(), "the new q[0, 0]", default
-    )
+    hint = "work it out step by step: the target reward + gamma * max(q[1]), then "
+    hint += "the TD error target - q[0, 0], then q[0, 0] + alpha * TD error"
+    return _number_check("td_by_hand", fn, right, _td_slips(), "the new q[0, 0]", hint)
 
 
 #: The entries of q* in the order the exercise works them out: B first, then A.

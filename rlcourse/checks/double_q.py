@@ -136,9 +136,7 @@ def _update_case(fn: Callable[..., Any], name: str, *row: Any) -> None:
         mistakes, default = ([], _TERMINAL) if terminated else (MISTAKES, _RIGHT)
         hint = functools.partial(_diagnose, mistakes, same)
         start, table, entry, label = starts[i], tables[i], (state, action), f"q{i + 1}"
-        _judge_table(
-            case, start, table, td, outcomes[i], hint, default, entry=entry, label=label
-        )
+        _judge_table(case, start, table, td, outcomes[i], hint, default, entry, label)
 
 
 _TERMINAL = (

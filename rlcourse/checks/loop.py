@@ -336,10 +336,8 @@ def _ties_case(fn: Callable[..., Any]) -> None:
         epsilon_decay=1.0,
     )  # fmt: skip
     case, q = _run(fn, name, env, config)
-    case.given += (
-        "; cells 0-2, action 1 moves on (from cell 2 it pays 1 and ends), "
-        "actions 0 and 2 stay put"
-    )
+    case.given += "; cells 0-2, action 1 moves on (from cell 2 it pays 1 and ends), "
+    case.given += "actions 0 and 2 stay put"
     q_star = value_iteration(env, 0.5)
     hint = TIE_HINT if "terminated" not in env.endings else _BOOTSTRAP
     case.require(
@@ -390,9 +388,7 @@ def _epsilon_case(fn: Callable[..., Any]) -> None:
     tolerance = (6 * np.sqrt(p * (1 - p) / length) + 2 / length) / share
     if np.all(np.abs(measured - wanted) <= tolerance):
         return
-    closest = min(
-        models, key=lambda m: (np.abs(measured - models[m]) / tolerance).sum()
-    )
+    closest = min(models, key=lambda m: (abs(measured - models[m]) / tolerance).sum())
     case.given += f"; {length} steps an episode"
     case.fail(
         f"the share of random actions, episode by episode, near "
