@@ -128,20 +128,17 @@ class TableEnv(gym.Env):
         )
         self._total_steps += 1
         hint = "run exactly config.episodes episodes, each ending when `terminated or "
-        self._case.within(
-            self._total_steps, self._max_total_steps, "steps", hint + "truncated`"
-        )
-        episode = self.actions[-1]
-        episode.append(int(action))
-        next_state, reward, terminated = self._move(self._state, int(action))
+        hint += "truncated`"
+        self._case.within(self._total_steps, self._max_total_steps, "steps", hint)
+        episode, action = self.actions[-1], int(action)
+        episode.append(action)
+        next_state, reward, terminated = self._move(self._state, action)
         limit = self.spec.max_episode_steps
         truncated = not terminated and limit is not None and len(episode) >= limit
         if terminated or truncated:
             self._ended = "terminated" if terminated else "truncated"
             self.endings.append(self._ended)
-        self.transitions.append(
-            (self._state, int(action), reward, next_state, terminated)
-        )
+        self.transitions.append((self._state, action, reward, next_state, terminated))
         self._state = next_state
         return next_state, float(reward), terminated, truncated, {}
 

@@ -67,16 +67,15 @@ SLIPPERY = {
 def _replay(P, gamma: float, bug: str, in_place: bool = False) -> np.ndarray:
     """Value iteration with one classic bug (at most 10,000 sweeps)."""
     q = np.zeros((len(P), len(P[0])))
+    g = 1.0 if bug == "gamma ignored" else gamma
+    cut = bug != "terminal bootstrap"
     for _ in range(1 if bug == "one sweep" else 10_000):
         before = q.copy()
         v = q.max(axis=1) if bug != "no max" else q.mean(axis=1)
-        g = 1.0 if bug == "gamma ignored" else gamma
         for s in P:
-            for a in P[s]:
-                outcomes = (
-                    [(1.0, *P[s][a][0][1:])] if bug == "first outcome" else P[s][a]
-                )
-                cut = bug != "terminal bootstrap"
+            for a, outcomes in P[s].items():
+                if bug == "first outcome":  # as if it were certain
+                    outcomes = [(1.0, *outcomes[0][1:])]
                 q[s, a] = sum(
                     p * (r + g * v[s2] * (not (t and cut))) for p, s2, r, t in outcomes
                 )
