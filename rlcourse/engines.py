@@ -158,8 +158,7 @@ def _train(
     progress: bool | None = None,
     max_table_bytes: int | None = MAX_TABLE_BYTES,
 ) -> TrainingResult:
-    """Check the rest, choose the engine, and run Q-learning's loop or Dyna-Q's
-    (``dyna_q``; with ``planning_steps=0`` it gives Q-learning's numbers)."""
+    """:func:`train` by Q-learning's loop, or by Dyna-Q's if ``dyna_q`` (even at 0)."""
     seeds = check_seeds(seeds)
     if dyna_q:  # Dyna-Q's kernel says what the fast engine cannot run
         from rlcourse.fast import dyna as kernel  # numba loads only when used
@@ -248,7 +247,6 @@ def evaluate_tables(
         discretizer: The Discretizer; None for a Discrete space; the TileCoder
             of tile-coded weights ``(n_tables, n_features, n_actions)``.
         seeds: A label per table (the training seeds); default 0, 1, ...
-        episodes, seed: Episodes per table, and the first reset's seed.
         referee_episodes: With the fast engine, how many of each table's first
             episodes to replay on the real environment.
 
@@ -336,9 +334,7 @@ def evaluate(
         -13.0
     """
     if not isinstance(result, TrainingResult):
-        raise TypeError(
-            f"`result` must be a TrainingResult, got {type(result).__name__}"
-        )
+        raise TypeError(f"`result` must be a TrainingResult, got {result!r:.80}")
     env = result.resolved or resolve(result.env_id, result.env_kwargs, engine)
     return evaluate_tables(
         result.q, env, result.discretizer, seeds=result.seeds, progress=progress,

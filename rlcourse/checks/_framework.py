@@ -71,8 +71,7 @@ def _run_check(
     check: str | None = None,
     answers: Iterable[object] = (),
 ) -> Verdict:
-    """Run the cases in order, each under a time limit, refusing ``answers``;
-    ``check`` is the check's name, if not ``check_<name>``."""
+    """Run the cases in order, each under a time limit, refusing ``answers``."""
     check = check or f"check_{name}"
     if not callable(fn):
         raise TypeError(
@@ -407,8 +406,8 @@ def _run_update_check(
     label: str = "q",
     one_entry: bool = True,
 ) -> Verdict:
-    """The check of an in-place update returning its TD error, like ``reference``:
-    a case a row ``(title, table, *args)``, judged by :func:`_judge_table`."""
+    """Check an in-place update returning its TD error: a case per ``(title, table,
+    *args)``, judged by :func:`_judge_table` against ``reference``."""
     name = name or reference.__name__
 
     def run(title: str, rows: Any, *args: Any) -> None:
@@ -426,9 +425,7 @@ def _run_update_check(
 
         hint = functools.partial(_diagnose, mistakes, same)
         entry = tuple(args[:2]) if one_entry else None
-        _judge_table(
-            case, start, table, td, answer, hint, rule, entry=entry, label=label
-        )
+        _judge_table(case, start, table, td, answer, hint, rule, entry, label)
 
     cases = [functools.partial(run, *row) for row in rows]
     return _run_check(name, fn, cases, answers=[reference])
@@ -442,7 +439,6 @@ def _judge_table(
     answer: tuple[np.ndarray, float],
     hint: Callable[[str], str],
     default: str,
-    *,
     entry: tuple[int, ...] | None,
     label: str,
 ) -> None:
@@ -544,9 +540,7 @@ def _short(value: object) -> str:
 
 
 def _is_int(value: object) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(
-        value, (bool, np.bool_)
-    )
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 def _close(a: float, b: float) -> bool:
@@ -582,8 +576,7 @@ class _ReadOnlyModule(types.ModuleType):
 
 
 def _read_only(*modules: types.ModuleType) -> None:
-    """Make ``modules`` refuse assignments (``checks.update.reference_q_update =
-    mine`` would pass a wrong answer); ``vars(module)[name] = ...`` still works."""
+    """Make ``modules`` refuse assignments, which could swap an answer for a bug."""
     for module in modules:
         if not isinstance(module, _ReadOnlyModule):
             module.__class__ = _ReadOnlyModule

@@ -128,20 +128,17 @@ class TableEnv(gym.Env):
         )
         self._total_steps += 1
         hint = "run exactly config.episodes episodes, each ending when `terminated or "
-        self._case.within(
-            self._total_steps, self._max_total_steps, "steps", hint + "truncated`"
-        )
-        episode = self.actions[-1]
-        episode.append(int(action))
-        next_state, reward, terminated = self._move(self._state, int(action))
+        hint += "truncated`"
+        self._case.within(self._total_steps, self._max_total_steps, "steps", hint)
+        episode, action = self.actions[-1], int(action)
+        episode.append(action)
+        next_state, reward, terminated = self._move(self._state, action)
         limit = self.spec.max_episode_steps
         truncated = not terminated and limit is not None and len(episode) >= limit
         if terminated or truncated:
             self._ended = "terminated" if terminated else "truncated"
             self.endings.append(self._ended)
-        self.transitions.append(
-            (self._state, int(action), reward, next_state, terminated)
-        )
+        self.transitions.append((self._state, action, reward, next_state, terminated))
         self._state = next_state
         return next_state, float(reward), terminated, truncated, {}
 
@@ -336,10 +333,8 @@ def _ties_case(fn: Callable[..., Any]) -> None:
         epsilon_decay=1.0,
     )  # fmt: skip
     case, q = _run(fn, name, env, config)
-    case.given += (
-        "; cells 0-2, action 1 moves on (from cell 2 it pays 1 and ends), "
-        "actions 0 and 2 stay put"
-    )
+    case.given += "; cells 0-2, action 1 moves on (from cell 2 it pays 1 and ends), "
+    case.given += "actions 0 and 2 stay put"
     q_star = value_iteration(env, 0.5)
     hint = TIE_HINT if "terminated" not in env.endings else _BOOTSTRAP
     case.require(
@@ -390,9 +385,7 @@ def _epsilon_case(fn: Callable[..., Any]) -> None:
     tolerance = (6 * np.sqrt(p * (1 - p) / length) + 2 / length) / share
     if np.all(np.abs(measured - wanted) <= tolerance):
         return
-    closest = min(
-        models, key=lambda m: (np.abs(measured - models[m]) / tolerance).sum()
-    )
+    closest = min(models, key=lambda m: (abs(measured - models[m]) / tolerance).sum())
     case.given += f"; {length} steps an episode"
     case.fail(
         f"the share of random actions, episode by episode, near "
