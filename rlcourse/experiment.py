@@ -116,8 +116,12 @@ def run_experiment(
     )
     trained = time.perf_counter()
     evaluation = evaluate(result, episodes=eval_episodes, progress=progress)
-    evaluated = time.perf_counter()
-    return Experiment(result, evaluation, trained - start, evaluated - trained)
+    return Experiment(
+        result=result,
+        evaluation=evaluation,
+        train_seconds=trained - start,
+        evaluate_seconds=time.perf_counter() - trained,
+    )
 
 
 def result_key(

@@ -363,8 +363,8 @@ def _check_entry(k: int, entry: object) -> dict:
     most = MAX_EVAL_EPISODES
     episodes = check_int(f"{where}.eval_episodes", entry["eval_episodes"], 1, most)
     check_int(f"{where}.referee_episodes", entry["referee_episodes"], 0, episodes)
-    # An evaluation ran on "gymnasium" or "fast", never "auto".
-    for name, allowed in (("engine", ENGINES), ("evaluation_engine", ENGINES[1:])):
+    evaluated_on = ("fast", "gymnasium")  # never "auto"
+    for name, allowed in (("engine", ENGINES), ("evaluation_engine", evaluated_on)):
         if not isinstance(entry[name], str) or entry[name] not in allowed:
             raise ValueError(
                 f"{where}.{name} must be one of {allowed}, got {entry[name]!r:.80}"
