@@ -174,6 +174,17 @@ class TileCoder:
         )
 
 
+def initial_weight(q_init: float, tilings: int) -> float:
+    """The weight every feature starts at, so that each Q(s, a), the sum of
+    ``tilings`` weights, starts at ``q_init`` (up to rounding).
+
+    Example:
+        >>> initial_weight(-8.0, 16), initial_weight(3.0, 1)
+        (-0.5, 3.0)
+    """
+    return q_init / tilings
+
+
 def tile_values(weights: np.ndarray, features: Sequence[int]) -> np.ndarray:
     """Q(s, .) of a state: the sum of its active ``features``' weights, per action,
     summed one tiling after the other as the fast engine does.

@@ -32,6 +32,7 @@ from rlcourse.core.exploration import (
 from rlcourse.core.progress import progress_bar
 from rlcourse.core.tiles import (
     TileCoder,
+    initial_weight,
     semi_gradient_q_update,
     tile_values,
 )
@@ -217,7 +218,7 @@ def train_reference(
         )
     shape = setup.table_shape(config)  # rows: states, grid cells or tile features
     tiled = config.tilings > 1
-    initial = config.q_init / config.tilings  # a sum of tilings weights is q_init
+    initial = initial_weight(config.q_init, config.tilings)
     q = np.full((len(seeds), *shape), initial)
     counts = np.zeros(q.shape)  # updates of each pair, for config.omega
     rngs = [agent_rng(seed) for seed in seeds]

@@ -21,7 +21,7 @@ from rlcourse.core.discretization import Discretizer
 from rlcourse.core.environments import check_supported, make_env, time_limit
 from rlcourse.core.exploration import agent_rng
 from rlcourse.core.progress import say_if_compiling
-from rlcourse.core.tiles import TileCoder
+from rlcourse.core.tiles import TileCoder, initial_weight
 from rlcourse.core.validation import check_int
 from rlcourse.fast import tiles, toytext
 from rlcourse.fast.agent import pack_edges
@@ -240,7 +240,7 @@ def train_seeds(
     algorithm = ALGORITHMS.index(config.algorithm)
     n = len(seeds)
     tilings = discretizer.tilings if isinstance(discretizer, TileCoder) else 1
-    initial = float(config.q_init) / tilings  # a sum of tilings weights is q_init
+    initial = initial_weight(float(config.q_init), tilings)  # as the reference's
     q = np.full((n, problem.n_states, problem.n_actions), initial)
     counts = np.zeros(q.shape)  # updates of each pair, used when omega > 0
     returns = np.zeros((n, episodes))
