@@ -103,7 +103,8 @@ def readme_suite(folder: Path) -> dict:
     env = {
         k: v
         for k, v in os.environ.items()
-        if not k.startswith(("RLCOURSE_", "PYTEST_"))
+        # (and Python writes its bytecode caches, as in a user's shell)
+        if not k.startswith(("RLCOURSE_", "PYTEST_")) and k != "PYTHONDONTWRITEBYTECODE"
     }
     env["PYTEST_ADDOPTS"] = f"--junitxml={junit}"
     start = time.perf_counter()
