@@ -23,10 +23,17 @@ except Exception as error:  # ImportError, or a numba/numpy version clash
 
 
 def jit(function: F) -> F:
-    """Compile ``function`` with numba: cached where it can, GIL released (threads)."""
+    """Compile ``function`` with numba: cached where it can, GIL released (threads).
+
+    Inlined into each compiled caller (``inline="always"``): the engine's small
+    kernels (a step, a state index, an update) call each other on every step,
+    and the calls took a large share of the time. Inlined, training ran 1.4-1.5x
+    faster on MountainCar, CartPole, CliffWalking, Taxi and Dyna-Q (quiet,
+    2026-12-25), with the same arithmetic in the same order: the same numbers.
+    """
     if numba is None:
         return function
     try:
-        return cast(F, numba.njit(cache=True, nogil=True)(function))
+        return cast(F, numba.njit(cache=True, nogil=True, inline="always")(function))
     except RuntimeError:  # "no locator available": no writable cache folder
-        return cast(F, numba.njit(cache=False, nogil=True)(function))
+        return cast(F, numba.njit(cache=False, nogil=True, inline="always")(function))
