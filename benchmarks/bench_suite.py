@@ -100,10 +100,10 @@ def readme_suite(folder: Path) -> dict:
     command = readme_test_command(folder / "README.md")
     install, tests = command.rsplit(" && ", 1)
     junit = folder / "junit.xml"
+    # A user's shell: none of our switches, and Python writes its bytecode caches.
     env = {
         k: v
         for k, v in os.environ.items()
-        # (and Python writes its bytecode caches, as in a user's shell)
         if not k.startswith(("RLCOURSE_", "PYTEST_")) and k != "PYTHONDONTWRITEBYTECODE"
     }
     env["PYTEST_ADDOPTS"] = f"--junitxml={junit}"

@@ -27,9 +27,9 @@ def jit(function: F) -> F:
 
     Inlined into each compiled caller (``inline="always"``): the engine's small
     kernels (a step, a state index, an update) call each other on every step,
-    and the calls took a large share of the time. Inlined, training ran 1.4-1.5x
-    faster on MountainCar, CartPole, CliffWalking, Taxi and Dyna-Q (quiet,
-    2026-12-25), with the same arithmetic in the same order: the same numbers.
+    and the calls cost a large share of a step (``benchmarks/bench_training.py``
+    times the engine). Inlining keeps the arithmetic and its order, so the
+    numbers are the same: the engines' bit-for-bit tests check it.
     """
     if numba is None:
         return function
