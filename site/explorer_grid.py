@@ -468,6 +468,13 @@ def jobs(description: Mapping, controls: Sequence[SiteControl]) -> list[list]:
     return [settings[start : start + CHUNK] for start in range(0, len(settings), CHUNK)]
 
 
+#: What the figures this worker process drew so far were laid out on: the
+#: places of their axes and their backgrounds (``ExperimentFigure.png``'s
+#: ``layouts``), at most :data:`MAX_LAYOUTS` of them (1.2 MB each at 900 x 324).
+LAYOUTS: dict[tuple, tuple] = {}
+MAX_LAYOUTS = 64
+
+
 def quiet_worker() -> None:
     """Start a worker process with no progress bars (tqdm reads TQDM_DISABLE)."""
     os.environ["TQDM_DISABLE"] = "1"
@@ -527,7 +534,9 @@ def compute_chunk(description: Mapping, job: Sequence, folder: str) -> list[dict
             figsize=figsize, dpi=DPI, grid_maps=description["grid_maps"]
         )
         picture.draw(experiment, window=description["window"])
-        png = picture.png()
+        if len(LAYOUTS) >= MAX_LAYOUTS:
+            del LAYOUTS[next(iter(LAYOUTS))]  # the oldest
+        png = picture.png(LAYOUTS)
         name = hashlib.sha256(png).hexdigest()[:20] + ".png"
         (Path(folder) / name).write_bytes(png)
         rows.append(

@@ -234,6 +234,29 @@ def test_a_redraw_within_the_same_limits_reuses_the_background_pixel_for_pixel()
     assert redrawn == fresh.png()
 
 
+def test_new_figures_that_show_the_same_share_a_layout_pixel_for_pixel():
+    # The site's grids: many new figures, one after another, with a shared dict.
+    rng = np.random.default_rng(4)
+    experiments = []
+    for top in (100.0, 100.0, 100.0, 7000.0):  # the last: other limits and ticks
+        row = rng.uniform(0.1 * top, 0.9 * top, size=60)
+        row[:2] = (0.0, top)
+        experiments.append(fake_experiment(np.tile(row, (3, 1)), [50, 60, 70]))
+    layouts: dict = {}
+    for number, experiment in enumerate(experiments):
+        shared = ExperimentFigure()
+        shared.draw(experiment, window=1)
+        png = shared.png(layouts)
+        alone = ExperimentFigure()
+        alone.draw(experiment, window=1)
+        assert png == alone.png(), number  # as a figure that shares nothing
+        shared.draw(experiments[0], window=1)  # and it redraws as usual
+        fresh = ExperimentFigure()
+        fresh.draw(experiments[0], window=1)
+        assert shared.png() == fresh.png(), number
+    assert len(layouts) == 2  # the first three shared one; the last has its own
+
+
 def test_a_similar_result_keeps_the_axes_and_their_background():
     # Round-number limits, and greedy limits kept while they show every dot
     # well: a slider's small step need not draw the axes again.

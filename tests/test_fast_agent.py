@@ -72,6 +72,17 @@ def test_epsilon_greedy_draws_equal_the_reference(epsilon):
     assert ours.random() == theirs.random()  # and the streams are still in step
 
 
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 7, 1000, 2**31 + 1, 2**32 - 1])
+def test_integer_below_draws_what_numpys_integers_draws(n):
+    # 2**31 + 1 redraws about half the time (Lemire's rejection); random() in
+    # between takes the other half of a 64-bit output that a 32-bit draw left.
+    ours, numpys = np.random.default_rng(n), np.random.default_rng(n)
+    for _ in range(2000):
+        assert agent.integer_below(ours, n) == int(numpys.integers(0, n))
+        assert ours.random() == numpys.random()
+    assert ours.bit_generator.state == numpys.bit_generator.state
+
+
 def test_epsilon_greedy_with_two_and_three_actions():
     for n_actions in (2, 3):
         values = np.zeros((300, n_actions))

@@ -21,6 +21,13 @@ except Exception as error:  # ImportError, or a numba/numpy version clash
     numba = None
     IMPORT_ERROR = error
 
+next_uint32: Any = None  # a bit generator's next 32-bit output, in compiled code
+if numba is not None:
+    try:
+        from numba.np.random.generator_core import next_uint32
+    except ImportError:  # not where numba 0.60 to 0.68 keep it: rng.integers
+        pass
+
 
 def jit(function: F) -> F:
     """Compile ``function`` with numba: cached where it can, GIL released (threads).
@@ -37,3 +44,35 @@ def jit(function: F) -> F:
         return cast(F, numba.njit(cache=True, nogil=True, inline="always")(function))
     except RuntimeError:  # "no locator available": no writable cache folder
         return cast(F, numba.njit(cache=False, nogil=True, inline="always")(function))
+
+
+def _integer_below(rng: Any, n: int) -> int:
+    """``rng.integers(0, n)`` for ``1 <= n < 2**32``: the same draw, compiled.
+
+    numba's own ``rng.integers(0, n)`` makes a one-element array on every call,
+    which costs more than the rest of an action choice. This is numpy's own
+    algorithm (``random_bounded_uint64``, then ``buffered_bounded_lemire_uint32``)
+    on the generator's next 32-bit output: no draw for ``n == 1``; else that
+    output times ``n``, whose high 32 bits are the answer, drawn again only
+    while its low 32 bits fall below ``(2**32 - n) % n``. The engines'
+    bit-for-bit tests check that it draws what numpy draws.
+    """
+    if n == 1:
+        return 0
+    m = numba.uint64(next_uint32(rng.bit_generator)) * numba.uint64(n)
+    leftover = m & numba.uint64(0xFFFFFFFF)
+    if leftover < n:
+        threshold = (numba.uint64(0xFFFFFFFF) - numba.uint64(n - 1)) % numba.uint64(n)
+        while leftover < threshold:
+            m = numba.uint64(next_uint32(rng.bit_generator)) * numba.uint64(n)
+            leftover = m & numba.uint64(0xFFFFFFFF)
+    return numba.int64(m >> numba.uint64(32))
+
+
+def _integers_call(rng: Any, n: int) -> int:
+    """``rng.integers(0, n)`` itself, where numba keeps no ``next_uint32`` there."""
+    return int(rng.integers(0, n))
+
+
+#: An index below ``n``, drawn as ``rng.integers(0, n)`` draws it.
+integer_below = jit(_integer_below if next_uint32 is not None else _integers_call)

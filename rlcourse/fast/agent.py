@@ -17,6 +17,10 @@ Example:
     (0.5, 1)
     >>> epsilon_greedy(q, 6, 0.0, np.random.default_rng(0))  # epsilon 0: the best
     1
+    >>> ours, numpys = np.random.default_rng(3), np.random.default_rng(3)
+    >>> [integer_below(ours, 3) for _ in range(8)] == [
+    ...     int(numpys.integers(0, 3)) for _ in range(8)]
+    True
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import numpy as np
 
 from rlcourse.core import double_q
 from rlcourse.core.discretization import row_major_strides
-from rlcourse.fast._jit import jit
+from rlcourse.fast._jit import integer_below, jit
 
 
 def pack_edges(
@@ -109,17 +113,18 @@ def epsilon_greedy(
     """Explore with probability ``epsilon``, else take a best action of ``state``.
 
     The reference's draws: one ``rng.random()``, then ``rng.integers(0,
-    n_allowed)`` to explore, or ``rng.integers(0, n_tied)`` only on a tie.
+    n_allowed)`` to explore, or ``rng.integers(0, n_tied)`` only on a tie
+    (each by :func:`~rlcourse.fast._jit.integer_below`).
     """
     n_actions = q.shape[1]
     if rng.random() < epsilon:
         if allowed is None:
-            return rng.integers(0, n_actions)  # type: ignore[return-value]
+            return integer_below(rng, n_actions)
         n_allowed = 0
         for a in range(n_actions):
             if allowed[state, a]:
                 n_allowed += 1
-        pick = rng.integers(0, n_allowed)  # which allowed action
+        pick = integer_below(rng, n_allowed)  # which allowed action
         for a in range(n_actions):
             if allowed[state, a]:
                 if pick == 0:
@@ -133,7 +138,7 @@ def epsilon_greedy(
             continue
         if q[state, a] == best:
             n_best += 1
-    pick = 0 if n_best == 1 else rng.integers(0, n_best)  # type: ignore[assignment]
+    pick = 0 if n_best == 1 else integer_below(rng, n_best)
     for a in range(n_actions):
         if allowed is not None and not allowed[state, a]:
             continue

@@ -20,7 +20,6 @@ from typing import Any, NamedTuple, cast
 
 import numpy as np
 
-from rlcourse.core import dyna
 from rlcourse.core.config import QLearningConfig
 from rlcourse.core.dyna import planning_rng
 from rlcourse.core.environments import FACTS, check_supported, make_env, time_limit
@@ -30,7 +29,7 @@ from rlcourse.core.mazes import MAZES, MazeEnv
 from rlcourse.core.progress import say_if_compiling
 from rlcourse.core.validation import INT64_MAX
 from rlcourse.fast import toytext
-from rlcourse.fast._jit import jit
+from rlcourse.fast._jit import integer_below, jit
 from rlcourse.fast.agent import epsilon_greedy, q_update
 from rlcourse.fast.parallel import FastRun, _check_epsilons, _in_chunks
 
@@ -122,8 +121,9 @@ def world(env_id: str, env_kwargs: dict[str, Any] | None) -> World:
     )
 
 
-#: An index below ``choices``, drawn only if there is a choice: the core's, compiled.
-_draw = jit(dyna._draw)
+#: An index below ``choices``, drawn only if there is a choice, as the core's
+#: ``_draw`` draws it (numpy makes no draw for one choice either).
+_draw = integer_below
 
 
 @jit

@@ -161,20 +161,35 @@ class ExperimentFigure:
         result = experiment.result
         return _map_coder(result, self.grid_maps) is _map_coder(result, False)
 
-    def png(self) -> bytes:
+    def png(self, layouts: dict | None = None) -> bytes:
         """The figure as PNG bytes, at its dpi, as the explorer shows it.
 
         Quick to redraw, and no pixel different: the layout is computed again
         only when the tick labels change width, and all but the data is kept as
         a background image until the limits change ("blitting").
+
+        Args:
+            layouts: For many new figures drawn one after another (the site's
+                grids of settings), a dict they share. A figure laying itself
+                out for the first time takes the places of the axes and the
+                background of an earlier one that showed the same limits,
+                ticks and texts (:meth:`_shows`), or adds its own: the same
+                pixels, without computing them again. ``None`` shares nothing.
         """
         fig = self.figure
         widths = self._tick_label_widths()
-        if widths != self._layout:
+        shared = layouts if self._layout is None else None  # a first layout only
+        shows = None if shared is None else self._shows()
+        if shared is not None and shows in shared:
+            self._take_layout(*shared[shows])
+            self._layout = widths
+        elif widths != self._layout:
             fig.set_layout_engine("constrained")
             self._draw_background()
             fig.set_layout_engine("none")  # keeps the axes where they are now
             self._layout = widths
+            if shared is not None:
+                shared[shows] = self._kept_layout()
         elif self._view() != self._background_view:
             self._draw_background()
         else:
@@ -190,6 +205,47 @@ class ExperimentFigure:
         # Level 1: a few percent larger than the default level 6, and quicker.
         image.convert("RGB").save(buffer, format="png", compress_level=1)
         return buffer.getvalue()
+
+    def _shows(self) -> tuple:
+        """All that the layout and the background of a new figure depend on:
+        the drawing's key, the size, and per Axes its place, limits, ticks and
+        tick labels, then the figure's texts (legend, titles, axis labels)."""
+        fig = self.figure
+        shown: list[Any] = [self._key, tuple(fig.get_size_inches()), fig.dpi]
+        for ax in fig.axes:
+            shown.append((ax.get_position().bounds, ax.get_xlim(), ax.get_ylim()))
+            for axis in (ax.xaxis, ax.yaxis):
+                for locs, formatter in (
+                    (axis.get_majorticklocs(), axis.get_major_formatter()),
+                    (axis.get_minorticklocs(), axis.get_minor_formatter()),
+                ):
+                    labels = formatter.format_ticks(list(locs))
+                    offset = getattr(formatter, "get_offset", str)()
+                    shown.append((tuple(locs), tuple(labels), offset))
+        texts = list(fig.texts)
+        for legend in fig.legends:
+            texts += [legend.get_title(), *legend.get_texts()]
+        for ax in fig.axes:
+            texts += [ax.title, ax.xaxis.label, ax.yaxis.label, *ax.texts]
+            texts += [ax.xaxis.get_offset_text(), ax.yaxis.get_offset_text()]
+        for text in texts:
+            shown.append((text.get_text(), text.get_visible(), text.get_fontsize()))
+        return tuple(shown)
+
+    def _kept_layout(self) -> tuple:
+        """The places of the axes, with the background drawn there (see :meth:`png`)."""
+        axes = self.figure.axes
+        places = tuple((a.get_position(original=True), a.get_position()) for a in axes)
+        return places, self._background, self._background_view
+
+    def _take_layout(self, places: tuple, background: Any, view: tuple) -> None:
+        """Put the axes where :meth:`_kept_layout` found them, over its background."""
+        self.figure.set_layout_engine("none")
+        for ax, (original, active) in zip(self.figure.axes, places, strict=True):
+            ax.set_position(original, which="original")
+            ax.set_position(active, which="active")
+        self._background, self._background_view = background, view
+        self._canvas.restore_region(background)
 
     def _data_artists(self) -> Iterator[tuple[Axes, list[Artist]]]:
         """Per Axes, what a redraw changes, in the order Matplotlib draws it."""

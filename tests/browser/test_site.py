@@ -357,18 +357,31 @@ def _table(root) -> dict:
     return json.loads(root.locator("script.rlcourse-live-grid").text_content())
 
 
-def _positions(root, table: dict) -> list[int]:
-    """Each control's position among its values, as the page's inputs hold it."""
-    positions = []
-    for control in table["controls"]:
-        found = root.locator(f'[data-control="{control["name"]}"]')
-        if not found.count():
-            positions.append(control["start"])
-        elif found.get_attribute("type") == "checkbox":
-            positions.append(int(found.is_checked()))
-        else:
-            positions.append(int(found.input_value()))
-    return positions
+#: Each control's position among its values, as the page's inputs hold it (a
+#: control the page does not show stays at its start), and the figure's file.
+_POSITIONS = """(root, controls) => [controls.map(([name, start]) => {
+    const found = root.querySelector(`[data-control="${name}"]`);
+    if (!found) return start;
+    if (found.type === "checkbox") return Number(found.checked);
+    return parseInt(found.value, 10);
+}), root.querySelector("img.rlcourse-live-figure").getAttribute("src")]"""
+
+
+def _positions(root, table: dict) -> tuple[list[int], str]:
+    """Each control's position among its values, and the figure's ``src``: read
+    in one call (a round trip to the browser per input would take longer than
+    the press it checks)."""
+    controls = [[control["name"], control["start"]] for control in table["controls"]]
+    positions, src = root.evaluate(_POSITIONS, controls)
+    return positions, src
+
+
+#: A range input's aria-valuetext and the text of its <output>.
+_RANGE_TEXTS = """(root, name) => {
+    const input = root.querySelector(`[data-control="${name}"]`);
+    const output = root.querySelector(`output[for="${input.id}"]`);
+    return [input.getAttribute("aria-valuetext"), output ? output.innerText : null];
+}"""
 
 
 def _index(table: dict, positions: list[int]) -> int:
@@ -427,13 +440,12 @@ def _move(page, root, table: dict, control: dict, how: str, where: str) -> dict:
         ``{"ms", "changed"}``: the press to the new figure on screen, and
         whether the figure is another file (settings may share a figure).
     """
-    figure = root.locator("img.rlcourse-live-figure")
-    before, old_src = _positions(root, table), figure.get_attribute("src")
+    before, old_src = _positions(root, table)
     page.evaluate(_TIME_NEXT_SETTING, root.element_handle())
     _press(page, root, control, how)
     page.wait_for_function("window.__next !== null", timeout=10_000)
     shown = page.evaluate("window.__next")
-    after = _positions(root, table)
+    after, _ = _positions(root, table)
     assert after != before, f"{where}: {how} did not move {control['name']}"
     expected = _index(table, after)
     png, summary, alt = table["settings"][expected]
@@ -442,10 +454,9 @@ def _move(page, root, table: dict, control: dict, how: str, where: str) -> dict:
     assert (shown["alt"], shown["summary"]) == (alt, summary), where
     if control["kind"] == "range":
         position = after[table["controls"].index(control)]
-        element = root.locator(f'[data-control="{control["name"]}"]')
-        assert element.get_attribute("aria-valuetext") == control["texts"][position]
-        output = root.locator(f'output[for="{element.get_attribute("id")}"]')
-        assert output.inner_text() == control["texts"][position], where
+        spoken, written = root.evaluate(_RANGE_TEXTS, control["name"])
+        assert spoken == control["texts"][position], where  # aria-valuetext
+        assert written == control["texts"][position], where  # its <output>
     return {"ms": shown["ms"], "changed": shown["src"] != old_src}
 
 
