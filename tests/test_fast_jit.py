@@ -12,10 +12,12 @@ from rlcourse import fast
 def test_training_works_where_no_cache_folder_is_writable():
     # ZipCacheLocator only serves code inside zip files: numba then finds no
     # place to cache anything, as in a read-only install with a read-only home.
+    # CliffWalking's kernels: quicker to compile than CartPole's.
     code = (
         "import dataclasses, rlcourse\n"
-        "cfg = dataclasses.replace(rlcourse.config_for('CartPole-v1'), episodes=5)\n"
-        "print(rlcourse.train('CartPole-v1', cfg).engine)\n"
+        "env_id = 'CliffWalking-v1'\n"
+        "cfg = dataclasses.replace(rlcourse.config_for(env_id), episodes=5)\n"
+        "print(rlcourse.train(env_id, cfg).engine)\n"
     )
     env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "ZipCacheLocator"}
     out = subprocess.run(
