@@ -1,5 +1,8 @@
 """The one place that imports numba, so the rest of ``rlcourse.fast`` always imports.
 
+It also holds :func:`integer_below`, ``rng.integers(0, n)`` as compiled code
+draws it.
+
 Without numba, :func:`jit` leaves functions as plain Python (same numbers, far
 slower). Numba's cache misses edits to a kernel called from another file:
 after editing one, delete ``rlcourse/fast/__pycache__`` before testing.
@@ -25,7 +28,7 @@ next_uint32: Any = None  # a bit generator's next 32-bit output, in compiled cod
 if numba is not None:
     try:
         from numba.np.random.generator_core import next_uint32
-    except ImportError:  # not where numba 0.60 to 0.68 keep it: rng.integers
+    except ImportError:  # kept elsewhere by this numba: rng.integers, slower
         pass
 
 
@@ -59,13 +62,12 @@ def _integer_below(rng: Any, n: int) -> int:
     """
     if n == 1:
         return 0
-    m = numba.uint64(next_uint32(rng.bit_generator)) * numba.uint64(n)
-    leftover = m & numba.uint64(0xFFFFFFFF)
-    if leftover < n:
-        threshold = (numba.uint64(0xFFFFFFFF) - numba.uint64(n - 1)) % numba.uint64(n)
-        while leftover < threshold:
-            m = numba.uint64(next_uint32(rng.bit_generator)) * numba.uint64(n)
-            leftover = m & numba.uint64(0xFFFFFFFF)
+    bound, low_bits = numba.uint64(n), numba.uint64(0xFFFFFFFF)
+    m = numba.uint64(next_uint32(rng.bit_generator)) * bound
+    if (m & low_bits) < bound:
+        threshold = (low_bits - (bound - numba.uint64(1))) % bound  # (2**32 - n) % n
+        while (m & low_bits) < threshold:
+            m = numba.uint64(next_uint32(rng.bit_generator)) * bound
     return numba.int64(m >> numba.uint64(32))
 
 

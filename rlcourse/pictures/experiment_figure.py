@@ -220,8 +220,7 @@ class ExperimentFigure:
                     (axis.get_minorticklocs(), axis.get_minor_formatter()),
                 ):
                     labels = formatter.format_ticks(list(locs))
-                    offset = getattr(formatter, "get_offset", str)()
-                    shown.append((tuple(locs), tuple(labels), offset))
+                    shown.append((tuple(locs), tuple(labels), formatter.get_offset()))
         texts = list(fig.texts)
         for legend in fig.legends:
             texts += [legend.get_title(), *legend.get_texts()]
