@@ -3,8 +3,8 @@
 site/build.py writes the executed notebooks and the index into a temporary
 source folder and runs Sphinx on it with this folder as the configuration
 (``sphinx-build -c site``). Nothing here is fetched from the network, at
-build time or when the pages are read: the theme's assets and MathJax
-(installed by .ci/site from site/package-lock.json) are copied into the site.
+build time or when the pages are read: the theme's assets are copied into the
+site, and the equations are typeset into the pages as SVG (site/typeset.js).
 
 The repository's address is read from pyproject.toml's ``[project.urls]``
 ``Repository`` line, the one place it is written: a fork changes that line and
@@ -14,6 +14,7 @@ the launch links (Binder, Colab) follow.
 from __future__ import annotations
 
 import re
+import subprocess
 from pathlib import Path
 
 try:
@@ -80,26 +81,28 @@ html_theme_options = {
     "pygments_dark_style": "a11y-high-contrast-dark",
 }
 
-# MathJax from the site itself, not a CDN: one file (SVG output needs no
-# fonts), installed by .ci/site with `npm ci` from site/package-lock.json.
+# The equations are typeset when the site is built, not in the reader's
+# browser: Sphinx writes each one as TeX for MathJax, then site/typeset.js
+# (MathJax 3 under node, installed by .ci/site with `npm ci` from
+# site/package-lock.json) turns it into SVG in the page and removes Sphinx's
+# MathJax script, so a page loads no MathJax (what that saves: typeset.js's
+# header). The script name below is only Sphinx's placeholder: it is never
+# copied into the site.
 _MATHJAX = SITE / "node_modules" / "mathjax"
 mathjax_path = "mathjax/tex-svg-full.js"
-mathjax3_config = {"options": {"enableMenu": False}}
 
 
-def _copy_mathjax(app, exception):
+def _typeset_math(app, exception):
     if exception is not None or app.builder.format != "html":
         return
-    target = Path(app.outdir) / "_static" / "mathjax"
-    target.mkdir(parents=True, exist_ok=True)
-    for source in (_MATHJAX / "es5" / "tex-svg-full.js", _MATHJAX / "LICENSE"):
-        target.joinpath(source.name).write_bytes(source.read_bytes())
+    pages = sorted(str(page) for page in Path(app.outdir).rglob("*.html"))
+    subprocess.run(["node", str(SITE / "typeset.js"), *pages], check=True)
 
 
 def setup(app):
-    if not (_MATHJAX / "es5" / "tex-svg-full.js").exists():
+    if not (_MATHJAX / "es5" / "node-main.js").exists():
         raise RuntimeError(
             f"MathJax is not installed in {_MATHJAX}: run `npm ci --prefix site` "
             "(bash .ci/site does)"
         )
-    app.connect("build-finished", _copy_mathjax)
+    app.connect("build-finished", _typeset_math)

@@ -4,7 +4,8 @@
 // One still too wide scrolls sideways, and a keyboard user must be able to
 // reach and scroll it (WCAG 2.1.1, axe's scrollable-region-focusable), so it
 // gets a tab stop, as the theme gives code blocks and outputs. Checked once
-// MathJax has typeset the page, and again whenever the window is resized.
+// the page has loaded (its equations were typeset when the site was built,
+// site/typeset.js), and again whenever the window is resized.
 (() => {
   const MIN_SCALE = 0.8;
   const overflows = (math) => math.scrollWidth > math.clientWidth;
@@ -35,11 +36,7 @@
     clearTimeout(pending);
     pending = setTimeout(updateTabStops, 300);
   });
-  window.addEventListener("load", () => {
-    if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
-      MathJax.startup.promise.then(updateTabStops);
-    }
-  });
+  window.addEventListener("load", updateTabStops);
 })();
 
 // The live explorers (site/explorer_grid.py): every setting of a small grid

@@ -92,12 +92,6 @@ def test_site_page_has_no_serious_violation(
     try:
         response = page.goto(f"{site_url}/{name}.html", wait_until="networkidle")
         assert response is not None and response.ok, f"{name}.html is not there"
-        # MathJax typesets after the load event; the page's own script then
-        # gives wide equations their tab stops (site/static/rlcourse.js).
-        page.evaluate(
-            """async () => { if (window.MathJax && MathJax.startup
-                && MathJax.startup.promise) await MathJax.startup.promise; }"""
-        )
         # The live explorers' controls are part of what axe checks.
         live = page.locator(".rlcourse-live-explorer[data-live=ready]")
         expected = 0 if name == "index" else explorers_built(name)

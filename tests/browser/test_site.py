@@ -15,6 +15,8 @@ opens the index and one page per notebook in ``notebooks/``. On every page:
   download of the executed notebook, which the server has;
 * no websocket is opened and nothing is asked of a kernel (no ``/api/``
   request): the page works from static files alone;
+* every equation was typeset when the site was built (``site/typeset.js``):
+  SVG and its MathML in the page, no TeX left and no MathJax script;
 * every explorer the notebook builds is live (its controls, figure, status
   line and table of settings are there), and every other widget is frozen
   under the launch note.
@@ -537,9 +539,6 @@ def test_display_equations_fit_on_a_desktop_and_scroll_on_a_phone(
     page = context.new_page()
     try:
         page.goto(f"{site_url}/{name}.html", wait_until="networkidle")
-        # MathJax's script may still be starting on a busy machine
-        page.wait_for_function("() => window.MathJax?.startup?.promise")
-        page.evaluate("async () => { await MathJax.startup.promise; }")
         for width in (*EQUATION_WIDTHS, 390):
             page.set_viewport_size({"width": width, "height": 900})
             page.wait_for_timeout(600)  # the page's resize handler waits 300 ms
@@ -577,3 +576,36 @@ def test_page_loads_within_budget(site_url, browser, name):
         f"{name}.html: loaded in {', '.join(f'{ms:.0f}' for ms in took)} ms "
         f"(budget {LOAD_BUDGET_MS} ms)"
     )
+
+
+@pytest.mark.parametrize("name", PAGES)
+def test_equations_are_typeset_when_the_site_is_built(site_url, browser, name):
+    # site/typeset.js: SVG in the page, its MathML for screen readers, no TeX
+    # left for a browser to typeset and no MathJax script.
+    found = """() => {
+        const math = [...document.querySelectorAll('.math')];
+        const used = [...document.querySelectorAll('mjx-container use')]
+            .map((u) => u.getAttribute('xlink:href') || u.getAttribute('href'));
+        return {
+            math: math.length,
+            typeset: math.filter((m) => m.querySelector(
+                ':scope > mjx-container > svg[role=img]')
+                && m.querySelector('mjx-assistive-mml > math')).length,
+            tex: math.filter((m) => /\\\\[(\\[]/.test(m.textContent)).length,
+            missing: used.filter((id) => !document.querySelector(id)).length,
+            glyphs: used.length,
+            scripts: [...document.scripts].filter((s) => /mathjax/i.test(s.src)
+                || /window\\.MathJax/.test(s.textContent)).length,
+        };
+    }"""
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    try:
+        page = context.new_page()
+        page.goto(f"{site_url}/{name}.html", wait_until="load")
+        seen = page.evaluate(found)
+    finally:
+        context.close()
+    assert seen["math"] > 0, f"{name}.html has no equation"
+    assert seen["typeset"] == seen["math"], seen
+    assert seen["tex"] == 0 and seen["scripts"] == 0, seen
+    assert seen["glyphs"] > 0 and seen["missing"] == 0, seen
