@@ -91,6 +91,7 @@ def test_site_page_has_no_serious_violation(
     page = context.new_page()
     try:
         response = page.goto(f"{site_url}/{name}.html", wait_until="networkidle")
+        page.wait_for_load_state("load")  # networkidle can come first
         assert response is not None and response.ok, f"{name}.html is not there"
         # The live explorers' controls are part of what axe checks.
         live = page.locator(".rlcourse-live-explorer[data-live=ready]")

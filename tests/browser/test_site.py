@@ -224,6 +224,7 @@ def test_site_page(site_url, browser, name):
     page.on("request", lambda request: asked.append(request.url))
     try:
         response = page.goto(f"{site_url}/{name}.html", wait_until="networkidle")
+        page.wait_for_load_state("load")  # networkidle can come first
         assert response is not None and response.ok, f"{name}.html is not there"
 
         images = page.evaluate("document.images.length")
@@ -480,6 +481,7 @@ def test_live_explorer_answers_each_key(site_url, browser, name, viewport):
     timings: list[float] = []
     try:
         page.goto(f"{site_url}/{name}.html", wait_until="networkidle")
+        page.wait_for_load_state("load")  # networkidle can come first
         explorers = page.locator(".rlcourse-live-explorer")
         assert explorers.count() == explorers_built(name)
         for number in range(explorers.count()):
@@ -539,6 +541,7 @@ def test_display_equations_fit_on_a_desktop_and_scroll_on_a_phone(
     page = context.new_page()
     try:
         page.goto(f"{site_url}/{name}.html", wait_until="networkidle")
+        page.wait_for_load_state("load")  # networkidle can come first
         for width in (*EQUATION_WIDTHS, 390):
             page.set_viewport_size({"width": width, "height": 900})
             page.wait_for_timeout(600)  # the page's resize handler waits 300 ms
