@@ -103,15 +103,17 @@ def solution_text(source: str) -> str:
 def with_solutions(instructor: dict, student: dict) -> dict:
     """The student copy with each exercise cell followed by its folded solution.
 
-    An exercise cell is a code cell whose student source differs from the
-    instructor's (``make_student_notebook`` keeps every cell, in order).
+    An exercise cell is a code cell whose instructor source has solution
+    markers (``make_student_notebook`` keeps every cell, in order). A check
+    cell differs too, by its hidden tests, which no page shows.
     """
     if len(instructor["cells"]) != len(student["cells"]):
         raise ValueError("the student copy does not have the notebook's cells")
     cells = []
     for theirs, ours in zip(instructor["cells"], student["cells"], strict=True):
         cells.append(ours)
-        if ours["cell_type"] == "code" and _source(theirs) != _source(ours):
+        marked = any(MARKER.match(line) for line in _source(theirs).splitlines())
+        if ours["cell_type"] == "code" and marked:
             solution = nbformat.v4.new_code_cell(solution_text(_source(theirs)))
             solution.metadata["tags"] = ["hide-input", "solution"]
             solution.metadata["mystnb"] = {

@@ -147,6 +147,30 @@ def test_a_page_without_a_title_is_left_as_it_is():
     assert notebook.cells == cells
 
 
+def test_the_solutions_site_folds_each_solution_and_no_hidden_test():
+    from rlcourse.teaching.student import make_student_notebook
+
+    instructor = json.loads(
+        (ROOT / "notebooks" / "02_q_learning_update.ipynb").read_text(encoding="utf-8")
+    )
+    student = make_student_notebook(instructor)
+    cells = build.with_solutions(instructor, student)["cells"]
+    folded = [c for c in cells if "solution" in c.get("metadata", {}).get("tags", [])]
+    marked = [
+        c for c in instructor["cells"] if "BEGIN SOLUTION" in "".join(c["source"])
+    ]
+    hidden = [
+        c for c in instructor["cells"] if "BEGIN HIDDEN TESTS" in "".join(c["source"])
+    ]
+    assert hidden, "notebook 02 has hidden tests: this test needs them"
+    assert len(folded) == len(marked) > 0
+    assert len(cells) == len(student["cells"]) + len(marked)
+    for cell in folded:
+        assert "SOLUTION" not in cell["source"] and "HIDDEN" not in cell["source"]
+    page = "\n".join("".join(c["source"]) for c in cells)
+    assert "BEGIN HIDDEN TESTS" not in page
+
+
 @pytest.fixture(scope="module")
 def executed(tmp_path_factory):
     """A tiny notebook with one explorer, run as the site runs a page."""
