@@ -31,6 +31,7 @@ widgets = pytest.importorskip("rlcourse.explorer.widgets", reason="needs ipywidg
 
 from rlcourse.core.config import QLearningConfig  # noqa: E402
 from rlcourse.explorer.controls import apply  # noqa: E402
+from rlcourse.teaching.student import make_student_notebook  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SITE_DIR = ROOT / "site"
@@ -148,8 +149,6 @@ def test_a_page_without_a_title_is_left_as_it_is():
 
 
 def test_the_solutions_site_folds_each_solution_and_no_hidden_test():
-    from rlcourse.teaching.student import make_student_notebook
-
     instructor = json.loads(
         (ROOT / "notebooks" / "02_q_learning_update.ipynb").read_text(encoding="utf-8")
     )
