@@ -18,7 +18,7 @@ DELAY_SECONDS = 2.0
 
 COMPILE_SECONDS = 10
 """The compile time the notice announces, in seconds: the slowest kernel's
-(CartPole's training: 4.9 s to 6.4 s on the course's 2-core machine,
+(CartPole's training: 4.5 s to 6.4 s on the course's 2-core machine,
 ``benchmarks/bench_training.py``), with room for a slower one."""
 
 _announced: set[str] = set()  # kernels this process has already named
