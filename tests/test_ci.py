@@ -295,10 +295,13 @@ def test_ci_checks_the_layer_contract():
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     assert "[tool.importlinter]" in pyproject
     assert "[[tool.importlinter.contracts]]" in pyproject
-    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
-    assert any(
-        line.strip().startswith("&& .venv/bin/lint-imports") for line in ci.splitlines()
-    )
+    ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines()]
+    # In the site's venv, which holds the [lint] extra, pinned; and the test
+    # that breaks the contract on purpose, which every other step skips.
+    assert '&& "$work/venv-site/bin/lint-imports" \\' in ci
+    layers = '&& "$work/venv-site/bin/python" -m pytest -n 0 tests/test_layers.py \\'
+    assert layers in ci
+    assert any('-e ".[site,lint,test]"' in line for line in ci), ci
 
 
 def test_ci_builds_the_site_and_opens_every_page():
@@ -401,5 +404,5 @@ def test_site_pages_are_the_executed_student_copy(tmp_path, solutions):
 def test_ci_checks_the_types():
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     assert "[tool.mypy]" in pyproject and 'files = ["rlcourse"]' in pyproject
-    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
-    assert ".venv/bin/mypy || status=$?" in [line.strip() for line in ci.splitlines()]
+    ci = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines()]
+    assert '&& "$work/venv-site/bin/mypy" \\' in ci  # the [lint] extra, pinned
