@@ -207,11 +207,14 @@ def seconds(x: object) -> str:
 def minutes(x: object) -> str:
     """A long duration, in minutes and seconds from 100 s up.
 
-    >>> minutes(36.14), minutes(245.4)
-    ('36.1 s', '4 min 05 s')
+    >>> minutes(36.14), minutes(245.4), minutes(179.94)
+    ('36.1 s', '4 min 05 s', '3 min 00 s')
     """
     x = number(x)
-    return seconds(x) if x < 100 else f"{int(x // 60)} min {round(x % 60):02d} s"
+    if x < 100:
+        return seconds(x)
+    whole = round(x)  # rounded first: 179.94 s is 3 min 00 s, not 2 min 60 s
+    return f"{whole // 60} min {whole % 60:02d} s"
 
 
 def per_second(x: object) -> str:
