@@ -256,6 +256,31 @@ def test_ci_enables_the_browser_test_and_uses_system_chromium():
     assert "playwright install" not in ci.replace("`playwright install`", "")
 
 
+def test_ci_stops_its_background_steps_and_removes_its_scratch_folder(tmp_path):
+    """.ci/run's exit trap, run for real: a background step still running is
+    stopped, the scratch folder goes, and the script's exit status stays."""
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    cleanup = re.search(r"^stop_and_clean\(\) \{\n.*?^\}\n", ci, re.S | re.M)
+    assert cleanup and "trap stop_and_clean EXIT" in ci
+    work = tmp_path / "rlcourse-ci.test"
+    (work / "venv-site").mkdir(parents=True)
+    script = (
+        "set -euo pipefail\n"
+        f"work={str(work)!r}\nbackground=()\n{cleanup.group(0)}"
+        "trap stop_and_clean EXIT\n"
+        'sleep 300 & background+=("$!")\n'
+        'echo "$!"\nexit 3\n'
+    )
+    done = subprocess.run(
+        ["bash", "-c", script], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 3, done.stderr
+    assert not work.exists()
+    sleeper = int(done.stdout.split()[-1])
+    with pytest.raises(ProcessLookupError):
+        os.kill(sleeper, 0)  # stopped, and waited for: not even a zombie
+
+
 def test_binder_installs_the_package_with_the_pins():
     requirements = (ROOT / "binder" / "requirements.txt").read_text(encoding="utf-8")
     lines = [line.strip() for line in requirements.splitlines()]
