@@ -6,6 +6,7 @@ import ast
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -256,6 +257,7 @@ def test_ci_enables_the_browser_test_and_uses_system_chromium():
     assert "playwright install" not in ci.replace("`playwright install`", "")
 
 
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash, as .ci/run does")
 def test_ci_stops_its_background_steps_and_removes_its_scratch_folder(tmp_path):
     """.ci/run's exit trap, run for real: a background step still running is
     stopped, the scratch folder goes, and the script's exit status stays."""
