@@ -60,7 +60,7 @@ import nbformat
 from nbclient import NotebookClient
 from traitlets.config import Config
 
-from rlcourse.teaching.student import make_student_notebook
+from rlcourse.teaching.student import count_exercises, make_student_notebook
 
 ROOT = Path(__file__).resolve().parents[1]
 SITE = Path(__file__).resolve().parent
@@ -103,17 +103,17 @@ def solution_text(source: str) -> str:
 def with_solutions(instructor: dict, student: dict) -> dict:
     """The student copy with each exercise cell followed by its folded solution.
 
-    An exercise cell is a code cell whose instructor source has solution
-    markers (``make_student_notebook`` keeps every cell, in order). A check
-    cell differs too, by its hidden tests, which no page shows.
+    An exercise cell is a code cell with a solution region (the student
+    copies' own ``count_exercises``; ``make_student_notebook`` keeps every
+    cell, in order). A check cell differs too, by its hidden tests, which no
+    page shows.
     """
     if len(instructor["cells"]) != len(student["cells"]):
         raise ValueError("the student copy does not have the notebook's cells")
     cells = []
     for theirs, ours in zip(instructor["cells"], student["cells"], strict=True):
         cells.append(ours)
-        marked = any(MARKER.match(line) for line in _source(theirs).splitlines())
-        if ours["cell_type"] == "code" and marked:
+        if ours["cell_type"] == "code" and count_exercises(_source(theirs)):
             solution = nbformat.v4.new_code_cell(solution_text(_source(theirs)))
             solution.metadata["tags"] = ["hide-input", "solution"]
             solution.metadata["mystnb"] = {
