@@ -92,7 +92,7 @@ def solution_text(source: str) -> str:
 
     Example:
         >>> print(solution_text("def f(x):\\n    ### BEGIN SOLUTION\\n"
-        ...                     "    return x + 1\\n    ### END SOLUTION\\n"))
+        ...                     "    return x + 1\\n    ### END SOLUTION\\n"), end="")
         def f(x):
             return x + 1
     """
