@@ -328,6 +328,8 @@ def test_ci_checks_the_layer_contract():
     assert '&& "$work/venv-site/bin/lint-imports" \\' in ci
     layers = '&& "$work/venv-site/bin/python" -m pytest -n 0 tests/test_layers.py \\'
     assert layers in ci
+    # ... and the site scripts' doctests, which no other step collects.
+    assert ci[ci.index(layers) + 1] == "site/build.py site/explorer_grid.py \\"
     assert any('-e ".[site,lint,test]"' in line for line in ci), ci
 
 
